@@ -1,0 +1,246 @@
+// rfpt render: offscreen rendering to EXR (and PNG), with a stats JSON.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "apps/args.h"
+#include "apps/commands.h"
+#include "io/image_io.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+#include "vk/context.h"
+
+namespace rfpt {
+
+const char* render_usage() {
+  return "usage: rfpt render SCENE --out FILE.exr [options]\n"
+         "\n"
+         "SCENE is a .gltf/.glb path or builtin:NAME (builtin:cornell, builtin:furnace).\n"
+         "\n"
+         "  --out FILE.exr       linear RGB float32 EXR (required); written atomically\n"
+         "  --png FILE.png       also a tone-mapped PNG (exposure, ACES-like filmic curve, sRGB)\n"
+         "  --size WxH           image size (default 512x512)\n"
+         "  --spp N              samples per pixel (default 64)\n"
+         "  --seconds S          render for S seconds of wall time instead of a fixed spp\n"
+         "  --seed N             random seed (default 0); the same seed gives the same image\n"
+         "  --method pt          pt: path tracing\n"
+         "  --stats FILE.json    write spp, timings, GPU ms per pass, samples/s, rays/s, dropped samples, device\n"
+         "  --quiet              no progress output\n"
+         "  --exposure E         PNG exposure multiplier (default 1)\n"
+         "  --camera NAME        use the glTF camera with this name (default: the first camera node)\n"
+         "  --scale S            scale the whole scene, camera included (default 1)\n"
+         "  --max-depth N        bounce cap, a guard only: Russian roulette ends paths (default 64, min 32)\n"
+         "  --aov LIST           extra EXR layers, comma-separated: variance, count\n"
+         "  --validate           enable Vulkan validation layers; any message makes the exit code 3\n"
+         "  --device N|NAME      pick a Vulkan device by index or name substring\n"
+         "\n"
+         "exit codes: 0 success, 2 bad input or usage, 3 device or driver failure\n";
+}
+
+namespace {
+
+struct Progress {
+  bool tty = isatty(STDERR_FILENO);
+  bool quiet;
+  int last_percent = -1;
+  explicit Progress(bool q) : quiet(q) {}
+  void update(double fraction, uint32_t spp) {
+    if (quiet) return;
+    int pct = std::min(100, int(fraction * 100.0));
+    if (tty) {
+      int bar = pct * 40 / 100;
+      std::fprintf(stderr, "\r[%.*s%*s] %3d%% %u spp", bar, "========================================", 40 - bar, "", pct, spp);
+      std::fflush(stderr);
+    } else if (pct / 10 != last_percent / 10) {
+      std::fprintf(stderr, "rfpt: %d%% (%u spp)\n", pct, spp);
+    }
+    last_percent = pct;
+  }
+  void done() {
+    if (!quiet && tty) std::fprintf(stderr, "\n");
+  }
+};
+
+std::string json_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') { o += '\\'; o += c; }
+    else if ((unsigned char)c < 0x20) { char b[8]; std::snprintf(b, sizeof b, "\\u%04x", c); o += b; }
+    else o += c;
+  }
+  return o;
+}
+
+void check_writable(const std::string& path, const char* what) {
+  std::filesystem::path p(path);
+  std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) throw InputError(path + ": " + what + " directory does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) throw InputError(path + ": " + what + " directory is not writable");
+}
+
+int run(int argc, char** argv) {
+  Args args(argc, argv, 2,
+            {"out", "png", "size", "spp", "seconds", "seed", "method", "stats", "exposure", "camera", "scale", "max-depth", "aov", "device"},
+            {"quiet", "validate", "help"});
+  if (args.flag("help")) {
+    std::fputs(render_usage(), stdout);
+    return kExitOk;
+  }
+  if (args.positional().size() != 1) throw InputError("render needs exactly one SCENE (see rfpt render --help)");
+  std::string scene_path = args.positional()[0];
+  if (!args.has("out")) throw InputError("render needs --out FILE.exr");
+  std::string out = args.get("out");
+  std::string png = args.get("png");
+  std::string stats_path = args.get("stats");
+  check_writable(out, "--out");
+  if (!png.empty()) check_writable(png, "--png");
+  if (!stats_path.empty()) check_writable(stats_path, "--stats");
+  RenderSettings settings;
+  if (args.has("size")) parse_size(args.get("size"), &settings.width, &settings.height);
+  if (args.has("spp") && args.has("seconds")) throw InputError("--spp and --seconds exclude each other");
+  uint32_t spp = (uint32_t)args.count("spp", 64, 1, 1u << 24);
+  double seconds = args.number("seconds", 0.0);
+  if (args.has("seconds") && !(seconds > 0.0)) throw InputError("--seconds must be positive");
+  settings.seed = (uint32_t)args.count("seed", 0, 0, 0xffffffffull);
+  settings.max_depth = (uint32_t)args.count("max-depth", 64, 32, 1024);
+  std::string method = args.get("method", "pt");
+  if (method != "pt") throw InputError("--method must be pt, got '" + method + "'");
+  float exposure = (float)args.number("exposure", 1.0);
+  if (!(exposure > 0.0f)) throw InputError("--exposure must be positive");
+  bool aov_variance = false, aov_count = false;
+  if (args.has("aov")) {
+    std::stringstream ss(args.get("aov"));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      if (item == "variance") aov_variance = true;
+      else if (item == "count") aov_count = true;
+      else throw InputError("--aov: unknown layer '" + item + "' (have: variance, count)");
+    }
+  }
+  bool quiet = args.flag("quiet");
+
+  LoadOptions lo;
+  lo.camera_name = args.get("camera");
+  lo.scale = (float)args.number("scale", 1.0);
+  Scene scene = load_scene(scene_path, lo);
+  if (!quiet)
+    for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());
+
+  vk::ContextOptions co;
+  co.validation = args.flag("validate");
+  co.device = args.get("device");
+  vk::Context ctx(co);
+  if (!quiet) std::fprintf(stderr, "rfpt: %s on %s (%s)\n", scene_path.c_str(), ctx.device_name().c_str(), ctx.driver_name().c_str());
+
+  Renderer renderer(ctx, scene, settings);
+  Progress progress(quiet);
+  auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  // Batches of frames sized to about a quarter second keep progress live and submits cheap.
+  uint32_t batch = 1;
+  while (true) {
+    uint32_t done = renderer.stats().frames;
+    uint32_t n = batch;
+    if (!args.has("seconds")) n = std::min(n, spp - done);
+    double tb = elapsed();
+    renderer.render(n);
+    double dt = std::max(elapsed() - tb, 1e-6);
+    batch = std::clamp<uint32_t>(uint32_t(0.25 * n / dt), 1, 256);
+    done = renderer.stats().frames;
+    if (args.has("seconds")) {
+      double e = elapsed();
+      progress.update(e / seconds, done);
+      if (e >= seconds) break;
+      // Do not overshoot the budget by a whole batch.
+      batch = std::clamp<uint32_t>(uint32_t((seconds - e) / (dt / n)), 1, batch);
+    } else {
+      progress.update(double(done) / spp, done);
+      if (done >= spp) break;
+    }
+  }
+  double wall = elapsed();
+  progress.done();
+
+  FrameImage img = renderer.resolve();
+  std::vector<ExrLayer> layers{{"", {"R", "G", "B"}, img.mean.data()}};
+  if (aov_variance) layers.push_back({"variance", {"R", "G", "B"}, img.variance.data()});
+  if (aov_count) layers.push_back({"count", {"Y"}, img.count.data()});
+  write_exr(out, img.width, img.height, layers);
+  if (!png.empty()) write_png(png, img.width, img.height, img.mean, exposure);
+
+  const RenderStats& st = renderer.stats();
+  double samples = double(st.frames) * settings.width * settings.height;
+  if (!stats_path.empty()) {
+    std::ostringstream js;
+    js.precision(9);
+    js << "{\n";
+    js << "  \"scene\": \"" << json_escape(scene_path) << "\",\n";
+    js << "  \"method\": \"" << method << "\",\n";
+    js << "  \"width\": " << settings.width << ",\n  \"height\": " << settings.height << ",\n";
+    js << "  \"spp\": " << st.frames << ",\n";
+    js << "  \"seed\": " << settings.seed << ",\n";
+    js << "  \"wall_seconds\": " << wall << ",\n";
+    js << "  \"gpu_ms\": {";
+    bool first = true;
+    double gpu_total = 0.0;
+    for (auto& [pass, ms] : st.gpu_ms) {
+      js << (first ? "" : ", ") << "\"" << pass << "\": " << ms;
+      gpu_total += ms;
+      first = false;
+    }
+    js << "},\n";
+    js << "  \"gpu_ms_per_frame\": {";
+    first = true;
+    for (auto& [pass, ms] : st.gpu_ms) {
+      js << (first ? "" : ", ") << "\"" << pass << "\": " << ms / std::max<uint32_t>(st.frames, 1);
+      first = false;
+    }
+    js << "},\n";
+    js << "  \"gpu_ms_total\": " << gpu_total << ",\n";
+    js << "  \"samples_per_second\": " << samples / wall << ",\n";
+    js << "  \"rays\": " << st.rays << ",\n";
+    js << "  \"rays_per_second\": " << double(st.rays) / wall << ",\n";
+    js << "  \"dropped_samples\": " << st.dropped_samples << ",\n";
+    js << "  \"validation_messages\": " << ctx.validation_message_count() << ",\n";
+    js << "  \"device\": \"" << json_escape(ctx.device_name()) << "\",\n";
+    js << "  \"driver\": \"" << json_escape(ctx.driver_name()) << "\"\n";
+    js << "}\n";
+    write_atomically(stats_path, [&](const std::string& tmp) {
+      std::ofstream f(tmp);
+      f << js.str();
+      if (!f) throw InputError(stats_path + ": cannot write");
+    });
+  }
+  if (!quiet)
+    std::fprintf(stderr, "rfpt: %u spp in %.2f s: %.3g samples/s, %.3g rays/s, %llu dropped\n", st.frames, wall, samples / wall,
+                 double(st.rays) / wall, (unsigned long long)st.dropped_samples);
+  if (ctx.validation_message_count() > 0) {
+    std::fprintf(stderr, "rfpt: %u Vulkan validation message(s)\n", ctx.validation_message_count());
+    return kExitDevice;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int render_command(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "rfpt: error: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const DeviceError& e) {
+    std::fprintf(stderr, "rfpt: device error: %s\n", e.what());
+    return kExitDevice;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rfpt: error: %s\n", e.what());
+    return kExitDevice;
+  }
+}
+
+}  // namespace rfpt

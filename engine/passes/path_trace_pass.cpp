@@ -1,0 +1,39 @@
+#include "passes/path_trace_pass.h"
+
+namespace rfpt {
+
+PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const vk::Buffer& accum, const vk::Buffer& counters) {
+  const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  pipeline_ = vk::ComputePipeline(ctx, "path_trace",
+                                  {{RFPT_BINDING_TLAS, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR},
+                                   {RFPT_BINDING_VERTICES, SB},
+                                   {RFPT_BINDING_INDICES, SB},
+                                   {RFPT_BINDING_GEOMETRIES, SB},
+                                   {RFPT_BINDING_MATERIALS, SB},
+                                   {RFPT_BINDING_EMITTERS, SB},
+                                   {RFPT_BINDING_ACCUM, SB},
+                                   {RFPT_BINDING_COUNTERS, SB},
+                                   {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+                                    (uint32_t)scene.texture_descriptors().size()}},
+                                  sizeof(gpu::FrameConstants));
+  set_ = vk::DescriptorSet(ctx, pipeline_);
+  set_.acceleration_structure(RFPT_BINDING_TLAS, scene.tlas());
+  set_.buffer(RFPT_BINDING_VERTICES, scene.vertices());
+  set_.buffer(RFPT_BINDING_INDICES, scene.indices());
+  set_.buffer(RFPT_BINDING_GEOMETRIES, scene.geometries());
+  set_.buffer(RFPT_BINDING_MATERIALS, scene.materials());
+  set_.buffer(RFPT_BINDING_EMITTERS, scene.emitters());
+  set_.buffer(RFPT_BINDING_ACCUM, accum);
+  set_.buffer(RFPT_BINDING_COUNTERS, counters);
+  set_.images(RFPT_BINDING_TEXTURES, scene.texture_descriptors());
+}
+
+void PathTracePass::record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const {
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.get());
+  VkDescriptorSet s = set_.get();
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.layout(), 0, 1, &s, 0, nullptr);
+  vkCmdPushConstants(cmd, pipeline_.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(fc), &fc);
+  vkCmdDispatch(cmd, (fc.width + RFPT_WORKGROUP_X - 1) / RFPT_WORKGROUP_X, (fc.height + RFPT_WORKGROUP_Y - 1) / RFPT_WORKGROUP_Y, 1);
+}
+
+}  // namespace rfpt

@@ -1,0 +1,135 @@
+#include "render/renderer.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace rfpt {
+
+gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint32_t height) {
+  gpu::FrameConstants fc{};
+  glm::vec3 f = glm::normalize(cam.forward);
+  glm::vec3 r = glm::cross(f, cam.up);
+  if (glm::length(r) < 1e-6f) r = glm::cross(f, std::fabs(f.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0));
+  r = glm::normalize(r);
+  glm::vec3 u = glm::cross(r, f);
+  float th = std::tan(0.5f * cam.yfov);
+  float aspect = float(width) / float(height);
+  fc.camera_position = glm::vec4(cam.position, 0.0f);
+  fc.camera_right = glm::vec4(r * th * aspect, 0.0f);
+  fc.camera_up = glm::vec4(u * th, 0.0f);
+  fc.camera_forward = glm::vec4(f, 0.0f);
+  fc.width = width;
+  fc.height = height;
+  return fc;
+}
+
+Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings)
+    : ctx_(ctx), settings_(settings), camera_(scene.camera), timer_(ctx) {
+  scene_ = std::make_unique<GpuScene>(ctx, scene);
+  VkDeviceSize pixels = VkDeviceSize(settings.width) * settings.height;
+  accum_ = vk::Buffer(ctx, pixels * sizeof(gpu::AccumPixel),
+                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+  counters_ = vk::Buffer(ctx, sizeof(gpu::Counters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+  std::memset(counters_.mapped(), 0, sizeof(gpu::Counters));
+  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, accum_, counters_);
+
+  VkDevice dev = ctx.device();
+  VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pci.queueFamilyIndex = ctx.queue_family();
+  VkCommandPool pool;
+  vk::check(vkCreateCommandPool(dev, &pci, nullptr, &pool), "vkCreateCommandPool");
+  pool_ = vk::Unique<VkCommandPool>(pool, [dev](VkCommandPool p) { vkDestroyCommandPool(dev, p, nullptr); });
+  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ai.commandPool = pool;
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  vk::check(vkAllocateCommandBuffers(dev, &ai, &cmd_), "vkAllocateCommandBuffers");
+  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkFence fence;
+  vk::check(vkCreateFence(dev, &fci, nullptr, &fence), "vkCreateFence");
+  fence_ = vk::Unique<VkFence>(fence, [dev](VkFence f) { vkDestroyFence(dev, f, nullptr); });
+}
+
+Renderer::~Renderer() { vkDeviceWaitIdle(ctx_.device()); }
+
+void Renderer::set_camera(const Camera& cam) {
+  camera_ = cam;
+  reset();
+}
+
+void Renderer::reset() {
+  needs_clear_ = true;
+  stats_ = RenderStats{};
+}
+
+void Renderer::render(uint32_t frames) {
+  if (frames == 0) return;
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  vk::check(vkResetCommandBuffer(cmd_, 0), "vkResetCommandBuffer");
+  vk::check(vkBeginCommandBuffer(cmd_, &bi), "vkBeginCommandBuffer");
+  timer_.reset(cmd_);
+  if (needs_clear_) {
+    vkCmdFillBuffer(cmd_, accum_.get(), 0, VK_WHOLE_SIZE, 0);
+    vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    needs_clear_ = false;
+  }
+  gpu::FrameConstants fc = make_frame_constants(camera_, settings_.width, settings_.height);
+  fc.seed = settings_.seed;
+  fc.emitter_count = scene_->emitter_count();
+  fc.max_depth = settings_.max_depth;
+  fc.rr_start_depth = settings_.rr_start_depth;
+  timer_.begin(cmd_, "path_trace");
+  for (uint32_t i = 0; i < frames; ++i) {
+    fc.frame_index = stats_.frames + i;
+    path_trace_->record(cmd_, fc);
+    vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  }
+  timer_.end(cmd_, "path_trace");
+  vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                     VK_ACCESS_HOST_READ_BIT);
+  vk::check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer");
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cmd_;
+  VkFence f = fence_.get();
+  vk::check(vkResetFences(ctx_.device(), 1, &f), "vkResetFences");
+  vk::check(vkQueueSubmit(ctx_.queue(), 1, &si, f), "vkQueueSubmit");
+  vk::check(vkWaitForFences(ctx_.device(), 1, &f, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  timer_.collect(stats_.gpu_ms);
+  // Counters are read and zeroed every batch so 32-bit GPU counters never wrap.
+  auto* c = static_cast<gpu::Counters*>(counters_.mapped());
+  stats_.dropped_samples += c->dropped_samples;
+  stats_.rays += c->rays;
+  std::memset(c, 0, sizeof(gpu::Counters));
+  stats_.frames += frames;
+}
+
+FrameImage Renderer::resolve() const {
+  size_t n = size_t(settings_.width) * settings_.height;
+  std::vector<gpu::AccumPixel> px(n);
+  vk::download_buffer(ctx_, accum_, px.data(), n * sizeof(gpu::AccumPixel));
+  FrameImage img;
+  img.width = settings_.width;
+  img.height = settings_.height;
+  img.mean.resize(n * 3);
+  img.variance.resize(n * 3);
+  img.count.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    double cnt = px[i].sum.w;
+    img.count[i] = (float)cnt;
+    for (int c = 0; c < 3; ++c) {
+      double sum = double(px[i].sum[c]) - double(px[i].comp[c]);
+      double mean = cnt > 0 ? sum / cnt : 0.0;
+      double var = cnt > 1 ? std::max(0.0, (double(px[i].sum_sq[c]) - cnt * mean * mean) / (cnt - 1)) / cnt : 0.0;
+      img.mean[i * 3 + c] = (float)mean;
+      img.variance[i * 3 + c] = (float)var;
+    }
+  }
+  return img;
+}
+
+}  // namespace rfpt

@@ -1,0 +1,135 @@
+#include "scene/gpu_scene.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace rfpt {
+
+static float luminance(const glm::vec3& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
+
+// Mean linear value of an sRGB emissive texture, so a textured emitter's power is estimated right.
+static glm::vec3 mean_texture_value(const Scene& scene, int slot) {
+  if (slot == RFPT_NO_TEXTURE) return glm::vec3(1.0f);
+  const Image& img = scene.images[scene.textures[slot].image];
+  glm::dvec3 sum(0.0);
+  size_t n = size_t(img.width) * img.height;
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) {
+      double v = img.rgba8[i * 4 + c] / 255.0;
+      sum[c] += v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+    }
+  return glm::vec3(sum / double(std::max<size_t>(n, 1)));
+}
+
+EmitterTable build_emitter_table(const Scene& scene) {
+  EmitterTable t;
+  std::vector<double> power;
+  for (const Instance& inst : scene.instances) {
+    t.instance_geometry_base.push_back((uint32_t)t.geometries.size());
+    float det = glm::determinant(glm::mat3(inst.transform));
+    for (const Primitive& p : scene.meshes[inst.mesh].primitives) {
+      gpu::GeometryInfo g{p.first_index, p.vertex_offset, p.material, RFPT_NO_EMITTER};
+      const gpu::Material& m = scene.materials[p.material];
+      glm::vec3 e = glm::vec3(m.emission) * mean_texture_value(scene, m.emissive_tex);
+      if (luminance(glm::vec3(m.emission)) > 0.0f) {
+        g.emitter_offset = (uint32_t)t.triangles.size();
+        for (uint32_t i = 0; i < p.index_count; i += 3) {
+          gpu::EmissiveTriangle tri{};
+          glm::vec3 w[3];
+          glm::vec2 uv[3];
+          for (int k = 0; k < 3; ++k) {
+            const gpu::Vertex& v = scene.vertices[p.vertex_offset + scene.indices[p.first_index + i + k]];
+            w[k] = glm::vec3(inst.transform * glm::vec4(glm::vec3(v.position_u), 1.0f));
+            uv[k] = glm::vec2(v.position_u.w, v.normal_v.w);
+          }
+          double area = 0.5 * glm::length(glm::cross(glm::dvec3(w[1] - w[0]), glm::dvec3(w[2] - w[0])));
+          if (!std::isfinite(area)) area = 0.0;
+          tri.p0 = glm::vec4(w[0], (float)area);
+          tri.p1 = glm::vec4(w[1], 0.0f);
+          tri.p2 = glm::vec4(w[2], 0.0f);
+          tri.uv01 = glm::vec4(uv[0], uv[1]);
+          uint32_t mat_bits = p.material;
+          float mat_f;
+          std::memcpy(&mat_f, &mat_bits, 4);
+          tri.uv2 = glm::vec4(uv[2], mat_f, det < 0.0f ? -1.0f : 1.0f);
+          power.push_back(area * luminance(e) * (m.double_sided ? 2.0 : 1.0));
+          t.triangles.push_back(tri);
+        }
+      }
+      t.geometries.push_back(g);
+    }
+  }
+  for (double p : power) t.total_power += p;
+  double cdf = 0.0;
+  for (size_t i = 0; i < t.triangles.size(); ++i) {
+    double pmf = t.total_power > 0.0 ? power[i] / t.total_power : 0.0;
+    cdf += pmf;
+    t.triangles[i].p1.w = (float)pmf;
+    t.triangles[i].p2.w = (float)cdf;
+  }
+  // The last non-zero entry closes the CDF at exactly 1 so the search never runs off the end.
+  for (size_t i = t.triangles.size(); i-- > 0;)
+    if (t.triangles[i].p1.w > 0.0f) {
+      t.triangles[i].p2.w = 1.0f;
+      for (size_t j = i + 1; j < t.triangles.size(); ++j) t.triangles[j].p2.w = 1.0f;
+      break;
+    }
+  return t;
+}
+
+GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) {
+  const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+  const VkBufferUsageFlags as_input = storage | VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR |
+                                      VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
+  vertices_ = vk::upload_vector(ctx, scene.vertices, as_input);
+  indices_ = vk::upload_vector(ctx, scene.indices, as_input);
+  materials_ = vk::upload_vector(ctx, scene.materials, storage);
+
+  EmitterTable table = build_emitter_table(scene);
+  geometries_ = vk::upload_vector(ctx, table.geometries, storage);
+  emitters_ = vk::upload_vector(ctx, table.triangles, storage);
+  emitter_count_ = table.total_power > 0.0 ? (uint32_t)table.triangles.size() : 0u;
+  total_power_ = table.total_power;
+
+  for (const Mesh& mesh : scene.meshes) {
+    std::vector<vk::AccelerationStructure::TriangleGeometry> geoms;
+    for (const Primitive& p : mesh.primitives) {
+      bool opaque = scene.materials[p.material].alpha_mode != RFPT_ALPHA_MASK;
+      geoms.push_back({vertices_.address() + VkDeviceSize(p.vertex_offset) * sizeof(gpu::Vertex), sizeof(gpu::Vertex),
+                       p.vertex_count - 1, indices_.address() + VkDeviceSize(p.first_index) * sizeof(uint32_t),
+                       p.index_count / 3, opaque});
+    }
+    if (geoms.empty()) blas_.emplace_back();
+    else blas_.push_back(vk::AccelerationStructure::build_blas(ctx, geoms));
+  }
+  std::vector<VkAccelerationStructureInstanceKHR> instances;
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    const Instance& inst = scene.instances[i];
+    VkAccelerationStructureInstanceKHR vi{};
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) vi.transform.matrix[r][c] = inst.transform[c][r];
+    vi.instanceCustomIndex = table.instance_geometry_base[i];
+    vi.mask = 0xff;
+    vi.instanceShaderBindingTableRecordOffset = 0;
+    // Culling is decided in the shader (emission is one-sided, shading is two-sided).
+    vi.flags = VK_GEOMETRY_INSTANCE_TRIANGLE_FACING_CULL_DISABLE_BIT_KHR;
+    vi.accelerationStructureReference = blas_[inst.mesh].address();
+    instances.push_back(vi);
+  }
+  tlas_ = vk::AccelerationStructure::build_tlas(ctx, instances);
+
+  for (int i = 0; i < 4; ++i) samplers_.push_back(vk::make_sampler(ctx, i & 1, i & 2));
+  for (const TextureBinding& b : scene.textures) {
+    const Image& img = scene.images[b.image];
+    textures_.emplace_back(ctx, img.width, img.height, img.rgba8.data(), b.srgb);
+    texture_infos_.push_back({samplers_[(b.repeat_u ? 1 : 0) + (b.repeat_v ? 2 : 0)].get(), textures_.back().view(),
+                              VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+  }
+  if (textures_.empty()) {
+    const uint8_t white[4] = {255, 255, 255, 255};
+    textures_.emplace_back(ctx, 1, 1, white, false);
+    texture_infos_.push_back({samplers_[3].get(), textures_.back().view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+  }
+}
+
+}  // namespace rfpt

@@ -1,0 +1,86 @@
+#pragma once
+// CPU-side scene: flattened vertex/index arrays, meshes of primitives, instances, materials and
+// decoded texture images, ready for upload. Loaders validate everything before it gets here.
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "shaders/shared.h"
+
+namespace rfpt {
+
+struct Image {
+  uint32_t width = 0, height = 0;
+  std::vector<uint8_t> rgba8;  // width*height*4
+  std::string name;
+};
+
+// A sampled texture: an image, the colour space it is read in, and its wrap modes.
+struct TextureBinding {
+  uint32_t image = 0;
+  bool srgb = false;
+  bool repeat_u = true, repeat_v = true;
+  bool operator==(const TextureBinding& o) const {
+    return image == o.image && srgb == o.srgb && repeat_u == o.repeat_u && repeat_v == o.repeat_v;
+  }
+};
+
+struct Primitive {
+  uint32_t first_index = 0;   // into Scene::indices
+  uint32_t index_count = 0;   // multiple of 3
+  uint32_t vertex_offset = 0; // into Scene::vertices; indices are relative to it
+  uint32_t vertex_count = 0;
+  uint32_t material = 0;
+};
+
+struct Mesh {
+  std::string name;
+  std::vector<Primitive> primitives;
+};
+
+struct Instance {
+  uint32_t mesh = 0;
+  glm::mat4 transform{1.0f};  // object to world
+};
+
+struct Camera {
+  std::string name;
+  glm::vec3 position{0, 0, 1};
+  glm::vec3 forward{0, 0, -1};
+  glm::vec3 up{0, 1, 0};
+  float yfov = 0.7853982f;  // radians
+};
+
+struct Scene {
+  std::string source;  // file path or builtin:NAME, for messages
+  std::vector<gpu::Vertex> vertices;
+  std::vector<uint32_t> indices;
+  std::vector<Mesh> meshes;
+  std::vector<Instance> instances;
+  std::vector<gpu::Material> materials;
+  std::vector<Image> images;
+  std::vector<TextureBinding> textures;
+  Camera camera;
+  bool camera_from_file = false;
+  glm::vec3 bounds_min{1e30f}, bounds_max{-1e30f};
+  std::vector<std::string> warnings;
+
+  size_t triangle_count() const;
+};
+
+struct LoadOptions {
+  std::string camera_name;  // "" = the first camera node
+  float scale = 1.0f;       // uniform scale of the whole scene (camera position included)
+};
+
+// Loads a .gltf/.glb path or builtin:NAME. Throws InputError naming the file and the cause.
+Scene load_scene(const std::string& source, const LoadOptions& options = {});
+
+// The names accepted after "builtin:".
+std::vector<std::string> builtin_scene_names();
+
+// A camera framing the scene bounds (used when the file has none, and by the viewer's F key).
+Camera frame_bounds(const glm::vec3& lo, const glm::vec3& hi, float yfov);
+
+}  // namespace rfpt

@@ -1,0 +1,89 @@
+#include "vk/accel.h"
+
+namespace rfpt::vk {
+
+static VkDeviceSize align_up(VkDeviceSize v, VkDeviceSize a) { return (v + a - 1) / a * a; }
+
+AccelerationStructure AccelerationStructure::build(const Context& ctx, VkAccelerationStructureTypeKHR type,
+                                                   const std::vector<VkAccelerationStructureGeometryKHR>& geoms,
+                                                   const std::vector<uint32_t>& counts) {
+  const Dispatch& ext = ctx.ext();
+  VkDevice dev = ctx.device();
+  VkAccelerationStructureBuildGeometryInfoKHR info{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_GEOMETRY_INFO_KHR};
+  info.type = type;
+  info.flags = VK_BUILD_ACCELERATION_STRUCTURE_PREFER_FAST_TRACE_BIT_KHR;
+  info.mode = VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR;
+  info.geometryCount = (uint32_t)geoms.size();
+  info.pGeometries = geoms.data();
+  VkAccelerationStructureBuildSizesInfoKHR sizes{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_SIZES_INFO_KHR};
+  ext.getASBuildSizes(dev, VK_ACCELERATION_STRUCTURE_BUILD_TYPE_DEVICE_KHR, &info, counts.data(), &sizes);
+
+  AccelerationStructure as;
+  as.storage_ = Buffer(ctx, sizes.accelerationStructureSize,
+                       VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_STORAGE_BIT_KHR | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT, false);
+  VkAccelerationStructureCreateInfoKHR ci{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_CREATE_INFO_KHR};
+  ci.buffer = as.storage_.get();
+  ci.size = sizes.accelerationStructureSize;
+  ci.type = type;
+  VkAccelerationStructureKHR h;
+  check(ext.createAS(dev, &ci, nullptr, &h), "vkCreateAccelerationStructureKHR");
+  auto destroy = ext.destroyAS;
+  as.handle_ = Unique<VkAccelerationStructureKHR>(h, [dev, destroy](VkAccelerationStructureKHR x) { destroy(dev, x, nullptr); });
+
+  VkDeviceSize align = ctx.min_as_scratch_alignment();
+  Buffer scratch(ctx, sizes.buildScratchSize + align,
+                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT, false);
+  info.dstAccelerationStructure = h;
+  info.scratchData.deviceAddress = align_up(scratch.address(), align);
+
+  std::vector<VkAccelerationStructureBuildRangeInfoKHR> ranges(geoms.size());
+  for (size_t i = 0; i < geoms.size(); ++i) ranges[i] = {counts[i], 0, 0, 0};
+  const VkAccelerationStructureBuildRangeInfoKHR* range_ptr = ranges.data();
+  submit_now(ctx, [&](VkCommandBuffer cmd) {
+    ext.cmdBuildAS(cmd, 1, &info, &range_ptr);
+    buffer_barrier(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR,
+                   VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                   VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
+  });
+  VkAccelerationStructureDeviceAddressInfoKHR ai{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_DEVICE_ADDRESS_INFO_KHR};
+  ai.accelerationStructure = h;
+  as.address_ = ext.getASAddress(dev, &ai);
+  return as;
+}
+
+AccelerationStructure AccelerationStructure::build_blas(const Context& ctx, const std::vector<TriangleGeometry>& geometries) {
+  std::vector<VkAccelerationStructureGeometryKHR> geoms;
+  std::vector<uint32_t> counts;
+  for (auto& g : geometries) {
+    VkAccelerationStructureGeometryKHR geom{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_KHR};
+    geom.geometryType = VK_GEOMETRY_TYPE_TRIANGLES_KHR;
+    // Alpha-masked geometry is not opaque so candidate hits reach the shader's alpha test.
+    geom.flags = g.opaque ? VK_GEOMETRY_OPAQUE_BIT_KHR : VK_GEOMETRY_NO_DUPLICATE_ANY_HIT_INVOCATION_BIT_KHR;
+    auto& tri = geom.geometry.triangles;
+    tri.sType = VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_TRIANGLES_DATA_KHR;
+    tri.vertexFormat = VK_FORMAT_R32G32B32_SFLOAT;
+    tri.vertexData.deviceAddress = g.vertices;
+    tri.vertexStride = g.stride;
+    tri.maxVertex = g.max_vertex;
+    tri.indexType = VK_INDEX_TYPE_UINT32;
+    tri.indexData.deviceAddress = g.indices;
+    geoms.push_back(geom);
+    counts.push_back(g.triangle_count);
+  }
+  return build(ctx, VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR, geoms, counts);
+}
+
+AccelerationStructure AccelerationStructure::build_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances) {
+  Buffer inst = upload_vector(ctx, instances,
+                              VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT);
+  VkAccelerationStructureGeometryKHR geom{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_KHR};
+  geom.geometryType = VK_GEOMETRY_TYPE_INSTANCES_KHR;
+  geom.geometry.instances.sType = VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_INSTANCES_DATA_KHR;
+  geom.geometry.instances.arrayOfPointers = VK_FALSE;
+  geom.geometry.instances.data.deviceAddress = inst.address();
+  AccelerationStructure as = build(ctx, VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR, {geom}, {(uint32_t)instances.size()});
+  as.instance_buffer_ = std::move(inst);
+  return as;
+}
+
+}  // namespace rfpt::vk

@@ -1,0 +1,81 @@
+#pragma once
+// Instance, optional validation, device selection and the one compute queue.
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "vk/handle.h"
+
+namespace rfpt::vk {
+
+struct ContextOptions {
+  bool validation = false;
+  std::string device;  // "" = best; a number = index in enumeration order; otherwise a name substring
+  bool quiet = false;
+};
+
+// Extension entry points the loader does not export.
+struct Dispatch {
+  PFN_vkCreateAccelerationStructureKHR createAS = nullptr;
+  PFN_vkDestroyAccelerationStructureKHR destroyAS = nullptr;
+  PFN_vkGetAccelerationStructureBuildSizesKHR getASBuildSizes = nullptr;
+  PFN_vkCmdBuildAccelerationStructuresKHR cmdBuildAS = nullptr;
+  PFN_vkGetAccelerationStructureDeviceAddressKHR getASAddress = nullptr;
+};
+
+class Context {
+ public:
+  explicit Context(const ContextOptions& options);
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  VkInstance instance() const { return instance_; }
+  VkPhysicalDevice physical() const { return physical_; }
+  VkDevice device() const { return device_; }
+  VkQueue queue() const { return queue_; }
+  uint32_t queue_family() const { return queue_family_; }
+  const Dispatch& ext() const { return ext_; }
+  const VkPhysicalDeviceProperties& properties() const { return props_; }
+  std::string device_name() const { return props_.deviceName; }
+  std::string driver_name() const { return driver_name_; }
+  float timestamp_period_ns() const { return props_.limits.timestampPeriod; }
+  bool timestamps_supported() const { return timestamps_; }
+  uint32_t min_as_scratch_alignment() const { return as_scratch_alignment_; }
+  uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags wanted) const;
+
+  // Validation messages (warnings and errors) seen so far; tests require zero.
+  uint32_t validation_message_count() const { return validation_messages_.load(); }
+  bool validation_enabled() const { return validation_; }
+
+  void wait_idle() const;
+
+ private:
+  void create_instance(const ContextOptions& o);
+  void pick_device(const ContextOptions& o);
+  void create_device();
+  void destroy();
+
+  bool validation_ = false;
+  bool quiet_ = false;
+  VkInstance instance_ = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkQueue queue_ = VK_NULL_HANDLE;
+  uint32_t queue_family_ = 0;
+  VkPhysicalDeviceProperties props_{};
+  VkPhysicalDeviceMemoryProperties mem_props_{};
+  std::string driver_name_;
+  bool timestamps_ = false;
+  uint32_t as_scratch_alignment_ = 256;
+  Dispatch ext_;
+  std::atomic<uint32_t> validation_messages_{0};
+
+  static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT type,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                   void* user);
+};
+
+}  // namespace rfpt::vk

@@ -1,0 +1,124 @@
+#include "vk/pipeline.h"
+
+#include <map>
+
+#include "vk/shader_registry.h"
+
+namespace rfpt {
+const EmbeddedShader& find_shader(const std::string& name) {
+  for (size_t i = 0; i < kEmbeddedShaderCount; ++i)
+    if (name == kEmbeddedShaders[i].name) return kEmbeddedShaders[i];
+  throw std::runtime_error("internal error: shader '" + name + "' was not built");
+}
+}  // namespace rfpt
+
+namespace rfpt::vk {
+
+ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader, const std::vector<BindingDesc>& bindings,
+                                 uint32_t push_bytes)
+    : bindings_(bindings) {
+  VkDevice dev = ctx.device();
+  std::vector<VkDescriptorSetLayoutBinding> lb;
+  for (auto& b : bindings) lb.push_back({b.binding, b.type, b.count, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+  VkDescriptorSetLayoutCreateInfo dci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  dci.bindingCount = (uint32_t)lb.size();
+  dci.pBindings = lb.data();
+  VkDescriptorSetLayout dsl;
+  check(vkCreateDescriptorSetLayout(dev, &dci, nullptr, &dsl), "vkCreateDescriptorSetLayout");
+  set_layout_ = Unique<VkDescriptorSetLayout>(dsl, [dev](VkDescriptorSetLayout x) { vkDestroyDescriptorSetLayout(dev, x, nullptr); });
+
+  VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
+  VkPipelineLayoutCreateInfo pci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pci.setLayoutCount = 1;
+  pci.pSetLayouts = &dsl;
+  pci.pushConstantRangeCount = push_bytes ? 1 : 0;
+  pci.pPushConstantRanges = &range;
+  VkPipelineLayout pl;
+  check(vkCreatePipelineLayout(dev, &pci, nullptr, &pl), "vkCreatePipelineLayout");
+  layout_ = Unique<VkPipelineLayout>(pl, [dev](VkPipelineLayout x) { vkDestroyPipelineLayout(dev, x, nullptr); });
+
+  const EmbeddedShader& spv = find_shader(shader);
+  VkShaderModuleCreateInfo sci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  sci.codeSize = spv.word_count * 4;
+  sci.pCode = spv.words;
+  VkShaderModule mod;
+  check(vkCreateShaderModule(dev, &sci, nullptr, &mod), "vkCreateShaderModule");
+  Unique<VkShaderModule> module(mod, [dev](VkShaderModule x) { vkDestroyShaderModule(dev, x, nullptr); });
+
+  VkComputePipelineCreateInfo cci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  cci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  cci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  cci.stage.module = mod;
+  cci.stage.pName = "main";
+  cci.layout = pl;
+  VkPipeline p;
+  check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &cci, nullptr, &p), "vkCreateComputePipelines");
+  pipeline_ = Unique<VkPipeline>(p, [dev](VkPipeline x) { vkDestroyPipeline(dev, x, nullptr); });
+}
+
+DescriptorSet::DescriptorSet(const Context& ctx, const ComputePipeline& pipeline) : device_(ctx.device()) {
+  std::map<VkDescriptorType, uint32_t> counts;
+  for (auto& b : pipeline.bindings()) counts[b.type] += b.count;
+  std::vector<VkDescriptorPoolSize> sizes;
+  for (auto& [type, n] : counts) sizes.push_back({type, n});
+  VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pci.maxSets = 1;
+  pci.poolSizeCount = (uint32_t)sizes.size();
+  pci.pPoolSizes = sizes.data();
+  VkDescriptorPool pool;
+  VkDevice dev = device_;
+  check(vkCreateDescriptorPool(dev, &pci, nullptr, &pool), "vkCreateDescriptorPool");
+  pool_ = Unique<VkDescriptorPool>(pool, [dev](VkDescriptorPool x) { vkDestroyDescriptorPool(dev, x, nullptr); });
+  VkDescriptorSetLayout dsl = pipeline.set_layout();
+  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ai.descriptorPool = pool;
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &dsl;
+  check(vkAllocateDescriptorSets(dev, &ai, &set_), "vkAllocateDescriptorSets");
+}
+
+void DescriptorSet::buffer(uint32_t binding, const Buffer& b) {
+  VkDescriptorBufferInfo info{b.get(), 0, VK_WHOLE_SIZE};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = set_;
+  w.dstBinding = binding;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  w.pBufferInfo = &info;
+  vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
+}
+
+void DescriptorSet::images(uint32_t binding, const std::vector<VkDescriptorImageInfo>& infos) {
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = set_;
+  w.dstBinding = binding;
+  w.descriptorCount = (uint32_t)infos.size();
+  w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  w.pImageInfo = infos.data();
+  vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
+}
+
+void DescriptorSet::storage_image(uint32_t binding, VkImageView view) {
+  VkDescriptorImageInfo info{VK_NULL_HANDLE, view, VK_IMAGE_LAYOUT_GENERAL};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = set_;
+  w.dstBinding = binding;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+  w.pImageInfo = &info;
+  vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
+}
+
+void DescriptorSet::acceleration_structure(uint32_t binding, VkAccelerationStructureKHR as) {
+  VkWriteDescriptorSetAccelerationStructureKHR asw{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
+  asw.accelerationStructureCount = 1;
+  asw.pAccelerationStructures = &as;
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, &asw};
+  w.dstSet = set_;
+  w.dstBinding = binding;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+  vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
+}
+
+}  // namespace rfpt::vk

@@ -1,0 +1,48 @@
+#pragma once
+// A compute pipeline with its descriptor set layout, and descriptor sets for it.
+#include <string>
+#include <vector>
+
+#include "vk/resources.h"
+
+namespace rfpt::vk {
+
+struct BindingDesc {
+  uint32_t binding;
+  VkDescriptorType type;
+  uint32_t count = 1;
+};
+
+class ComputePipeline {
+ public:
+  ComputePipeline() = default;
+  ComputePipeline(const Context& ctx, const std::string& shader, const std::vector<BindingDesc>& bindings, uint32_t push_bytes);
+  VkPipeline get() const { return pipeline_; }
+  VkPipelineLayout layout() const { return layout_; }
+  VkDescriptorSetLayout set_layout() const { return set_layout_; }
+  const std::vector<BindingDesc>& bindings() const { return bindings_; }
+
+ private:
+  std::vector<BindingDesc> bindings_;
+  Unique<VkDescriptorSetLayout> set_layout_;
+  Unique<VkPipelineLayout> layout_;
+  Unique<VkPipeline> pipeline_;
+};
+
+class DescriptorSet {
+ public:
+  DescriptorSet() = default;
+  DescriptorSet(const Context& ctx, const ComputePipeline& pipeline);
+  VkDescriptorSet get() const { return set_; }
+  void buffer(uint32_t binding, const Buffer& b);
+  void images(uint32_t binding, const std::vector<VkDescriptorImageInfo>& infos);
+  void storage_image(uint32_t binding, VkImageView view);
+  void acceleration_structure(uint32_t binding, VkAccelerationStructureKHR as);
+
+ private:
+  VkDevice device_ = VK_NULL_HANDLE;
+  Unique<VkDescriptorPool> pool_;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+};
+
+}  // namespace rfpt::vk

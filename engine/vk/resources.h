@@ -1,0 +1,62 @@
+#pragma once
+// Buffers, images and one-shot command submission.
+#include <cstring>
+#include <functional>
+#include <vector>
+
+#include "vk/context.h"
+
+namespace rfpt::vk {
+
+class Buffer {
+ public:
+  Buffer() = default;
+  // host_visible buffers stay mapped; device-local ones are filled through a staging copy.
+  Buffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible);
+  VkBuffer get() const { return buffer_; }
+  VkDeviceSize size() const { return size_; }
+  VkDeviceAddress address() const { return address_; }
+  void* mapped() const { return mapped_; }
+  explicit operator bool() const { return bool(buffer_); }
+
+ private:
+  Unique<VkBuffer> buffer_;
+  Unique<VkDeviceMemory> memory_;
+  VkDeviceSize size_ = 0;
+  VkDeviceAddress address_ = 0;
+  void* mapped_ = nullptr;
+};
+
+// Records into a fresh command buffer, submits, waits.
+void submit_now(const Context& ctx, const std::function<void(VkCommandBuffer)>& record);
+
+// Device-local buffer initialised with data (through a staging buffer). size may exceed bytes.size().
+Buffer upload_buffer(const Context& ctx, const void* data, VkDeviceSize bytes, VkBufferUsageFlags usage);
+template <typename T>
+Buffer upload_vector(const Context& ctx, const std::vector<T>& v, VkBufferUsageFlags usage) {
+  T dummy{};
+  if (v.empty()) return upload_buffer(ctx, &dummy, sizeof(T), usage);
+  return upload_buffer(ctx, v.data(), v.size() * sizeof(T), usage);
+}
+
+void download_buffer(const Context& ctx, const Buffer& src, void* dst, VkDeviceSize bytes);
+
+class Texture {
+ public:
+  Texture() = default;
+  // RGBA8 texels; srgb selects an sRGB view so sampling returns linear values.
+  Texture(const Context& ctx, uint32_t width, uint32_t height, const uint8_t* rgba8, bool srgb);
+  VkImageView view() const { return view_; }
+
+ private:
+  Unique<VkImage> image_;
+  Unique<VkDeviceMemory> memory_;
+  Unique<VkImageView> view_;
+};
+
+Unique<VkSampler> make_sampler(const Context& ctx, bool repeat_u, bool repeat_v);
+
+void buffer_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access,
+                    VkPipelineStageFlags dst, VkAccessFlags dst_access);
+
+}  // namespace rfpt::vk

@@ -1,0 +1,28 @@
+#pragma once
+// GPU timestamp queries around named passes of one command buffer.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "vk/context.h"
+
+namespace rfpt::vk {
+
+class GpuTimer {
+ public:
+  GpuTimer(const Context& ctx, uint32_t max_passes = 16);
+  void reset(VkCommandBuffer cmd);
+  void begin(VkCommandBuffer cmd, const std::string& pass);
+  void end(VkCommandBuffer cmd, const std::string& pass);
+  // After the command buffer completed: adds each pass's milliseconds into totals.
+  void collect(std::map<std::string, double>& totals_ms);
+
+ private:
+  const Context& ctx_;
+  Unique<VkQueryPool> pool_;
+  uint32_t max_queries_;
+  uint32_t used_ = 0;
+  std::vector<std::pair<std::string, uint32_t>> spans_;  // pass, first query
+};
+
+}  // namespace rfpt::vk

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Installs rfpt's build and runtime dependencies on Debian 12 (bookworm). Idempotent.
+# lavapipe gains VK_KHR_ray_query only in Mesa >= 24.1, so mesa-vulkan-drivers comes from
+# bookworm-backports (bookworm's own Mesa 22.3 has no ray queries).
+set -euo pipefail
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+
+PKGS=(libvulkan-dev vulkan-validationlayers vulkan-tools glslang-tools libglm-dev libglfw3-dev
+      libtinygltf-dev libopenexr-dev libstb-dev googletest cmake ninja-build g++ pkg-config
+      xvfb xauth python3-numpy)
+
+have_backports() {
+  grep -rqs "bookworm-backports" /etc/apt/sources.list /etc/apt/sources.list.d/ 2>/dev/null
+}
+
+mesa_ok() {
+  local v
+  v=$(dpkg-query -W -f='${Version}' mesa-vulkan-drivers 2>/dev/null || true)
+  [ -n "$v" ] && dpkg --compare-versions "$v" ge 24.1
+}
+
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -gt 0 ] || ! mesa_ok; then
+  if ! have_backports; then
+    echo "install-deps: adding bookworm-backports (Mesa >= 24.1 for lavapipe ray queries)"
+    echo "deb http://deb.debian.org/debian bookworm-backports main" | \
+      $SUDO tee /etc/apt/sources.list.d/bookworm-backports.list >/dev/null
+  fi
+  $SUDO apt-get update -qq -o Dir::Etc::sourcelist=/dev/null 2>/dev/null || true
+  $SUDO apt-get update -qq || $SUDO apt-get update -qq -o APT::Get::List-Cleanup=0 || true
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "install-deps: installing ${missing[*]}"
+    $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+  if ! mesa_ok; then
+    echo "install-deps: installing mesa-vulkan-drivers from bookworm-backports"
+    $SUDO apt-get install -y -qq --no-install-recommends -t bookworm-backports mesa-vulkan-drivers
+  fi
+fi
+
+if ! mesa_ok; then
+  echo "install-deps: error: mesa-vulkan-drivers >= 24.1 is not installed; lavapipe has no VK_KHR_ray_query" >&2
+  exit 1
+fi
+echo "install-deps: dependencies present (mesa-vulkan-drivers $(dpkg-query -W -f='${Version}' mesa-vulkan-drivers))"

@@ -1,0 +1,145 @@
+// One header for C++ and GLSL: every GPU-visible struct, binding and workgroup size lives here so
+// host and device cannot drift. Layouts are std430 with vec4-aligned members only; the C++ side
+// static_asserts the sizes.
+#ifndef RFPT_SHARED_H
+#define RFPT_SHARED_H
+
+#ifdef __cplusplus
+#include <cstdint>
+#include <glm/glm.hpp>
+namespace rfpt::gpu {
+using vec2 = glm::vec2;
+using vec4 = glm::vec4;
+using uvec4 = glm::uvec4;
+using uint = uint32_t;
+#endif
+
+#define RFPT_WORKGROUP_X 8
+#define RFPT_WORKGROUP_Y 8
+#define RFPT_TEST_WORKGROUP 64
+
+// Descriptor set 0 of the path tracing pass.
+#define RFPT_BINDING_TLAS 0
+#define RFPT_BINDING_VERTICES 1
+#define RFPT_BINDING_INDICES 2
+#define RFPT_BINDING_GEOMETRIES 3
+#define RFPT_BINDING_MATERIALS 4
+#define RFPT_BINDING_EMITTERS 5
+#define RFPT_BINDING_ACCUM 6
+#define RFPT_BINDING_COUNTERS 7
+#define RFPT_BINDING_TEXTURES 8
+
+#define RFPT_NO_TEXTURE (-1)
+#define RFPT_NO_EMITTER 0xffffffffu
+
+#define RFPT_ALPHA_OPAQUE 0u
+#define RFPT_ALPHA_MASK 1u
+#define RFPT_ALPHA_BLEND 2u
+
+// Interleaved vertex; position.xyz is also the BLAS build input (stride sizeof(Vertex)).
+struct Vertex {
+  vec4 position_u;  // xyz position (object space), w texcoord u
+  vec4 normal_v;    // xyz normal (object space), w texcoord v
+  vec4 tangent;     // xyz tangent, w bitangent sign; w == 0 means "derive from texcoords"
+};
+
+// One entry per (instance, primitive): instance custom index + geometry index selects it.
+struct GeometryInfo {
+  uint first_index;     // into the index buffer
+  uint vertex_offset;   // added to every index
+  uint material;
+  uint emitter_offset;  // first EmissiveTriangle of this instance's primitive, or RFPT_NO_EMITTER
+};
+
+struct Material {
+  vec4 base_color;      // linear RGBA factor
+  vec4 emission;        // rgb = emissiveFactor * emissive_strength
+  vec4 specular;        // rgb = KHR_materials_specular specularColorFactor, w = specularFactor
+  float metallic;
+  float roughness;
+  float normal_scale;
+  float alpha_cutoff;
+  int base_color_tex;
+  int metallic_roughness_tex;
+  int normal_tex;
+  int emissive_tex;
+  uint alpha_mode;
+  uint double_sided;
+  uint pad0;
+  uint pad1;
+};
+
+// A world-space emissive triangle for next-event estimation, chosen in proportion to its power.
+struct EmissiveTriangle {
+  vec4 p0;          // xyz, w = area
+  vec4 p1;          // xyz, w = probability of choosing this triangle
+  vec4 p2;          // xyz, w = cumulative probability up to and including this triangle
+  vec4 uv01;        // texcoords of p0 (xy) and p1 (zw)
+  vec4 uv2;         // texcoords of p2 (xy); z = material (as float bits), w = geometric-normal sign
+};
+
+// Per-pixel accumulation. sum/compensation are a Kahan pair so the mean stays accurate past 10^6
+// samples; sum_sq feeds the per-pixel variance estimate. count is the number of valid samples.
+struct AccumPixel {
+  vec4 sum;        // rgb sum, w = valid sample count
+  vec4 comp;       // Kahan compensation of sum
+  vec4 sum_sq;     // rgb sum of squares
+};
+
+struct Counters {
+  uint dropped_samples;  // NaN/Inf samples dropped, never accumulated
+  uint rays;             // rays traced (primary, bounce and shadow)
+  uint pad0;
+  uint pad1;
+};
+
+struct FrameConstants {
+  vec4 camera_position;  // xyz, w = unused
+  vec4 camera_right;     // scaled by tan(fov/2) * aspect
+  vec4 camera_up;        // scaled by tan(fov/2)
+  vec4 camera_forward;
+  uint width;
+  uint height;
+  uint frame_index;      // samples already accumulated (0 on the first)
+  uint seed;
+  uint emitter_count;
+  uint max_depth;
+  uint rr_start_depth;
+  uint flags;
+};
+
+// Test pass: evaluates the BSDF code of the path tracer in isolation.
+#define RFPT_BSDF_TEST_BINDING_OUT 0
+struct BsdfTestConstants {
+  vec4 wo;               // xyz outgoing direction in the local frame (z = normal)
+  vec4 base_color;
+  vec4 specular;         // rgb specularColor, w specularFactor
+  float metallic;
+  float roughness;
+  uint sample_count;     // samples per invocation
+  uint seed;
+  uint mode;             // 0: sample, 1: eval+pdf at given directions
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+struct BsdfTestRecord {
+  vec4 wi_pdf;           // sampled direction (xyz) and the pdf reported by sample()
+  vec4 weight_pdf;       // rgb f*cos/pdf reported by sample(), w = pdf() evaluated at wi
+  vec4 f_eval;           // rgb eval() at wi (with cosine), w = 1 if the sample is valid
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(Vertex) == 48);
+static_assert(sizeof(GeometryInfo) == 16);
+static_assert(sizeof(Material) == 96);
+static_assert(sizeof(EmissiveTriangle) == 80);
+static_assert(sizeof(AccumPixel) == 48);
+static_assert(sizeof(Counters) == 16);
+static_assert(sizeof(FrameConstants) == 96);
+static_assert(sizeof(FrameConstants) <= 128, "push constant limit");
+static_assert(sizeof(BsdfTestConstants) <= 128, "push constant limit");
+static_assert(sizeof(BsdfTestRecord) == 48);
+}  // namespace rfpt::gpu
+#endif
+#endif

@@ -1,0 +1,412 @@
+#!/usr/bin/env python3
+"""Write the self-authored glTF 2.0 test scenes of rfpt into assets/.
+
+Only the Python standard library and numpy are used.  Every scene is a
+single .gltf file with one base64 data-URI buffer (little-endian).
+
+  assets/cornell.gltf   Cornell box in the convention of Mitsuba 3's
+                        mi.cornell_box() (numbers copied from Mitsuba 3.x,
+                        see assets/README.md)
+  assets/furnace.gltf   white-furnace test: albedo-0.5 Lambertian icosphere
+                        inside an inward-facing emitter of radiance 1
+
+Usage:  python3 tools/make_assets.py [--out-dir assets]
+
+Conventions (glTF 2.0): right-handed, +y up, cameras look along their local
+-z axis, counter-clockwise (CCW) winding is the front face.  All materials are
+purely Lambertian: metallicFactor 0, roughnessFactor 1 and
+KHR_materials_specular.specularFactor 0.  Emission radiance is
+emissiveFactor * KHR_materials_emissive_strength.emissiveStrength.
+"""
+
+import argparse
+import base64
+import json
+import math
+import os
+import struct
+
+import numpy as np
+
+# glTF constants
+FLOAT = 5126
+UNSIGNED_SHORT = 5123
+UNSIGNED_INT = 5125
+ARRAY_BUFFER = 34962
+ELEMENT_ARRAY_BUFFER = 34963
+TRIANGLES = 4
+
+EXTENSIONS = ["KHR_materials_specular", "KHR_materials_emissive_strength"]
+
+# ---------------------------------------------------------------------------
+# Numbers copied from the Python function mitsuba.cornell_box() of Mitsuba 3
+# (checked against mitsuba 3.9.1 from PyPI).
+# ---------------------------------------------------------------------------
+CORNELL_WHITE = (0.885809, 0.698859, 0.666422)
+CORNELL_RED = (0.570068, 0.0430135, 0.0443706)
+CORNELL_GREEN = (0.105421, 0.37798, 0.076425)
+CORNELL_LIGHT_RADIANCE = (18.387, 13.9873, 6.75357)
+CORNELL_CAMERA_POS = (0.0, 0.0, 3.9)
+# mi.cornell_box() uses fov 39.3077 deg with fov_axis 'smaller'; for the square
+# images used here that is the full vertical field of view = glTF yfov.
+# (A yfov of 19.5 deg -- roughly the HALF angle -- would show neither side
+# wall nor the light, so the full angle is used.)
+CORNELL_YFOV_DEG = 39.3077
+CORNELL_LIGHT_HALF = 0.23      # square light, half-size 0.23 (Mitsuba: 0.23 x 0.19)
+CORNELL_LIGHT_CENTER = (0.0, 0.99, 0.01)
+
+FURNACE_CAMERA_POS = (0.0, 0.0, 4.0)
+FURNACE_YFOV_DEG = 40.0
+FURNACE_ENCLOSURE_HALF = 5.0
+FURNACE_ALBEDO = 0.5
+ICOSPHERE_LEVEL = 3
+
+
+# ---------------------------------------------------------------------------
+# small math helpers
+# ---------------------------------------------------------------------------
+def quat_axis_angle(axis, deg):
+    """Unit quaternion [x, y, z, w] (glTF order) for a right-handed rotation."""
+    a = np.asarray(axis, dtype=np.float64)
+    a = a / np.linalg.norm(a)
+    h = math.radians(deg) * 0.5
+    s = math.sin(h)
+    return [_clean(a[0] * s), _clean(a[1] * s), _clean(a[2] * s), _clean(math.cos(h))]
+
+
+def _clean(v):
+    """Snap round-off (|v| < 1e-12, incl. -0.0) to 0.0 for tidy JSON."""
+    return 0.0 if abs(v) < 1e-12 else float(v)
+
+
+def mat_translate(t):
+    m = np.eye(4)
+    m[:3, 3] = t
+    return m
+
+
+def mat_scale(s):
+    return np.diag([s[0], s[1], s[2], 1.0])
+
+
+def mat_rotate(axis, deg):
+    a = np.asarray(axis, dtype=np.float64)
+    a = a / np.linalg.norm(a)
+    c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+    x, y, z = a
+    r = np.array([
+        [c + x * x * (1 - c), x * y * (1 - c) - z * s, x * z * (1 - c) + y * s],
+        [y * x * (1 - c) + z * s, c + y * y * (1 - c), y * z * (1 - c) - x * s],
+        [z * x * (1 - c) - y * s, z * y * (1 - c) + x * s, c + z * z * (1 - c)],
+    ])
+    m = np.eye(4)
+    m[:3, :3] = r
+    return m
+
+
+def gltf_matrix(m):
+    """4x4 numpy matrix -> glTF column-major list of 16 floats."""
+    return [_clean(v) for v in np.asarray(m, dtype=np.float64).T.reshape(-1)]
+
+
+# ---------------------------------------------------------------------------
+# geometry
+# ---------------------------------------------------------------------------
+def quad(center, u, v):
+    """Quad c +- u +- v; front (CCW) side faces along cross(u, v)."""
+    c, u, v = (np.asarray(x, dtype=np.float64) for x in (center, u, v))
+    n = np.cross(u, v)
+    n /= np.linalg.norm(n)
+    pos = np.array([c - u - v, c + u - v, c + u + v, c - u + v])
+    nrm = np.tile(n, (4, 1))
+    idx = np.array([0, 1, 2, 0, 2, 3])
+    return pos, nrm, idx
+
+
+def merge(parts):
+    pos, nrm, idx, base = [], [], [], 0
+    for p, n, i in parts:
+        pos.append(p)
+        nrm.append(n)
+        idx.append(i + base)
+        base += len(p)
+    return np.concatenate(pos), np.concatenate(nrm), np.concatenate(idx)
+
+
+def unit_quad():
+    """[-1,1]^2 in the z=0 plane, front face +z."""
+    return quad((0, 0, 0), (1, 0, 0), (0, 1, 0))
+
+
+def cube(half=1.0, inward=False):
+    """Axis-aligned cube [-h,h]^3, 24 vertices, flat normals."""
+    h = float(half)
+    faces = []
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            n = np.zeros(3)
+            n[axis] = sign
+            a = np.zeros(3)
+            a[(axis + 1) % 3] = h
+            b = np.zeros(3)
+            b[(axis + 2) % 3] = h
+            # cross(a, b) is +axis; flip b so that cross points along the
+            # wanted front direction (outward: sign*axis, inward: -sign*axis)
+            front = -sign if inward else sign
+            if front < 0:
+                b = -b
+            faces.append(quad(n * h, a, b))
+    return merge(faces)
+
+
+def icosphere(level):
+    t = (1.0 + math.sqrt(5.0)) / 2.0
+    verts = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0),
+             (0, -1, t), (0, 1, t), (0, -1, -t), (0, 1, -t),
+             (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
+    verts = [np.array(v, dtype=np.float64) / np.linalg.norm(v) for v in verts]
+    faces = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11),
+             (1, 5, 9), (5, 11, 4), (11, 10, 2), (10, 7, 6), (7, 1, 8),
+             (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9),
+             (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    for _ in range(level):
+        cache = {}
+
+        def mid(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in cache:
+                m = verts[a] + verts[b]
+                verts.append(m / np.linalg.norm(m))
+                cache[key] = len(verts) - 1
+            return cache[key]
+
+        nf = []
+        for a, b, c in faces:
+            ab, bc, ca = mid(a, b), mid(b, c), mid(c, a)
+            nf += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+        faces = nf
+    pos = np.array(verts)
+    idx = np.array(faces, dtype=np.int64)
+    # enforce outward CCW winding
+    p0, p1, p2 = pos[idx[:, 0]], pos[idx[:, 1]], pos[idx[:, 2]]
+    outward = np.einsum("ij,ij->i", np.cross(p1 - p0, p2 - p0), p0 + p1 + p2) > 0
+    idx[~outward] = idx[~outward][:, ::-1]
+    return pos, idx.reshape(-1)
+
+
+# ---------------------------------------------------------------------------
+# glTF writer
+# ---------------------------------------------------------------------------
+class GltfBuilder:
+    def __init__(self):
+        self.blob = bytearray()
+        self.doc = {
+            "asset": {"version": "2.0", "generator": "rfpt tools/make_assets.py",
+                      "copyright": "CC0-1.0 (self-authored test asset)"},
+            "extensionsUsed": list(EXTENSIONS),
+            "scene": 0,
+            "scenes": [],
+            "nodes": [],
+            "meshes": [],
+            "materials": [],
+            "cameras": [],
+            "accessors": [],
+            "bufferViews": [],
+            "buffers": [],
+        }
+
+    def _view(self, data, target):
+        while len(self.blob) % 4:
+            self.blob.append(0)
+        off = len(self.blob)
+        self.blob += data
+        self.doc["bufferViews"].append({"buffer": 0, "byteOffset": off,
+                                        "byteLength": len(data), "target": target})
+        return len(self.doc["bufferViews"]) - 1
+
+    def _accessor(self, acc):
+        self.doc["accessors"].append(acc)
+        return len(self.doc["accessors"]) - 1
+
+    def vec3(self, arr, with_minmax):
+        a = np.ascontiguousarray(arr, dtype="<f4")
+        view = self._view(a.tobytes(), ARRAY_BUFFER)
+        acc = {"bufferView": view, "componentType": FLOAT, "count": int(a.shape[0]),
+               "type": "VEC3"}
+        if with_minmax:
+            acc["min"] = [float(x) for x in a.min(axis=0)]
+            acc["max"] = [float(x) for x in a.max(axis=0)]
+        return self._accessor(acc)
+
+    def indices(self, idx, ctype):
+        dt = "<u2" if ctype == UNSIGNED_SHORT else "<u4"
+        a = np.ascontiguousarray(idx, dtype=dt)
+        view = self._view(a.tobytes(), ELEMENT_ARRAY_BUFFER)
+        return self._accessor({"bufferView": view, "componentType": ctype,
+                               "count": int(a.shape[0]), "type": "SCALAR",
+                               "min": [int(a.min())], "max": [int(a.max())]})
+
+    def geometry(self, pos, nrm, idx, ctype):
+        """Returns primitive attribute dict + indices accessor (shareable)."""
+        attrs = {"POSITION": self.vec3(pos, True)}
+        if nrm is not None:
+            attrs["NORMAL"] = self.vec3(nrm, False)
+        return attrs, self.indices(idx, ctype)
+
+    def material(self, name, base, emissive_radiance=None):
+        mat = {
+            "name": name,
+            "pbrMetallicRoughness": {
+                "baseColorFactor": [float(base[0]), float(base[1]), float(base[2]), 1.0],
+                "metallicFactor": 0.0,
+                "roughnessFactor": 1.0,
+            },
+            "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}},
+        }
+        if emissive_radiance is not None:
+            m = max(emissive_radiance)
+            mat["emissiveFactor"] = [float(c / m) for c in emissive_radiance]
+            mat["extensions"]["KHR_materials_emissive_strength"] = {
+                "emissiveStrength": float(m)}
+        self.doc["materials"].append(mat)
+        return len(self.doc["materials"]) - 1
+
+    def mesh(self, name, geom, material):
+        attrs, ind = geom
+        self.doc["meshes"].append({"name": name, "primitives": [
+            {"attributes": dict(attrs), "indices": ind, "material": material,
+             "mode": TRIANGLES}]})
+        return len(self.doc["meshes"]) - 1
+
+    def node(self, **kw):
+        self.doc["nodes"].append({k: v for k, v in kw.items() if v is not None})
+        return len(self.doc["nodes"]) - 1
+
+    def camera(self, name, yfov_deg, znear=0.01):
+        self.doc["cameras"].append({"name": name, "type": "perspective",
+                                    "perspective": {"yfov": math.radians(yfov_deg),
+                                                    "znear": znear}})
+        return len(self.doc["cameras"]) - 1
+
+    def finish(self, children):
+        root = self.node(name="root", children=children)
+        self.doc["scenes"].append({"name": "scene", "nodes": [root]})
+        while len(self.blob) % 4:
+            self.blob.append(0)
+        uri = "data:application/octet-stream;base64," + base64.b64encode(bytes(self.blob)).decode()
+        self.doc["buffers"].append({"byteLength": len(self.blob), "uri": uri})
+        return self.doc
+
+
+# ---------------------------------------------------------------------------
+# scenes
+# ---------------------------------------------------------------------------
+def build_cornell():
+    g = GltfBuilder()
+    white = g.material("white", CORNELL_WHITE)
+    red = g.material("red", CORNELL_RED)
+    green = g.material("green", CORNELL_GREEN)
+    light = g.material("light", (0.0, 0.0, 0.0), CORNELL_LIGHT_RADIANCE)
+
+    q = unit_quad()                       # [-1,1]^2, z = 0, front +z
+    quad_geom = g.geometry(*q, UNSIGNED_SHORT)
+    box_geom = g.geometry(*cube(1.0), UNSIGNED_SHORT)   # outward cube [-1,1]^3
+
+    # The white quad mesh is instanced by three nodes (floor, ceiling, back),
+    # the white cube mesh by two nodes (small box, large box).
+    m_white_quad = g.mesh("white_quad", quad_geom, white)
+    m_red_quad = g.mesh("red_quad", quad_geom, red)
+    m_green_quad = g.mesh("green_quad", quad_geom, green)
+    m_light = g.mesh("light_quad", quad_geom, light)
+    m_box = g.mesh("white_box", box_geom, white)
+
+    kids = []
+    # walls: TRS nodes, same transforms as mi.cornell_box() rectangles
+    kids.append(g.node(name="floor", mesh=m_white_quad, translation=[0.0, -1.0, 0.0],
+                       rotation=quat_axis_angle((1, 0, 0), -90)))
+    kids.append(g.node(name="ceiling", mesh=m_white_quad, translation=[0.0, 1.0, 0.0],
+                       rotation=quat_axis_angle((1, 0, 0), 90)))
+    kids.append(g.node(name="back_wall", mesh=m_white_quad, translation=[0.0, 0.0, -1.0]))
+    kids.append(g.node(name="green_wall", mesh=m_green_quad, translation=[1.0, 0.0, 0.0],
+                       rotation=quat_axis_angle((0, 1, 0), -90)))
+    kids.append(g.node(name="red_wall", mesh=m_red_quad, translation=[-1.0, 0.0, 0.0],
+                       rotation=quat_axis_angle((0, 1, 0), 90)))
+    # light: matrix node. Rx(+90) turns the +z front face to -y (down).
+    lm = (mat_translate(CORNELL_LIGHT_CENTER) @ mat_rotate((1, 0, 0), 90)
+          @ mat_scale((CORNELL_LIGHT_HALF, CORNELL_LIGHT_HALF, 1.0)))
+    kids.append(g.node(name="light", mesh=m_light, matrix=gltf_matrix(lm)))
+    # small box: TRS (uniform scale)
+    kids.append(g.node(name="small_box", mesh=m_box, translation=[0.335, -0.7, 0.38],
+                       rotation=quat_axis_angle((0, 1, 0), -17), scale=[0.3, 0.3, 0.3]))
+    # large box: matrix (rotation + non-uniform scale -> normals need inverse transpose)
+    bm = (mat_translate((-0.33, -0.4, -0.28)) @ mat_rotate((0, 1, 0), 18.25)
+          @ mat_scale((0.3, 0.61, 0.3)))
+    kids.append(g.node(name="large_box", mesh=m_box, matrix=gltf_matrix(bm)))
+    cam = g.camera("camera", CORNELL_YFOV_DEG)
+    kids.append(g.node(name="camera", camera=cam, translation=list(CORNELL_CAMERA_POS)))
+    return g.finish(kids)
+
+
+def build_furnace():
+    g = GltfBuilder()
+    enclosure = g.material("enclosure_emitter", (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    grey = g.material("grey_albedo_0.5", (FURNACE_ALBEDO,) * 3)
+    enc_geom = g.geometry(*cube(FURNACE_ENCLOSURE_HALF, inward=True), UNSIGNED_SHORT)
+    spos, sidx = icosphere(ICOSPHERE_LEVEL)
+    sph_geom = g.geometry(spos, None, sidx, UNSIGNED_INT)   # no NORMAL on purpose
+    m_enc = g.mesh("enclosure", enc_geom, enclosure)
+    m_sph = g.mesh("icosphere_l3", sph_geom, grey)
+    kids = [g.node(name="enclosure", mesh=m_enc),
+            g.node(name="sphere", mesh=m_sph, matrix=gltf_matrix(np.eye(4)))]
+    cam = g.camera("camera", FURNACE_YFOV_DEG)
+    kids.append(g.node(name="camera", camera=cam, translation=list(FURNACE_CAMERA_POS)))
+    return g.finish(kids)
+
+
+def check(doc):
+    """Self-test: every triangle's CCW normal agrees with the NORMAL attribute."""
+    blob = base64.b64decode(doc["buffers"][0]["uri"].split(",", 1)[1])
+
+    def read(ai):
+        a = doc["accessors"][ai]
+        v = doc["bufferViews"][a["bufferView"]]
+        dt = {FLOAT: "<f4", UNSIGNED_SHORT: "<u2", UNSIGNED_INT: "<u4"}[a["componentType"]]
+        n = {"SCALAR": 1, "VEC3": 3}[a["type"]]
+        arr = np.frombuffer(blob, dtype=dt, count=a["count"] * n, offset=v["byteOffset"])
+        return arr.reshape(a["count"], n) if n > 1 else arr
+    for m in doc["meshes"]:
+        for p in m["primitives"]:
+            pos = read(p["attributes"]["POSITION"]).astype(np.float64)
+            idx = read(p["indices"]).reshape(-1, 3)
+            fn = np.cross(pos[idx[:, 1]] - pos[idx[:, 0]], pos[idx[:, 2]] - pos[idx[:, 0]])
+            assert np.all(np.linalg.norm(fn, axis=1) > 0), m["name"]
+            if "NORMAL" in p["attributes"]:
+                nrm = read(p["attributes"]["NORMAL"])
+                assert np.all(np.einsum("ij,ij->i", fn, nrm[idx[:, 0]]) > 0), m["name"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap.add_argument("--out-dir", default=os.path.join(here, "..", "assets"))
+    args = ap.parse_args()
+    os.makedirs(args.out_dir, exist_ok=True)
+    for name, fn in (("cornell.gltf", build_cornell), ("furnace.gltf", build_furnace)):
+        doc = fn()
+        check(doc)
+        path = os.path.join(args.out_dir, name)
+        with open(path, "w", encoding="utf-8") as f:
+            json.dump(doc, f, indent=1)
+            f.write("\n")
+        ntri = 0
+        for m in doc["meshes"]:
+            for p in m["primitives"]:
+                ntri += doc["accessors"][p["indices"]]["count"] // 3
+        print(f"wrote {os.path.normpath(path)}: {len(doc['nodes'])} nodes, "
+              f"{len(doc['meshes'])} meshes ({ntri} triangles in mesh data), "
+              f"{doc['buffers'][0]['byteLength']} buffer bytes")
+
+
+if __name__ == "__main__":
+    assert struct.pack("<I", 1) == np.array([1], dtype="<u4").tobytes()
+    main()
