@@ -108,8 +108,9 @@ struct FrameConstants {
   uint flags;
 };
 
-// Test pass: evaluates the BSDF code of the path tracer in isolation.
-#define RFPT_BSDF_TEST_BINDING_OUT 0
+// Test passes: run the path tracer's own shader code in isolation (tests/).
+#define RFPT_TEST_BINDING_OUT 0
+#define RFPT_TEST_BINDING_IN 1
 struct BsdfTestConstants {
   vec4 wo;               // xyz outgoing direction in the local frame (z = normal)
   vec4 base_color;
@@ -118,15 +119,22 @@ struct BsdfTestConstants {
   float roughness;
   uint sample_count;     // samples per invocation
   uint seed;
-  uint mode;             // 0: sample, 1: eval+pdf at given directions
+  uint mode;             // 0: sample, 1: eval+pdf at the input directions
+  uint count;            // records to write
   uint pad0;
   uint pad1;
-  uint pad2;
 };
 struct BsdfTestRecord {
   vec4 wi_pdf;           // sampled direction (xyz) and the pdf reported by sample()
   vec4 weight_pdf;       // rgb f*cos/pdf reported by sample(), w = pdf() evaluated at wi
   vec4 f_eval;           // rgb eval() at wi (with cosine), w = 1 if the sample is valid
+};
+
+struct AccumTestConstants {
+  uint sample_count;     // values fed to the running mean per invocation
+  uint seed;
+  uint count;            // invocations
+  uint pad0;
 };
 
 #ifdef __cplusplus

@@ -28,13 +28,14 @@ BsdfParams make_bsdf(vec3 base_color, float metallic, float roughness, vec3 spec
   return p;
 }
 
-float ggx_d(float noh, float a2) {
-  float d = noh * noh * (a2 - 1.0) + 1.0;
+// Both take local unit vectors and use x^2 + y^2 for sin^2: 1 - cos^2 cancels catastrophically
+// in float near the normal, which for small alpha puts percent-level errors into D at its peak.
+float ggx_d(vec3 h, float a2) {
+  float d = dot(h.xy, h.xy) + h.z * h.z * a2;
   return a2 / (PI * d * d);
 }
-float smith_lambda(float cos_theta, float a2) {
-  float c2 = cos_theta * cos_theta;
-  return 0.5 * (sqrt(1.0 + a2 * max(1.0 - c2, 0.0) / c2) - 1.0);
+float smith_lambda(vec3 w, float a2) {
+  return 0.5 * (sqrt(1.0 + a2 * dot(w.xy, w.xy) / (w.z * w.z)) - 1.0);
 }
 vec3 schlick(vec3 f0, float cos_theta) {
   float m = clamp(1.0 - cos_theta, 0.0, 1.0);
@@ -58,8 +59,8 @@ vec3 bsdf_eval(BsdfParams p, vec3 wo, vec3 wi) {
   vec3 h = normalize(wo + wi);
   float voh = clamp(dot(wo, h), 0.0, 1.0);
   float a2 = p.alpha * p.alpha;
-  float d = ggx_d(h.z, a2);
-  float g2 = 1.0 / (1.0 + smith_lambda(wo.z, a2) + smith_lambda(wi.z, a2));
+  float d = ggx_d(h, a2);
+  float g2 = 1.0 / (1.0 + smith_lambda(wo, a2) + smith_lambda(wi, a2));
   float spec = d * g2 / (4.0 * wo.z * wi.z);
   vec3 fr = schlick(dielectric_f0(p), voh);
   vec3 dielectric = (1.0 - p.specular * max3(fr)) * p.base_color * INV_PI + p.specular * fr * spec;
@@ -71,8 +72,8 @@ vec3 bsdf_eval(BsdfParams p, vec3 wo, vec3 wi) {
 float ggx_reflection_pdf(BsdfParams p, vec3 wo, vec3 wi) {
   vec3 h = normalize(wo + wi);
   float a2 = p.alpha * p.alpha;
-  float g1 = 1.0 / (1.0 + smith_lambda(wo.z, a2));
-  return ggx_d(h.z, a2) * g1 / (4.0 * wo.z);
+  float g1 = 1.0 / (1.0 + smith_lambda(wo, a2));
+  return ggx_d(h, a2) * g1 / (4.0 * wo.z);
 }
 
 float bsdf_pdf(BsdfParams p, vec3 wo, vec3 wi) {

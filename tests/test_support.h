@@ -1,0 +1,25 @@
+#pragma once
+// Shared test helpers: a validated Vulkan context per test (any validation message fails the
+// test), paths, and small statistics.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+
+#include "vk/context.h"
+
+namespace rfpt::test {
+
+// Test fixture for GPU tests: validation layers always on; TearDown fails on any message.
+class GpuTest : public ::testing::Test {
+ protected:
+  void SetUp() override;
+  void TearDown() override;
+  vk::Context& ctx() { return *ctx_; }
+  std::unique_ptr<vk::Context> ctx_;
+};
+
+std::string source_path(const std::string& relative);  // inside the repository
+std::string output_path(const std::string& name);       // build/test_output/NAME
+
+}  // namespace rfpt::test
