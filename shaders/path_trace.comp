@@ -25,6 +25,7 @@ void main() {
 
   PathResult r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, rng);
   vec3 L = r.direct + r.weight0 * r.incident;
+  if ((fc.flags & RFPT_FLAG_INJECT_NAN) != 0u && index == 0u) L.x = uintBitsToFloat(0x7fc00000u);
   atomicAdd(counters.rays, r.rays);
   if (r.invalid || !is_finite(L)) {
     atomicAdd(counters.dropped_samples, 1u);

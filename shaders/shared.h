@@ -32,6 +32,9 @@ using uint = uint32_t;
 #define RFPT_NO_TEXTURE (-1)
 #define RFPT_NO_EMITTER 0xffffffffu
 
+// FrameConstants::flags
+#define RFPT_FLAG_INJECT_NAN 1u  // tests: pixel 0 produces a NaN sample every frame
+
 #define RFPT_ALPHA_OPAQUE 0u
 #define RFPT_ALPHA_MASK 1u
 #define RFPT_ALPHA_BLEND 2u

@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 namespace rfpt::test {
@@ -16,6 +18,30 @@ void GpuTest::TearDown() {
   ctx_->wait_idle();
   EXPECT_EQ(ctx_->validation_message_count(), 0u) << "Vulkan validation reported messages (see stderr)";
   ctx_.reset();
+}
+
+FrameImage render_scene(const vk::Context& ctx, const std::string& source, const RenderSettings& settings, uint32_t spp,
+                        const LoadOptions& options, RenderStats* stats) {
+  Scene scene = load_scene(source, options);
+  Renderer r(ctx, scene, settings);
+  for (uint32_t done = 0; done < spp;) {
+    uint32_t n = std::min<uint32_t>(spp - done, 32);
+    r.render(n);
+    done += n;
+  }
+  if (stats) *stats = r.stats();
+  return r.resolve();
+}
+
+void image_mean(const FrameImage& img, double* mean, double* standard_error) {
+  double sum = 0.0, var = 0.0;
+  size_t n = img.mean.size();
+  for (size_t i = 0; i < n; ++i) {
+    sum += img.mean[i];
+    var += img.variance[i];
+  }
+  *mean = sum / n;
+  *standard_error = std::sqrt(var) / n;
 }
 
 std::string source_path(const std::string& relative) { return std::string(RFPT_SOURCE_DIR) + "/" + relative; }

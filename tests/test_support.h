@@ -6,6 +6,8 @@
 #include <memory>
 #include <string>
 
+#include "render/renderer.h"
+#include "scene/scene.h"
 #include "vk/context.h"
 
 namespace rfpt::test {
@@ -18,6 +20,13 @@ class GpuTest : public ::testing::Test {
   vk::Context& ctx() { return *ctx_; }
   std::unique_ptr<vk::Context> ctx_;
 };
+
+// Loads and renders `spp` frames; the image is resolved on return.
+FrameImage render_scene(const vk::Context& ctx, const std::string& source, const RenderSettings& settings, uint32_t spp,
+                        const LoadOptions& options = {}, RenderStats* stats = nullptr);
+
+// Mean of the three channels over all pixels, and its standard error from the per-pixel variances.
+void image_mean(const FrameImage& img, double* mean, double* standard_error);
 
 std::string source_path(const std::string& relative);  // inside the repository
 std::string output_path(const std::string& name);       // build/test_output/NAME

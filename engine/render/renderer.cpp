@@ -81,6 +81,7 @@ void Renderer::render(uint32_t frames) {
   fc.emitter_count = scene_->emitter_count();
   fc.max_depth = settings_.max_depth;
   fc.rr_start_depth = settings_.rr_start_depth;
+  fc.flags = settings_.debug_flags;
   timer_.begin(cmd_, "path_trace");
   for (uint32_t i = 0; i < frames; ++i) {
     fc.frame_index = stats_.frames + i;

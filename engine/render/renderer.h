@@ -16,6 +16,7 @@ struct RenderSettings {
   uint32_t seed = 0;
   uint32_t max_depth = 64;     // a guard only: Russian roulette ends paths long before
   uint32_t rr_start_depth = 3;
+  uint32_t debug_flags = 0;    // RFPT_FLAG_* (tests)
 };
 
 struct RenderStats {
