@@ -27,7 +27,8 @@ class Args {
           flags_.insert(name);
         } else if (value_options.count(name)) {
           if (!has_eq) {
-            if (i + 1 >= argc) throw InputError("--" + name + " needs a value");
+            // "--out --png x.png" is a missing value, not a file named "--png" (use --out=--png for that).
+            if (i + 1 >= argc || std::string(argv[i + 1]).rfind("--", 0) == 0) throw InputError("--" + name + " needs a value");
             value = argv[++i];
           }
           values_[name] = value;

@@ -2,4 +2,6 @@
 namespace rfpt {
 int render_command(int argc, char** argv);
 const char* render_usage();
+int diff_command(int argc, char** argv);
+const char* diff_usage();
 }  // namespace rfpt

@@ -76,9 +76,12 @@ std::string json_escape(const std::string& s) {
 }
 
 void check_writable(const std::string& path, const char* what) {
+  // Checked before rendering, so that these fail fast with one line instead of after the render.
+  if (path.empty()) throw InputError(std::string(what) + " needs a file name");
   std::filesystem::path p(path);
   std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
   std::error_code ec;
+  if (std::filesystem::is_directory(p, ec)) throw InputError(path + ": " + what + " is a directory, not a file");
   if (!std::filesystem::is_directory(dir, ec)) throw InputError(path + ": " + what + " directory does not exist");
   if (::access(dir.c_str(), W_OK) != 0) throw InputError(path + ": " + what + " directory is not writable");
 }
@@ -98,8 +101,8 @@ int run(int argc, char** argv) {
   std::string png = args.get("png");
   std::string stats_path = args.get("stats");
   check_writable(out, "--out");
-  if (!png.empty()) check_writable(png, "--png");
-  if (!stats_path.empty()) check_writable(stats_path, "--stats");
+  if (args.has("png")) check_writable(png, "--png");
+  if (args.has("stats")) check_writable(stats_path, "--stats");
   RenderSettings settings;
   if (args.has("size")) parse_size(args.get("size"), &settings.width, &settings.height);
   if (args.has("spp") && args.has("seconds")) throw InputError("--spp and --seconds exclude each other");

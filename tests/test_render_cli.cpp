@@ -1,0 +1,705 @@
+// End-to-end tests of `rfpt render`: the built binary runs as a subprocess (stdout and stderr
+// captured), and its exit code, messages and output files are checked. Every run that can reach
+// the device passes --validate, so any Vulkan validation message turns into exit code 3.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "io/image_io.h"
+#include "test_support.h"
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Subprocess
+
+struct RunResult {
+  int exit_code = -1;  // the exit status, or 128 + signal when the child was killed
+  bool signaled = false;
+  std::string out, err;
+};
+
+std::ostream& operator<<(std::ostream& os, const RunResult& r) {
+  return os << "exit " << r.exit_code << (r.signaled ? " (signal)" : "") << "\n--- stdout ---\n"
+            << r.out << "\n--- stderr ---\n"
+            << r.err;
+}
+
+using Env = std::vector<std::pair<std::string, std::string>>;
+
+// Runs RFPT_BINARY with `args`; `env` entries override (or add to) the inherited environment.
+// A run still going after `timeout_s` is killed (and reported as a signal).
+RunResult run_rfpt(const std::vector<std::string>& args, const Env& env = {}, double timeout_s = 120.0) {
+  std::vector<std::string> argv_s{RFPT_BINARY};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+
+  // The environment is built here, not in the child, so the child only calls async-signal-safe
+  // functions between fork and exec.
+  std::vector<std::string> env_s;
+  for (char** e = environ; *e; ++e) {
+    std::string kv = *e;
+    bool overridden = false;
+    for (auto& [k, v] : env)
+      if (kv.rfind(k + "=", 0) == 0) overridden = true;
+    if (!overridden) env_s.push_back(kv);
+  }
+  for (auto& [k, v] : env) env_s.push_back(k + "=" + v);
+  std::vector<char*> envp;
+  for (auto& e : env_s) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
+
+  RunResult r;
+  int out_pipe[2], err_pipe[2];
+  if (pipe(out_pipe) != 0 || pipe(err_pipe) != 0) {
+    ADD_FAILURE() << "pipe: " << std::strerror(errno);
+    return r;
+  }
+  pid_t pid = fork();
+  if (pid < 0) {
+    ADD_FAILURE() << "fork: " << std::strerror(errno);
+    return r;
+  }
+  if (pid == 0) {
+    int devnull = open("/dev/null", O_RDONLY);
+    if (devnull >= 0) dup2(devnull, STDIN_FILENO);
+    dup2(out_pipe[1], STDOUT_FILENO);
+    dup2(err_pipe[1], STDERR_FILENO);
+    close(out_pipe[0]);
+    close(out_pipe[1]);
+    close(err_pipe[0]);
+    close(err_pipe[1]);
+    execve(argv[0], argv.data(), envp.data());
+    _exit(127);
+  }
+  close(out_pipe[1]);
+  close(err_pipe[1]);
+
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
+  std::string* sinks[2] = {&r.out, &r.err};
+  int open_fds = 2;
+  bool killed = false;
+  while (open_fds > 0) {
+    int ms = (int)std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
+    if (ms <= 0) {
+      kill(pid, SIGKILL);
+      killed = true;
+      break;
+    }
+    int n = poll(fds, 2, ms);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    for (int i = 0; i < 2; ++i) {
+      if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      char buf[4096];
+      ssize_t got = read(fds[i].fd, buf, sizeof buf);
+      if (got > 0) {
+        sinks[i]->append(buf, size_t(got));
+      } else if (got == 0 || errno != EINTR) {
+        close(fds[i].fd);
+        fds[i].fd = -1;
+        --open_fds;
+      }
+    }
+  }
+  for (auto& f : fds)
+    if (f.fd >= 0) close(f.fd);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status)) {
+    r.exit_code = WEXITSTATUS(status);
+  } else if (WIFSIGNALED(status)) {
+    r.signaled = true;
+    r.exit_code = 128 + WTERMSIG(status);
+  }
+  if (killed) ADD_FAILURE() << "rfpt did not finish within " << timeout_s << " s and was killed";
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Files
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+void write_file(const std::string& path, const std::string& content) {
+  std::ofstream f(path, std::ios::binary);
+  f << content;
+  ASSERT_TRUE(f.good()) << "cannot write " << path;
+}
+
+std::vector<std::string> list_dir(const std::string& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (auto& e : fs::directory_iterator(dir, ec)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep = " ") {
+  std::string s;
+  for (auto& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+std::vector<std::string> stray_temporaries(const std::string& dir) {
+  std::vector<std::string> tmp;
+  for (auto& n : list_dir(dir))
+    if (n.find(".tmp.") != std::string::npos) tmp.push_back(n);
+  return tmp;
+}
+
+// ---------------------------------------------------------------------------------------------
+// A small strict JSON parser: enough to prove the stats file is valid JSON and to read it.
+
+struct Json {
+  enum Type { Null, Bool, Number, String, Array, Object } type = Null;
+  bool b = false;
+  double num = 0.0;
+  std::string str;
+  std::vector<Json> arr;
+  std::map<std::string, Json> obj;
+  bool has(const std::string& k) const { return type == Object && obj.count(k) > 0; }
+  const Json& at(const std::string& k) const { return obj.at(k); }
+};
+
+class JsonParser {
+ public:
+  explicit JsonParser(const std::string& s) : s_(s) {}
+  // Returns false (and sets error) unless the whole text is one valid JSON value.
+  bool parse(Json* out, std::string* error) {
+    try {
+      ws();
+      *out = value(0);
+      ws();
+      if (i_ != s_.size()) fail("trailing characters");
+      return true;
+    } catch (const std::runtime_error& e) {
+      *error = e.what();
+      return false;
+    }
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) { throw std::runtime_error(what + " at offset " + std::to_string(i_)); }
+  void ws() {
+    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\t' || s_[i_] == '\n' || s_[i_] == '\r')) ++i_;
+  }
+  char peek() { return i_ < s_.size() ? s_[i_] : '\0'; }
+  void expect(char c) {
+    if (peek() != c) fail(std::string("expected '") + c + "'");
+    ++i_;
+  }
+  void literal(const char* w) {
+    size_t n = std::strlen(w);
+    if (s_.compare(i_, n, w) != 0) fail(std::string("expected ") + w);
+    i_ += n;
+  }
+  Json value(int depth) {
+    if (depth > 64) fail("nesting too deep");
+    Json j;
+    char c = peek();
+    if (c == '{') {
+      j.type = Json::Object;
+      ++i_;
+      ws();
+      if (peek() == '}') { ++i_; return j; }
+      while (true) {
+        ws();
+        std::string k = string();
+        ws();
+        expect(':');
+        ws();
+        if (j.obj.count(k)) fail("duplicate key '" + k + "'");
+        j.obj[k] = value(depth + 1);
+        ws();
+        if (peek() == ',') { ++i_; continue; }
+        expect('}');
+        return j;
+      }
+    }
+    if (c == '[') {
+      j.type = Json::Array;
+      ++i_;
+      ws();
+      if (peek() == ']') { ++i_; return j; }
+      while (true) {
+        ws();
+        j.arr.push_back(value(depth + 1));
+        ws();
+        if (peek() == ',') { ++i_; continue; }
+        expect(']');
+        return j;
+      }
+    }
+    if (c == '"') {
+      j.type = Json::String;
+      j.str = string();
+      return j;
+    }
+    if (c == 't') { literal("true"); j.type = Json::Bool; j.b = true; return j; }
+    if (c == 'f') { literal("false"); j.type = Json::Bool; return j; }
+    if (c == 'n') { literal("null"); return j; }
+    if (c == '-' || (c >= '0' && c <= '9')) {
+      j.type = Json::Number;
+      j.num = number();
+      return j;
+    }
+    fail("unexpected character");
+  }
+  // JSON grammar: -?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)? (so no inf, nan, hex, '+').
+  double number() {
+    size_t start = i_;
+    auto digits = [&]() {
+      size_t d = i_;
+      while (i_ < s_.size() && s_[i_] >= '0' && s_[i_] <= '9') ++i_;
+      if (i_ == d) fail("expected digit");
+    };
+    if (peek() == '-') ++i_;
+    if (peek() == '0') ++i_;
+    else digits();
+    if (peek() == '.') { ++i_; digits(); }
+    if (peek() == 'e' || peek() == 'E') {
+      ++i_;
+      if (peek() == '+' || peek() == '-') ++i_;
+      digits();
+    }
+    return std::strtod(s_.substr(start, i_ - start).c_str(), nullptr);
+  }
+  std::string string() {
+    expect('"');
+    std::string o;
+    while (true) {
+      if (i_ >= s_.size()) fail("unterminated string");
+      char c = s_[i_++];
+      if (c == '"') return o;
+      if ((unsigned char)c < 0x20) fail("control character in string");
+      if (c != '\\') { o += c; continue; }
+      if (i_ >= s_.size()) fail("unterminated escape");
+      char e = s_[i_++];
+      switch (e) {
+        case '"': o += '"'; break;
+        case '\\': o += '\\'; break;
+        case '/': o += '/'; break;
+        case 'b': o += '\b'; break;
+        case 'f': o += '\f'; break;
+        case 'n': o += '\n'; break;
+        case 'r': o += '\r'; break;
+        case 't': o += '\t'; break;
+        case 'u': {
+          if (i_ + 4 > s_.size()) fail("short \\u escape");
+          for (int k = 0; k < 4; ++k)
+            if (!std::isxdigit((unsigned char)s_[i_ + k])) fail("bad \\u escape");
+          o += '?';  // the code point itself does not matter here
+          i_ += 4;
+          break;
+        }
+        default: fail("bad escape");
+      }
+    }
+  }
+  const std::string& s_;
+  size_t i_ = 0;
+};
+
+bool valid_json(const std::string& text) {
+  Json j;
+  std::string error;
+  return JsonParser(text).parse(&j, &error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fixture: a fresh, empty output directory per test (tests may run in parallel under ctest).
+
+class RenderCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->test_suite_name()) + "." + info->name();
+    for (char& c : name)
+      if (!std::isalnum((unsigned char)c) && c != '.' && c != '_') c = '_';
+    dir_ = rfpt::test::output_path("render_cli/" + name);
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+    fs::create_directories(dir_);
+  }
+  std::string path(const std::string& name) const { return dir_ + "/" + name; }
+  // The arguments of a small, fast, validated render of builtin:cornell into this test's directory.
+  std::vector<std::string> tiny_render(const std::string& stem, std::vector<std::string> extra = {}) const {
+    std::vector<std::string> a{"render", "builtin:cornell", "--out", path(stem + ".exr"), "--size", "16x16", "--validate", "--quiet"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  }
+  // Checks the directory holds exactly `expected` (sorted) and no temporaries.
+  void expect_dir_contents(const std::vector<std::string>& expected) const {
+    EXPECT_EQ(join(list_dir(dir_)), join(expected)) << "in " << dir_;
+    EXPECT_TRUE(stray_temporaries(dir_).empty()) << "stray temporaries: " << join(stray_temporaries(dir_));
+  }
+  std::string dir_;
+};
+
+// The stderr of a usage or input error: exactly one line, "rfpt: error: ...".
+void expect_one_line_error(const RunResult& r) {
+  EXPECT_EQ(r.exit_code, 2) << r;
+  ASSERT_FALSE(r.err.empty()) << r;
+  EXPECT_EQ(r.err.rfind("rfpt: error: ", 0), 0u) << r;
+  EXPECT_EQ(r.err.back(), '\n') << r;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line on stderr:\n" << r;
+  EXPECT_GT(r.err.size(), std::strlen("rfpt: error: ") + 5) << "message says nothing: " << r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Success
+
+TEST_F(RenderCli, RendersCornellToExrAndPng) {
+  RunResult r = run_rfpt(tiny_render("cornell", {"--spp", "2", "--png", path("cornell.png")}));
+  ASSERT_EQ(r.exit_code, 0) << r;
+  EXPECT_EQ(r.err.find("validation"), std::string::npos) << r;
+
+  ASSERT_TRUE(fs::is_regular_file(path("cornell.exr")));
+  rfpt::RgbImage img = rfpt::read_exr(path("cornell.exr"));
+  EXPECT_EQ(img.width, 16);
+  EXPECT_EQ(img.height, 16);
+  ASSERT_EQ(img.rgb.size(), size_t(16 * 16 * 3));
+  size_t non_finite = 0, negative = 0, lit_pixels = 0;
+  double sum = 0.0;
+  for (size_t p = 0; p < img.rgb.size() / 3; ++p) {
+    float lum = 0.0f;
+    for (int c = 0; c < 3; ++c) {
+      float v = img.rgb[p * 3 + c];
+      if (!std::isfinite(v)) ++non_finite;
+      else if (v < 0.0f) ++negative;
+      else lum += v;
+    }
+    if (lum > 0.0f) ++lit_pixels;
+    sum += lum;
+  }
+  EXPECT_EQ(non_finite, 0u);
+  EXPECT_EQ(negative, 0u);
+  EXPECT_GT(sum, 0.0) << "the image is black";
+  // The Cornell box fills the frame: nearly every pixel sees some light even at 2 spp.
+  EXPECT_GT(lit_pixels, size_t(16 * 16) / 2) << "only " << lit_pixels << " of 256 pixels are positive";
+
+  ASSERT_TRUE(fs::is_regular_file(path("cornell.png")));
+  std::string png = read_file(path("cornell.png"));
+  const std::string signature("\x89PNG\r\n\x1a\n", 8);
+  ASSERT_GE(png.size(), signature.size());
+  EXPECT_EQ(png.substr(0, 8), signature);
+  // The IHDR chunk holds the size (big endian) right after the signature and chunk header.
+  ASSERT_GE(png.size(), size_t(24));
+  auto be32 = [&](size_t o) {
+    return (uint32_t((unsigned char)png[o]) << 24) | (uint32_t((unsigned char)png[o + 1]) << 16) |
+           (uint32_t((unsigned char)png[o + 2]) << 8) | uint32_t((unsigned char)png[o + 3]);
+  };
+  EXPECT_EQ(png.substr(12, 4), "IHDR");
+  EXPECT_EQ(be32(16), 16u);
+  EXPECT_EQ(be32(20), 16u);
+
+  expect_dir_contents({"cornell.exr", "cornell.png"});
+}
+
+TEST_F(RenderCli, NonSquareSizeIsHonoured) {
+  RunResult r = run_rfpt(tiny_render("wide", {"--spp", "1", "--size", "24x8"}));
+  ASSERT_EQ(r.exit_code, 0) << r;
+  rfpt::RgbImage img = rfpt::read_exr(path("wide.exr"));
+  EXPECT_EQ(img.width, 24);
+  EXPECT_EQ(img.height, 8);
+}
+
+TEST_F(RenderCli, StatsJsonIsValidAndComplete) {
+  RunResult r = run_rfpt(tiny_render("stats", {"--spp", "3", "--stats", path("stats.json")}));
+  ASSERT_EQ(r.exit_code, 0) << r;
+  ASSERT_TRUE(fs::is_regular_file(path("stats.json")));
+  std::string text = read_file(path("stats.json"));
+  Json js;
+  std::string error;
+  ASSERT_TRUE(JsonParser(text).parse(&js, &error)) << "invalid JSON (" << error << "):\n" << text;
+  ASSERT_EQ(js.type, Json::Object) << text;
+
+  auto number = [&](const char* key) -> double {
+    EXPECT_TRUE(js.has(key)) << "missing key " << key << " in\n" << text;
+    if (!js.has(key)) return std::nan("");
+    EXPECT_EQ(js.at(key).type, Json::Number) << key << " is not a number in\n" << text;
+    return js.at(key).num;
+  };
+  auto string = [&](const char* key) -> std::string {
+    EXPECT_TRUE(js.has(key)) << "missing key " << key << " in\n" << text;
+    if (!js.has(key)) return "";
+    EXPECT_EQ(js.at(key).type, Json::String) << key << " is not a string in\n" << text;
+    return js.at(key).str;
+  };
+  EXPECT_EQ(number("spp"), 3.0);
+  EXPECT_GT(number("wall_seconds"), 0.0);
+  EXPECT_GT(number("samples_per_second"), 0.0);
+  EXPECT_GT(number("rays_per_second"), 0.0);
+  EXPECT_EQ(number("dropped_samples"), 0.0);
+  EXPECT_EQ(number("validation_messages"), 0.0);
+  EXPECT_FALSE(string("device").empty());
+  EXPECT_FALSE(string("driver").empty());
+  ASSERT_TRUE(js.has("gpu_ms")) << text;
+  const Json& gpu = js.at("gpu_ms");
+  ASSERT_EQ(gpu.type, Json::Object) << text;
+  ASSERT_TRUE(gpu.has("path_trace")) << text;
+  ASSERT_EQ(gpu.at("path_trace").type, Json::Number) << text;
+  EXPECT_GT(gpu.at("path_trace").num, 0.0) << text;
+  // Throughput agrees with the counts it is derived from.
+  if (js.has("width") && js.has("height") && js.has("wall_seconds") && js.has("samples_per_second")) {
+    double samples = js.at("width").num * js.at("height").num * 3.0;
+    EXPECT_NEAR(js.at("samples_per_second").num * js.at("wall_seconds").num, samples, samples * 1e-3) << text;
+  }
+  expect_dir_contents({"stats.exr", "stats.json"});
+}
+
+// The checker used above is strict enough to catch what a hand-written JSON writer gets wrong.
+TEST(RenderCliJsonChecker, RejectsInvalidJson) {
+  EXPECT_TRUE(valid_json("{\"a\": 1.5e-3, \"b\": {\"c\": [true, null, \"x\\\"y\"]}, \"d\": -0}"));
+  EXPECT_FALSE(valid_json("{\"a\": nan}"));
+  EXPECT_FALSE(valid_json("{\"a\": inf}"));
+  EXPECT_FALSE(valid_json("{\"a\": 1,}"));
+  EXPECT_FALSE(valid_json("{\"a\": 1"));
+  EXPECT_FALSE(valid_json("{\"a\": 01}"));
+  EXPECT_FALSE(valid_json("{\"a\": \"tab\there\"}"));
+  EXPECT_FALSE(valid_json("{\"a\": 1, \"a\": 2}"));
+  EXPECT_FALSE(valid_json("{\"a\": 1} x"));
+  EXPECT_FALSE(valid_json("{a: 1}"));
+}
+
+TEST_F(RenderCli, SameSeedIsBitIdenticalAndSeedsDiffer) {
+  ASSERT_EQ(run_rfpt(tiny_render("a", {"--spp", "2", "--seed", "7"})).exit_code, 0);
+  ASSERT_EQ(run_rfpt(tiny_render("b", {"--spp", "2", "--seed", "7"})).exit_code, 0);
+  ASSERT_EQ(run_rfpt(tiny_render("c", {"--spp", "2", "--seed", "8"})).exit_code, 0);
+  rfpt::RgbImage a = rfpt::read_exr(path("a.exr")), b = rfpt::read_exr(path("b.exr")), c = rfpt::read_exr(path("c.exr"));
+  ASSERT_EQ(a.rgb.size(), b.rgb.size());
+  ASSERT_EQ(a.rgb.size(), c.rgb.size());
+  ASSERT_FALSE(a.rgb.empty());
+  EXPECT_EQ(std::memcmp(a.rgb.data(), b.rgb.data(), a.rgb.size() * sizeof(float)), 0) << "same seed, different pixels";
+  size_t differing = 0;
+  for (size_t i = 0; i < a.rgb.size(); ++i)
+    if (std::memcmp(&a.rgb[i], &c.rgb[i], sizeof(float)) != 0) ++differing;
+  EXPECT_GT(differing, a.rgb.size() / 4) << "seeds 7 and 8 give (nearly) the same image";
+}
+
+TEST_F(RenderCli, SecondsBudgetRendersAtLeastOneSample) {
+  auto t0 = std::chrono::steady_clock::now();
+  RunResult r = run_rfpt(tiny_render("timed", {"--seconds", "1", "--stats", path("timed.json")}), {}, 60.0);
+  double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.exit_code, 0) << r;
+  std::string text = read_file(path("timed.json"));
+  Json js;
+  std::string error;
+  ASSERT_TRUE(JsonParser(text).parse(&js, &error)) << error << "\n" << text;
+  ASSERT_TRUE(js.has("spp")) << text;
+  EXPECT_GE(js.at("spp").num, 1.0) << text;
+  EXPECT_TRUE(fs::is_regular_file(path("timed.exr")));
+  // Informational only (no timed assertion): the run should stop soon after its budget.
+  RecordProperty("wall_seconds", std::to_string(wall));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Help
+
+const char* kOptions[] = {"--out", "--png", "--size", "--spp", "--seconds", "--seed", "--method", "--stats", "--quiet"};
+
+TEST_F(RenderCli, RenderHelpListsEveryOption) {
+  RunResult r = run_rfpt({"render", "--help"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  EXPECT_TRUE(r.err.empty()) << r;
+  for (const char* o : kOptions) EXPECT_NE(r.out.find(o), std::string::npos) << "render --help does not mention " << o << "\n" << r;
+  EXPECT_NE(r.out.find("builtin:cornell"), std::string::npos) << r;
+  EXPECT_NE(r.out.find("exit codes"), std::string::npos) << r;
+  expect_dir_contents({});
+}
+
+TEST_F(RenderCli, TopLevelHelp) {
+  RunResult r = run_rfpt({"--help"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  EXPECT_TRUE(r.err.empty()) << r;
+  EXPECT_NE(r.out.find("render"), std::string::npos) << r;
+  EXPECT_NE(r.out.find("--help"), std::string::npos) << r;
+  EXPECT_NE(r.out.find("exit codes"), std::string::npos) << r;
+  // The top-level help names the commands and defers their options to `rfpt <command> --help`;
+  // together the two cover every option.
+  RunResult sub = run_rfpt({"render", "--help"});
+  for (const char* o : kOptions)
+    EXPECT_NE((r.out + sub.out).find(o), std::string::npos) << "neither --help mentions " << o;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Usage and input errors: exit code 2, one line on stderr, nothing written.
+
+struct ErrorCase {
+  const char* name;
+  std::vector<std::string> args;  // after "render"; OUT, PNG, STATS, DIR are replaced by paths
+  const char* mentions;           // a substring the message must contain ("" for none)
+};
+
+const char kMalformedGltf[] = "{ \"asset\": {\"version\": \"2.0\"}, \"meshes\": [ this is not json ";
+// Valid JSON but an invalid glTF: the accessor and buffer it points at do not exist.
+const char kBrokenGltf[] =
+    "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+    "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":3}}]}]}";
+
+const std::vector<ErrorCase>& error_cases() {
+  static const std::vector<ErrorCase> cases = {
+      {"NoArguments", {}, "SCENE"},
+      {"NoSceneOnlyOptions", {"--out", "OUT", "--validate"}, "SCENE"},
+      {"TwoScenes", {"builtin:cornell", "builtin:furnace", "--out", "OUT", "--validate"}, "SCENE"},
+      {"MissingOut", {"builtin:cornell", "--png", "PNG", "--stats", "STATS", "--size", "16x16", "--spp", "2", "--validate"}, "--out"},
+      {"UnknownOption", {"builtin:cornell", "--out", "OUT", "--frobnicate", "--validate"}, "--frobnicate"},
+      {"OptionWithoutValue", {"builtin:cornell", "--validate", "--out"}, "--out"},
+      {"OptionValueIsAnOption", {"builtin:cornell", "--out", "--quiet", "--validate"}, "--out"},
+      {"FlagWithValue", {"builtin:cornell", "--out", "OUT", "--quiet=yes", "--validate"}, "--quiet"},
+      {"SizeZeroWidth", {"builtin:cornell", "--out", "OUT", "--size", "0x16", "--validate"}, "--size"},
+      {"SizeMissingHeight", {"builtin:cornell", "--out", "OUT", "--size", "16x", "--validate"}, "--size"},
+      {"SizeNotNumbers", {"builtin:cornell", "--out", "OUT", "--size", "abc", "--validate"}, "--size"},
+      {"SizeTooLarge", {"builtin:cornell", "--out", "OUT", "--size", "99999x99999", "--validate"}, "--size"},
+      {"SizeNegative", {"builtin:cornell", "--out", "OUT", "--size", "-16x16", "--validate"}, "--size"},
+      {"SppZero", {"builtin:cornell", "--out", "OUT", "--spp", "0", "--validate"}, "--spp"},
+      {"SppNegative", {"builtin:cornell", "--out", "OUT", "--spp", "-3", "--validate"}, "--spp"},
+      {"SppNotANumber", {"builtin:cornell", "--out", "OUT", "--spp", "2x", "--validate"}, "--spp"},
+      {"SppAndSeconds", {"builtin:cornell", "--out", "OUT", "--spp", "2", "--seconds", "1", "--validate"}, "--seconds"},
+      {"SecondsNegative", {"builtin:cornell", "--out", "OUT", "--seconds", "-1", "--validate"}, "--seconds"},
+      {"SecondsZero", {"builtin:cornell", "--out", "OUT", "--seconds", "0", "--validate"}, "--seconds"},
+      {"SecondsNotANumber", {"builtin:cornell", "--out", "OUT", "--seconds", "soon", "--validate"}, "--seconds"},
+      {"UnknownMethod", {"builtin:cornell", "--out", "OUT", "--method", "bdpt", "--validate"}, "bdpt"},
+      {"NonexistentSceneFile", {"DIR/missing/nothing.gltf", "--out", "OUT", "--validate"}, "nothing.gltf"},
+      {"MalformedGltf", {"DIR/malformed.gltf", "--out", "OUT", "--validate"}, "malformed.gltf"},
+      {"BrokenGltf", {"DIR/broken.gltf", "--out", "OUT", "--validate"}, "broken.gltf"},
+      {"NotAGltfFile", {"DIR/scene.txt", "--out", "OUT", "--validate"}, "scene.txt"},
+      {"UnknownBuiltin", {"builtin:teapot", "--out", "OUT", "--validate"}, "teapot"},
+      {"OutIntoMissingDirectory", {"builtin:cornell", "--out", "DIR/missing/out.exr", "--validate"}, "missing"},
+      {"PngIntoMissingDirectory", {"builtin:cornell", "--out", "OUT", "--png", "DIR/missing/out.png", "--validate"}, "missing"},
+      {"StatsIntoMissingDirectory", {"builtin:cornell", "--out", "OUT", "--stats", "DIR/missing/s.json", "--validate"}, "missing"},
+      {"OutIsADirectory", {"builtin:cornell", "--out", "DIR", "--size", "16x16", "--spp", "1", "--validate"}, ""},
+      {"OutEmpty", {"builtin:cornell", "--out=", "--size", "16x16", "--spp", "1", "--validate"}, "--out"},
+      {"PngEmpty", {"builtin:cornell", "--out", "OUT", "--png=", "--size", "16x16", "--spp", "1", "--validate"}, "--png"},
+      {"StatsEmpty", {"builtin:cornell", "--out", "OUT", "--stats=", "--size", "16x16", "--spp", "1", "--validate"}, "--stats"},
+  };
+  return cases;
+}
+
+class RenderCliUsageError : public RenderCli, public ::testing::WithParamInterface<ErrorCase> {};
+
+TEST_P(RenderCliUsageError, ExitsTwoWithOneLineAndWritesNothing) {
+  write_file(path("malformed.gltf"), kMalformedGltf);
+  write_file(path("broken.gltf"), kBrokenGltf);
+  write_file(path("scene.txt"), "not a scene\n");
+  const std::vector<std::string> inputs{"broken.gltf", "malformed.gltf", "scene.txt"};
+
+  std::vector<std::string> args;
+  bool has_out = false;
+  for (std::string a : GetParam().args) {
+    if (a == "OUT") a = path("out.exr");
+    else if (a == "PNG") a = path("out.png");
+    else if (a == "STATS") a = path("out.json");
+    else if (a.rfind("DIR", 0) == 0) a = dir_ + a.substr(3);
+    has_out = has_out || a.rfind("--out", 0) == 0;
+    args.push_back(a);
+  }
+  // Whatever else a case tests, ask for every kind of output so that "nothing written" covers all
+  // (in front, so that a case's last argument stays last).
+  auto present = [&](const std::string& o) {
+    return std::any_of(args.begin(), args.end(), [&](const std::string& a) { return a == o || a.rfind(o + "=", 0) == 0; });
+  };
+  std::vector<std::string> front{"render"};
+  if (has_out && !present("--png")) { front.push_back("--png"); front.push_back(path("out.png")); }
+  if (has_out && !present("--stats")) { front.push_back("--stats"); front.push_back(path("out.json")); }
+  args.insert(args.begin(), front.begin(), front.end());
+
+  RunResult r = run_rfpt(args, {}, 60.0);
+  expect_one_line_error(r);
+  if (*GetParam().mentions) {
+    EXPECT_NE(r.err.find(GetParam().mentions), std::string::npos) << "message should mention '" << GetParam().mentions << "'\n" << r;
+  }
+  expect_dir_contents(inputs);
+}
+
+INSTANTIATE_TEST_SUITE_P(RenderCli, RenderCliUsageError, ::testing::ValuesIn(error_cases()),
+                         [](const ::testing::TestParamInfo<ErrorCase>& i) { return std::string(i.param.name); });
+
+// ---------------------------------------------------------------------------------------------
+// Device failure: exit code 3, a message naming the problem, nothing written.
+
+const Env kNoDriver = {{"VK_ICD_FILENAMES", "/nonexistent.json"}, {"VK_DRIVER_FILES", "/nonexistent.json"}};
+
+TEST_F(RenderCli, NoDriverExitsThree) {
+  std::vector<std::string> args = tiny_render("out", {"--spp", "2", "--png", path("out.png"), "--stats", path("out.json")});
+  args.erase(std::find(args.begin(), args.end(), "--quiet"));
+  RunResult r = run_rfpt(args, kNoDriver, 60.0);
+  EXPECT_EQ(r.exit_code, 3) << r;
+  EXPECT_FALSE(r.signaled) << r;
+  EXPECT_NE(r.err.find("rfpt: device error: "), std::string::npos) << r;
+  EXPECT_NE(r.err.find("driver"), std::string::npos) << "the message should say the driver is missing\n" << r;
+  expect_dir_contents({});
+}
+
+// ---------------------------------------------------------------------------------------------
+// A failed render leaves an existing output alone.
+
+TEST_F(RenderCli, FailedRenderDoesNotClobberExistingOutputs) {
+  const std::string sentinel = "sentinel: not an EXR\n";
+  write_file(path("out.exr"), sentinel);
+  write_file(path("out.png"), sentinel);
+  write_file(path("out.json"), sentinel);
+  write_file(path("malformed.gltf"), kMalformedGltf);
+  const std::vector<std::string> outputs{"--out", path("out.exr"), "--png", path("out.png"), "--stats", path("out.json"),
+                                         "--size", "16x16", "--validate"};
+
+  std::vector<std::string> bad_scene{"render", path("malformed.gltf"), "--spp", "2"};
+  bad_scene.insert(bad_scene.end(), outputs.begin(), outputs.end());
+  expect_one_line_error(run_rfpt(bad_scene, {}, 60.0));
+
+  std::vector<std::string> no_driver{"render", "builtin:cornell", "--spp", "2"};
+  no_driver.insert(no_driver.end(), outputs.begin(), outputs.end());
+  EXPECT_EQ(run_rfpt(no_driver, kNoDriver, 60.0).exit_code, 3);
+
+  std::vector<std::string> bad_option{"render", "builtin:cornell", "--spp", "0"};
+  bad_option.insert(bad_option.end(), outputs.begin(), outputs.end());
+  expect_one_line_error(run_rfpt(bad_option, {}, 60.0));
+
+  for (const char* f : {"out.exr", "out.png", "out.json"}) EXPECT_TRUE(read_file(path(f)) == sentinel) << f << " was clobbered";
+  expect_dir_contents({"malformed.gltf", "out.exr", "out.json", "out.png"});
+
+  // And a successful render does replace it.
+  std::vector<std::string> good{"render", "builtin:cornell", "--spp", "2", "--quiet"};
+  good.insert(good.end(), outputs.begin(), outputs.end());
+  RunResult ok = run_rfpt(good, {}, 60.0);
+  ASSERT_EQ(ok.exit_code, 0) << ok;
+  EXPECT_EQ(rfpt::read_exr(path("out.exr")).width, 16);
+  expect_dir_contents({"malformed.gltf", "out.exr", "out.json", "out.png"});
+}
+
+}  // namespace
