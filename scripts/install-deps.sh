@@ -33,8 +33,7 @@ if [ ${#missing[@]} -gt 0 ] || ! mesa_ok; then
     echo "deb http://deb.debian.org/debian bookworm-backports main" | \
       $SUDO tee /etc/apt/sources.list.d/bookworm-backports.list >/dev/null
   fi
-  $SUDO apt-get update -qq -o Dir::Etc::sourcelist=/dev/null 2>/dev/null || true
-  $SUDO apt-get update -qq || $SUDO apt-get update -qq -o APT::Get::List-Cleanup=0 || true
+  $SUDO apt-get update -qq
   if [ ${#missing[@]} -gt 0 ]; then
     echo "install-deps: installing ${missing[*]}"
     $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
@@ -50,3 +49,17 @@ if ! mesa_ok; then
   exit 1
 fi
 echo "install-deps: dependencies present (mesa-vulkan-drivers $(dpkg-query -W -f='${Version}' mesa-vulkan-drivers))"
+
+# lavapipe (or a GPU driver) must expose VK_KHR_ray_query; say what is wrong if not.
+if ! command -v vulkaninfo >/dev/null 2>&1; then
+  echo "install-deps: error: vulkaninfo missing (package vulkan-tools)" >&2
+  exit 1
+fi
+info=$(vulkaninfo 2>/dev/null || true)
+if ! grep -q "VK_KHR_ray_query" <<<"$info"; then
+  echo "install-deps: error: no Vulkan device exposes VK_KHR_ray_query." >&2
+  echo "  devices: $(vulkaninfo --summary 2>/dev/null | grep deviceName | sed 's/.*= //' | paste -sd ';')" >&2
+  echo "  lavapipe needs Mesa >= 24.1 (mesa-vulkan-drivers from bookworm-backports); a GPU driver must support ray queries." >&2
+  exit 1
+fi
+echo "install-deps: Vulkan device with VK_KHR_ray_query present: $(grep -m1 deviceName <<<"$info" | sed 's/.*= //')"
