@@ -1,1 +1,54 @@
-int main() { return 0; }
+// rfpt_bench: a benchmark, not a test. Renders builtin:cornell (default 512x512, 64 spp) with the
+// path tracer and with the bare ray-query loop baseline, and prints ms per pass, samples/s and
+// rays/s. Usage: rfpt_bench [--size WxH] [--spp N] [--scene SCENE]
+#include <chrono>
+#include <cstdio>
+
+#include "apps/args.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+#include "vk/context.h"
+
+using namespace rfpt;
+
+static void run(const vk::Context& ctx, const Scene& scene, RenderSettings s, uint32_t spp, const char* label) {
+  Renderer r(ctx, scene, s);
+  r.render(1);  // warm-up: pipeline compilation and first-touch costs stay out of the numbers
+  r.reset();
+  auto t0 = std::chrono::steady_clock::now();
+  for (uint32_t done = 0; done < spp;) {
+    uint32_t n = std::min<uint32_t>(8, spp - done);
+    r.render(n);
+    done += n;
+  }
+  double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const RenderStats& st = r.stats();
+  double samples = double(st.frames) * s.width * s.height;
+  double gpu_ms = 0;
+  for (auto& [pass, ms] : st.gpu_ms) gpu_ms += ms;
+  std::printf("%-16s %ux%u %4u spp  wall %7.2f s  ", label, s.width, s.height, st.frames, wall);
+  for (auto& [pass, ms] : st.gpu_ms) std::printf("%s %.1f ms/frame  ", pass.c_str(), ms / st.frames);
+  std::printf("%.3g samples/s  %.3g rays/s (%.3g rays/s GPU time)  %.2f rays/sample\n", samples / wall, st.rays / wall,
+              gpu_ms > 0 ? st.rays / (gpu_ms * 1e-3) : 0.0, double(st.rays) / samples);
+}
+
+int main(int argc, char** argv) {
+  try {
+    Args args(argc, argv, 1, {"size", "spp", "scene"}, {});
+    RenderSettings s;
+    if (args.has("size")) parse_size(args.get("size"), &s.width, &s.height);
+    uint32_t spp = (uint32_t)args.count("spp", 64, 1, 1u << 20);
+    Scene scene = load_scene(args.get("scene", "builtin:cornell"));
+    vk::Context ctx(vk::ContextOptions{});
+    std::printf("device: %s (%s), scene %s, %zu triangles\n", ctx.device_name().c_str(), ctx.driver_name().c_str(),
+                args.get("scene", "builtin:cornell").c_str(), scene.triangle_count());
+    RenderSettings bare = s;
+    bare.trace_shader = "bench_bare_rays";
+    run(ctx, scene, bare, spp, "bare ray loop");
+    run(ctx, scene, s, spp, "path tracer");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rfpt_bench: %s\n", e.what());
+    return 2;
+  }
+}

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -27,14 +28,20 @@ const char* render_usage() {
          "  --spp N              samples per pixel (default 64)\n"
          "  --seconds S          render for S seconds of wall time instead of a fixed spp\n"
          "  --seed N             random seed (default 0); the same seed gives the same image\n"
-         "  --method pt          pt: path tracing\n"
+         "  --method pt|rf       pt: path tracing; rf: radiance filtering of the first indirect bounce\n"
+         "  --rf-threshold T     rf: relative standard error wanted of the accumulated pixel (default 0.05)\n"
+         "  --rf-max-window W    rf: cap of the kernel window half-size in pixels (default 8)\n"
+         "  --rf-mode copy|mis   rf: reuse neighbours' samples as they are (copy, default) or combine\n"
+         "                       them by the balance heuristic over the gathered pdfs (mis)\n"
+         "  --rf-roughness R     rf: non-Lambertian surfaces smoother than R pass through unfiltered (default 0.1)\n"
          "  --stats FILE.json    write spp, timings, GPU ms per pass, samples/s, rays/s, dropped samples, device\n"
          "  --quiet              no progress output\n"
          "  --exposure E         PNG exposure multiplier (default 1)\n"
          "  --camera NAME        use the glTF camera with this name (default: the first camera node)\n"
          "  --scale S            scale the whole scene, camera included (default 1)\n"
          "  --max-depth N        bounce cap, a guard only: Russian roulette ends paths (default 64, min 32)\n"
-         "  --aov LIST           extra EXR layers, comma-separated: variance, count\n"
+         "  --aov LIST           extra EXR layers, comma-separated: variance, count, and for rf:\n"
+         "                       radius (kernel radius, pixels), gathered (samples), rfvariance (variance estimate)\n"
          "  --validate           enable Vulkan validation layers; any message makes the exit code 3\n"
          "  --device N|NAME      pick a Vulkan device by index or name substring\n"
          "\n"
@@ -88,7 +95,8 @@ void check_writable(const std::string& path, const char* what) {
 
 int run(int argc, char** argv) {
   Args args(argc, argv, 2,
-            {"out", "png", "size", "spp", "seconds", "seed", "method", "stats", "exposure", "camera", "scale", "max-depth", "aov", "device"},
+            {"out", "png", "size", "spp", "seconds", "seed", "method", "stats", "exposure", "camera", "scale", "max-depth", "aov", "device",
+             "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness"},
             {"quiet", "validate", "help"});
   if (args.flag("help")) {
     std::fputs(render_usage(), stdout);
@@ -112,19 +120,37 @@ int run(int argc, char** argv) {
   settings.seed = (uint32_t)args.count("seed", 0, 0, 0xffffffffull);
   settings.max_depth = (uint32_t)args.count("max-depth", 64, 32, 1024);
   std::string method = args.get("method", "pt");
-  if (method != "pt") throw InputError("--method must be pt, got '" + method + "'");
+  if (method != "pt" && method != "rf") throw InputError("--method must be pt or rf, got '" + method + "'");
+  settings.method = method == "rf" ? Method::RadianceFiltering : Method::PathTracing;
+  settings.rf.threshold = (float)args.number("rf-threshold", settings.rf.threshold);
+  if (!(settings.rf.threshold > 0.0f)) throw InputError("--rf-threshold must be positive, got '" + args.get("rf-threshold") + "'");
+  settings.rf.max_window = (float)args.number("rf-max-window", settings.rf.max_window);
+  if (!(settings.rf.max_window >= 1.0f) || settings.rf.max_window > 64.0f || settings.rf.max_window != std::floor(settings.rf.max_window))
+    throw InputError("--rf-max-window must be an integer in [1, 64], got '" + args.get("rf-max-window") + "'");
+  std::string rf_mode = args.get("rf-mode", "copy");
+  if (rf_mode != "copy" && rf_mode != "mis") throw InputError("--rf-mode must be copy or mis, got '" + rf_mode + "'");
+  settings.rf.mode = rf_mode == "mis" ? RFPT_RF_MODE_MIS : RFPT_RF_MODE_COPY;
+  settings.rf.roughness_threshold = (float)args.number("rf-roughness", settings.rf.roughness_threshold);
+  if (!(settings.rf.roughness_threshold >= 0.0f) || settings.rf.roughness_threshold > 1.0f)
+    throw InputError("--rf-roughness must be in [0, 1]");
+  if (method != "rf" && (args.has("rf-threshold") || args.has("rf-max-window") || args.has("rf-mode") || args.has("rf-roughness")))
+    throw InputError("--rf-* options need --method rf");
   float exposure = (float)args.number("exposure", 1.0);
   if (!(exposure > 0.0f)) throw InputError("--exposure must be positive");
-  bool aov_variance = false, aov_count = false;
+  bool aov_variance = false, aov_count = false, aov_radius = false, aov_gathered = false, aov_rfvariance = false;
   if (args.has("aov")) {
     std::stringstream ss(args.get("aov"));
     std::string item;
     while (std::getline(ss, item, ',')) {
       if (item == "variance") aov_variance = true;
       else if (item == "count") aov_count = true;
-      else throw InputError("--aov: unknown layer '" + item + "' (have: variance, count)");
+      else if (item == "radius") aov_radius = true;
+      else if (item == "gathered") aov_gathered = true;
+      else if (item == "rfvariance") aov_rfvariance = true;
+      else throw InputError("--aov: unknown layer '" + item + "' (have: variance, count, radius, gathered, rfvariance)");
     }
   }
+  if ((aov_radius || aov_gathered || aov_rfvariance) && method != "rf") throw InputError("--aov radius, gathered and rfvariance need --method rf");
   bool quiet = args.flag("quiet");
 
   LoadOptions lo;
@@ -173,6 +199,9 @@ int run(int argc, char** argv) {
   std::vector<ExrLayer> layers{{"", {"R", "G", "B"}, img.mean.data()}};
   if (aov_variance) layers.push_back({"variance", {"R", "G", "B"}, img.variance.data()});
   if (aov_count) layers.push_back({"count", {"Y"}, img.count.data()});
+  if (aov_radius) layers.push_back({"radius", {"Y"}, img.rf_radius_px.data()});
+  if (aov_gathered) layers.push_back({"gathered", {"Y"}, img.rf_gathered.data()});
+  if (aov_rfvariance) layers.push_back({"rfvariance", {"Y"}, img.rf_variance.data()});
   write_exr(out, img.width, img.height, layers);
   if (!png.empty()) write_png(png, img.width, img.height, img.mean, exposure);
 
@@ -209,6 +238,18 @@ int run(int argc, char** argv) {
     js << "  \"rays\": " << st.rays << ",\n";
     js << "  \"rays_per_second\": " << double(st.rays) / wall << ",\n";
     js << "  \"dropped_samples\": " << st.dropped_samples << ",\n";
+    if (!img.rf_radius_px.empty()) {
+      double sum = 0.0, mx = 0.0;
+      for (float r : img.rf_radius_px) {
+        sum += r;
+        mx = std::max<double>(mx, r);
+      }
+      js << "  \"rf_mode\": \"" << rf_mode << "\",\n";
+      js << "  \"rf_threshold\": " << settings.rf.threshold << ",\n";
+      js << "  \"rf_max_window\": " << settings.rf.max_window << ",\n";
+      js << "  \"rf_kernel_radius_px_mean\": " << sum / img.rf_radius_px.size() << ",\n";
+      js << "  \"rf_kernel_radius_px_max\": " << mx << ",\n";
+    }
     js << "  \"validation_messages\": " << ctx.validation_message_count() << ",\n";
     js << "  \"device\": \"" << json_escape(ctx.device_name()) << "\",\n";
     js << "  \"driver\": \"" << json_escape(ctx.driver_name()) << "\"\n";

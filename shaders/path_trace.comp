@@ -12,6 +12,51 @@ layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FrameConstants fc; };
 layout(std430, set = 0, binding = RFPT_BINDING_ACCUM) buffer AccumBuffer { AccumPixel accum[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
+layout(std430, set = 0, binding = RFPT_BINDING_GBUFFER) writeonly buffer GBufferBuffer { GBufferTexel gbuffer[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_SAMPLES) writeonly buffer SampleBuffer { RadianceSample samples[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_DIRECT) writeonly buffer DirectBuffer { vec4 direct[]; };
+
+// Radiance filtering: hand the primary hit, the direct part and the first indirect bounce to
+// filter_indirect.comp instead of accumulating here.
+void write_radiance_sample(uint index, vec3 dir, PathResult r) {
+  GBufferTexel g;
+  g.wo = vec4(-dir, 0.0);
+  RadianceSample rs;
+  rs.direction_pdf = vec4(r.wi0, r.pdf0);
+  rs.radiance = vec4(r.incident, r.invalid ? 0.0 : 1.0);
+  if (!r.hit) {
+    g.position = vec4(0.0);
+    g.normal = vec4(0.0);
+    g.shading = vec4(0.0);
+    g.base_color = vec4(0.0);
+    g.specular = vec4(0.0, 0.0, 0.0, float(RFPT_GBUFFER_BACKGROUND));
+  } else {
+    SurfaceHit h = r.primary;
+    vec4 spec = materials[h.material].specular;
+    // Pixel footprint: the pixel's solid angle times distance^2, over the cosine at the surface.
+    float cos_cam = dot(dir, fc.camera_forward.xyz);
+    float omega = 4.0 * length(fc.camera_right.xyz) * length(fc.camera_up.xyz) / float(fc.width * fc.height) * cos_cam * cos_cam * cos_cam;
+    vec3 d = h.p - fc.camera_position.xyz;
+    float area = omega * dot(d, d) / max(abs(dot(dir, h.ng)), 1e-3);
+    bool lambertian = h.metallic == 0.0 && spec.w == 0.0;
+    bool passthrough = max3(surface_emission(h)) > 0.0 || (!lambertian && h.roughness < fc.rf_roughness_threshold);
+    g.position = vec4(h.p, area);
+    g.normal = vec4(h.ng, h.metallic);
+    g.shading = vec4(h.ns, h.roughness);
+    g.base_color = vec4(h.base_color, spec.w);
+    g.specular = vec4(spec.rgb, float(passthrough ? RFPT_GBUFFER_PASSTHROUGH : RFPT_GBUFFER_FILTER));
+  }
+  // Member-wise stores: a whole-struct OpStore between layouts is invalid SPIR-V before 1.4.
+  gbuffer[index].position = g.position;
+  gbuffer[index].normal = g.normal;
+  gbuffer[index].shading = g.shading;
+  gbuffer[index].base_color = g.base_color;
+  gbuffer[index].specular = g.specular;
+  gbuffer[index].wo = g.wo;
+  samples[index].direction_pdf = rs.direction_pdf;
+  samples[index].radiance = rs.radiance;
+  direct[index] = vec4(r.direct, 0.0);
+}
 
 void main() {
   uvec2 pix = gl_GlobalInvocationID.xy;
@@ -24,6 +69,11 @@ void main() {
   vec3 dir = normalize(fc.camera_forward.xyz + ndc.x * fc.camera_right.xyz - ndc.y * fc.camera_up.xyz);
 
   PathResult r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, rng);
+  if ((fc.flags & RFPT_FLAG_RF_SAMPLES) != 0u) {
+    atomicAdd(counters.rays, r.rays);
+    write_radiance_sample(index, dir, r);
+    return;
+  }
   vec3 L = r.direct + r.weight0 * r.incident;
   if ((fc.flags & RFPT_FLAG_INJECT_NAN) != 0u && index == 0u) L.x = uintBitsToFloat(0x7fc00000u);
   atomicAdd(counters.rays, r.rays);
@@ -33,5 +83,7 @@ void main() {
   }
   AccumPixel a = accum[index];  // cleared by the host on reset
   accumulate_sample(a, L);
-  accum[index] = a;
+  accum[index].sum = a.sum;
+  accum[index].comp = a.comp;
+  accum[index].sum_sq = a.sum_sq;
 }

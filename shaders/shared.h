@@ -28,12 +28,34 @@ using uint = uint32_t;
 #define RFPT_BINDING_ACCUM 6
 #define RFPT_BINDING_COUNTERS 7
 #define RFPT_BINDING_TEXTURES 8
+#define RFPT_BINDING_GBUFFER 9     // radiance filtering: written by the trace pass
+#define RFPT_BINDING_SAMPLES 10
+#define RFPT_BINDING_DIRECT 11
+
+// Descriptor set 0 of the radiance filtering pass (filter_indirect.comp).
+#define RFPT_FILTER_BINDING_GBUFFER 0
+#define RFPT_FILTER_BINDING_SAMPLES 1
+#define RFPT_FILTER_BINDING_DIRECT 2
+#define RFPT_FILTER_BINDING_STATS 3
+#define RFPT_FILTER_BINDING_ACCUM 4
+#define RFPT_FILTER_BINDING_COUNTERS 5
+#define RFPT_FILTER_BINDING_AOV 6
 
 #define RFPT_NO_TEXTURE (-1)
 #define RFPT_NO_EMITTER 0xffffffffu
 
 // FrameConstants::flags
-#define RFPT_FLAG_INJECT_NAN 1u  // tests: pixel 0 produces a NaN sample every frame
+#define RFPT_FLAG_INJECT_NAN 1u    // tests: pixel 0 produces a NaN sample every frame
+#define RFPT_FLAG_RF_SAMPLES 2u    // write G-buffer, direct light and radiance samples instead of accumulating
+
+// GBufferTexel::specular.w
+#define RFPT_GBUFFER_BACKGROUND 0u   // no surface: nothing to filter or gather
+#define RFPT_GBUFFER_FILTER 1u       // filtered, and its sample is gathered by neighbours
+#define RFPT_GBUFFER_PASSTHROUGH 2u  // emitter or near-specular: shaded unfiltered
+
+// FilterConstants::mode
+#define RFPT_RF_MODE_COPY 0u
+#define RFPT_RF_MODE_MIS 1u
 
 #define RFPT_ALPHA_OPAQUE 0u
 #define RFPT_ALPHA_MASK 1u
@@ -89,6 +111,44 @@ struct AccumPixel {
   vec4 sum_sq;     // rgb sum of squares
 };
 
+// The primary hit of this frame: what the filter needs to evaluate the pixel's own BSDF.
+struct GBufferTexel {
+  vec4 position;    // xyz world position, w = pixel footprint area at the hit (world units^2)
+  vec4 normal;      // xyz geometric normal facing the camera, w = metallic
+  vec4 shading;     // xyz shading normal (as the path tracer used it), w = roughness
+  vec4 base_color;  // rgb base colour after texture lookup, w = specularFactor
+  vec4 specular;    // rgb specularColorFactor, w = RFPT_GBUFFER_* kind (as float)
+  vec4 wo;          // xyz outgoing direction (toward the camera), w = unused
+};
+
+// The first indirect bounce of this pixel's path: direction, pdf, and the radiance along it.
+struct RadianceSample {
+  vec4 direction_pdf;  // xyz direction w_j (world), w = pdf p_j(w_j); 0 when the path ended at the primary hit
+  vec4 radiance;       // rgb L_j (float32: half floats overflow on bright paths), w = 1 if this frame's sample is finite
+};
+
+// Per-pixel running statistics for the adaptive kernel (luminance of the unfiltered estimates).
+struct PixelStats {
+  vec4 moments;  // x: sum of indirect Y, y: sum of Y^2, z: sum of direct, w: frames
+};
+
+// Debug outputs of the filter (last frame): kernel radius in pixels, samples gathered, variance.
+struct FilterAov {
+  vec4 values;   // x: radius (pixels), y: gathered samples, z: variance estimate, w: world radius
+};
+
+struct FilterConstants {
+  vec4 camera_position;  // xyz
+  uint width;
+  uint height;
+  uint frame;            // frames accumulated before this one
+  uint mode;             // RFPT_RF_MODE_*
+  float threshold;       // relative standard error wanted of the accumulated pixel
+  float max_window;      // window half-size cap in pixels
+  float alpha;           // SPPM shrink exponent
+  uint seed;
+};
+
 struct Counters {
   uint dropped_samples;  // NaN/Inf samples dropped, never accumulated
   uint rays;             // rays traced (primary, bounce and shadow)
@@ -109,6 +169,10 @@ struct FrameConstants {
   uint max_depth;
   uint rr_start_depth;
   uint flags;
+  float rf_roughness_threshold;  // radiance filtering: rougher surfaces are filtered, smoother pass through
+  uint pad0;
+  uint pad1;
+  uint pad2;
 };
 
 // Test passes: run the path tracer's own shader code in isolation (tests/).
@@ -147,7 +211,12 @@ static_assert(sizeof(Material) == 96);
 static_assert(sizeof(EmissiveTriangle) == 80);
 static_assert(sizeof(AccumPixel) == 48);
 static_assert(sizeof(Counters) == 16);
-static_assert(sizeof(FrameConstants) == 96);
+static_assert(sizeof(GBufferTexel) == 96);
+static_assert(sizeof(RadianceSample) == 32);
+static_assert(sizeof(PixelStats) == 16);
+static_assert(sizeof(FilterAov) == 16);
+static_assert(sizeof(FilterConstants) == 48);
+static_assert(sizeof(FrameConstants) == 112);
 static_assert(sizeof(FrameConstants) <= 128, "push constant limit");
 static_assert(sizeof(BsdfTestConstants) <= 128, "push constant limit");
 static_assert(sizeof(BsdfTestRecord) == 48);

@@ -24,6 +24,8 @@ void main() {
     accumulate_sample(a, x);
     m += (x - m) / float(k + 1u);
   }
-  results[i] = a;
+  results[i].sum = a.sum;
+  results[i].comp = a.comp;
+  results[i].sum_sq = a.sum_sq;
   naive[i] = vec4(m, 0.0);
 }

@@ -29,5 +29,7 @@ void main() {
     r.weight_pdf = vec4(0.0);
     r.f_eval = vec4(bsdf_eval(p, wo, wi), 1.0);
   }
-  records[i] = r;
+  records[i].wi_pdf = r.wi_pdf;
+  records[i].weight_pdf = r.weight_pdf;
+  records[i].f_eval = r.f_eval;
 }

@@ -2,9 +2,9 @@
 
 namespace rfpt {
 
-PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const vk::Buffer& accum, const vk::Buffer& counters) {
+PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader) {
   const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  pipeline_ = vk::ComputePipeline(ctx, "path_trace",
+  pipeline_ = vk::ComputePipeline(ctx, shader,
                                   {{RFPT_BINDING_TLAS, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR},
                                    {RFPT_BINDING_VERTICES, SB},
                                    {RFPT_BINDING_INDICES, SB},
@@ -13,6 +13,9 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
                                    {RFPT_BINDING_EMITTERS, SB},
                                    {RFPT_BINDING_ACCUM, SB},
                                    {RFPT_BINDING_COUNTERS, SB},
+                                   {RFPT_BINDING_GBUFFER, SB},
+                                   {RFPT_BINDING_SAMPLES, SB},
+                                   {RFPT_BINDING_DIRECT, SB},
                                    {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
                                     (uint32_t)scene.texture_descriptors().size()}},
                                   sizeof(gpu::FrameConstants));
@@ -23,8 +26,11 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
   set_.buffer(RFPT_BINDING_GEOMETRIES, scene.geometries());
   set_.buffer(RFPT_BINDING_MATERIALS, scene.materials());
   set_.buffer(RFPT_BINDING_EMITTERS, scene.emitters());
-  set_.buffer(RFPT_BINDING_ACCUM, accum);
-  set_.buffer(RFPT_BINDING_COUNTERS, counters);
+  set_.buffer(RFPT_BINDING_ACCUM, out.accum);
+  set_.buffer(RFPT_BINDING_COUNTERS, out.counters);
+  set_.buffer(RFPT_BINDING_GBUFFER, out.gbuffer);
+  set_.buffer(RFPT_BINDING_SAMPLES, out.samples);
+  set_.buffer(RFPT_BINDING_DIRECT, out.direct);
   set_.images(RFPT_BINDING_TEXTURES, scene.texture_descriptors());
 }
 

@@ -7,7 +7,15 @@ namespace rfpt {
 
 class PathTracePass {
  public:
-  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const vk::Buffer& accum, const vk::Buffer& counters);
+  // shader: "path_trace", or a shader with the same bindings (bench_bare_rays).
+  struct Outputs {
+    const vk::Buffer& accum;
+    const vk::Buffer& counters;
+    const vk::Buffer& gbuffer;  // radiance filtering outputs (written with RFPT_FLAG_RF_SAMPLES)
+    const vk::Buffer& samples;
+    const vk::Buffer& direct;
+  };
+  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader = "path_trace");
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;
 
  private:

@@ -31,7 +31,17 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
   counters_ = vk::Buffer(ctx, sizeof(gpu::Counters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
   std::memset(counters_.mapped(), 0, sizeof(gpu::Counters));
-  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, accum_, counters_);
+  bool rf = settings.method == Method::RadianceFiltering;
+  VkDeviceSize rf_pixels = rf ? pixels : 1;
+  const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  gbuffer_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::GBufferTexel), sb, false);
+  samples_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::RadianceSample), sb, false);
+  direct_ = vk::Buffer(ctx, rf_pixels * sizeof(glm::vec4), sb, false);
+  stats_buf_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::PixelStats), sb, false);
+  aov_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::FilterAov), sb, false);
+  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_, samples_, direct_},
+                                                settings.trace_shader);
+  if (rf) filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_, samples_, direct_, stats_buf_, accum_, counters_, aov_});
 
   VkDevice dev = ctx.device();
   VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
@@ -72,6 +82,7 @@ void Renderer::render(uint32_t frames) {
   timer_.reset(cmd_);
   if (needs_clear_) {
     vkCmdFillBuffer(cmd_, accum_.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd_, stats_buf_.get(), 0, VK_WHOLE_SIZE, 0);
     vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     needs_clear_ = false;
@@ -81,15 +92,36 @@ void Renderer::render(uint32_t frames) {
   fc.emitter_count = scene_->emitter_count();
   fc.max_depth = settings_.max_depth;
   fc.rr_start_depth = settings_.rr_start_depth;
-  fc.flags = settings_.debug_flags;
-  timer_.begin(cmd_, "path_trace");
-  for (uint32_t i = 0; i < frames; ++i) {
-    fc.frame_index = stats_.frames + i;
-    path_trace_->record(cmd_, fc);
+  fc.flags = settings_.debug_flags | (filter_ ? RFPT_FLAG_RF_SAMPLES : 0u);
+  fc.rf_roughness_threshold = settings_.rf.roughness_threshold;
+  gpu::FilterConstants pc{};
+  pc.camera_position = fc.camera_position;
+  pc.width = settings_.width;
+  pc.height = settings_.height;
+  pc.mode = settings_.rf.mode;
+  pc.threshold = settings_.rf.threshold;
+  pc.max_window = settings_.rf.max_window;
+  pc.alpha = settings_.rf.alpha;
+  pc.seed = settings_.seed;
+  auto barrier = [&]() {
     vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  };
+  // Timestamps bracket every pass of every frame (a batch holds at most 256 frames).
+  for (uint32_t i = 0; i < frames; ++i) {
+    fc.frame_index = stats_.frames + i;
+    pc.frame = fc.frame_index;
+    timer_.begin(cmd_, "path_trace");
+    path_trace_->record(cmd_, fc);
+    barrier();
+    timer_.end(cmd_, "path_trace");
+    if (filter_) {
+      timer_.begin(cmd_, "filter");
+      filter_->record(cmd_, pc);
+      barrier();
+      timer_.end(cmd_, "filter");
+    }
   }
-  timer_.end(cmd_, "path_trace");
   vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                      VK_ACCESS_HOST_READ_BIT);
   vk::check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer");
@@ -119,6 +151,18 @@ FrameImage Renderer::resolve() const {
   img.mean.resize(n * 3);
   img.variance.resize(n * 3);
   img.count.resize(n);
+  if (filter_) {
+    std::vector<gpu::FilterAov> aov(n);
+    vk::download_buffer(ctx_, aov_, aov.data(), n * sizeof(gpu::FilterAov));
+    img.rf_radius_px.resize(n);
+    img.rf_gathered.resize(n);
+    img.rf_variance.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      img.rf_radius_px[i] = aov[i].values.x;
+      img.rf_gathered[i] = aov[i].values.y;
+      img.rf_variance[i] = aov[i].values.z;
+    }
+  }
   for (size_t i = 0; i < n; ++i) {
     double cnt = px[i].sum.w;
     img.count[i] = (float)cnt;

@@ -5,18 +5,33 @@
 #include <string>
 #include <vector>
 
+#include "passes/filter_pass.h"
 #include "passes/path_trace_pass.h"
 #include "scene/gpu_scene.h"
 #include "vk/timer.h"
 
 namespace rfpt {
 
+enum class Method { PathTracing, RadianceFiltering };
+
+// Radiance filtering settings; defaults chosen by measurement (see README).
+struct RfSettings {
+  float threshold = 0.05f;           // relative standard error wanted of the accumulated pixel
+  float max_window = 8.0f;           // kernel window half-size cap, pixels
+  uint32_t mode = RFPT_RF_MODE_COPY; // or RFPT_RF_MODE_MIS
+  float roughness_threshold = 0.1f;  // smoother non-Lambertian surfaces pass through unfiltered
+  float alpha = 2.0f / 3.0f;         // SPPM shrink exponent of the radius bound
+};
+
 struct RenderSettings {
+  Method method = Method::PathTracing;
+  RfSettings rf;
   uint32_t width = 512, height = 512;
   uint32_t seed = 0;
   uint32_t max_depth = 64;     // a guard only: Russian roulette ends paths long before
   uint32_t rr_start_depth = 3;
   uint32_t debug_flags = 0;    // RFPT_FLAG_* (tests)
+  const char* trace_shader = "path_trace";  // bench_bare_rays in the benchmark
 };
 
 struct RenderStats {
@@ -32,6 +47,8 @@ struct FrameImage {
   std::vector<float> mean;      // w*h*3
   std::vector<float> variance;  // w*h*3, variance of the mean
   std::vector<float> count;     // w*h valid samples
+  // Radiance filtering debug outputs of the last frame (empty for path tracing), w*h each.
+  std::vector<float> rf_radius_px, rf_gathered, rf_variance;
 };
 
 gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint32_t height);
@@ -54,7 +71,9 @@ class Renderer {
   Camera camera_;
   std::unique_ptr<GpuScene> scene_;
   vk::Buffer accum_, counters_;
+  vk::Buffer gbuffer_, samples_, direct_, stats_buf_, aov_;  // radiance filtering (1 element for PT)
   std::unique_ptr<PathTracePass> path_trace_;
+  std::unique_ptr<FilterPass> filter_;
   vk::GpuTimer timer_;
   vk::Unique<VkCommandPool> pool_;
   VkCommandBuffer cmd_ = VK_NULL_HANDLE;

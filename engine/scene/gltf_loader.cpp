@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -77,15 +78,15 @@ struct Loader {
     const auto& bv = model.bufferViews[acc.bufferView];
     if (bv.buffer < 0 || bv.buffer >= (int)model.buffers.size()) fail(name + ": bufferView " + std::to_string(acc.bufferView) + " names a missing buffer");
     const auto& buf = model.buffers[bv.buffer];
-    if (bv.byteOffset + bv.byteLength > buf.data.size())
-      fail("bufferView " + std::to_string(acc.bufferView) + " exceeds buffer " + std::to_string(bv.buffer) +
-           " (" + std::to_string(bv.byteOffset + bv.byteLength) + " > " + std::to_string(buf.data.size()) + " bytes)");
+    // Offsets and counts come from the file as 64-bit values: every check is written so it cannot wrap.
+    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
+      fail("bufferView " + std::to_string(acc.bufferView) + " exceeds buffer " + std::to_string(bv.buffer) + " (byteOffset " +
+           std::to_string(bv.byteOffset) + " + byteLength " + std::to_string(bv.byteLength) + " > " + std::to_string(buf.data.size()) + " bytes)");
     size_t stride = bv.byteStride ? bv.byteStride : elem;
     if (stride < elem) fail(name + ": byteStride smaller than the element");
-    if (acc.count > 0) {
-      size_t end = acc.byteOffset + stride * (acc.count - 1) + elem;
-      if (end > bv.byteLength) fail(name + " reads past the end of bufferView " + std::to_string(acc.bufferView));
-    }
+    if (acc.byteOffset > bv.byteLength ||
+        (acc.count > 0 && (elem > bv.byteLength - acc.byteOffset || acc.count - 1 > (bv.byteLength - acc.byteOffset - elem) / stride)))
+      fail(name + " reads past the end of bufferView " + std::to_string(acc.bufferView));
     return View{buf.data.data() + bv.byteOffset + acc.byteOffset, stride, acc.count, acc.componentType, comps, acc.normalized};
   }
 
@@ -341,7 +342,9 @@ struct Loader {
       float len = glm::length(tt);
       if (!(len > 1e-20f)) continue;  // w stays 0: the shader builds an arbitrary frame
       tt /= len;
-      float w = glm::dot(glm::cross(nn, tt), b[i]) < 0.0f ? -1.0f : 1.0f;
+      // glTF texcoord v runs down the image while normal-map +Y points up it, so the bitangent
+      // cross(n, t) * w must follow -dP/dv (b holds +dP/dv).
+      float w = glm::dot(glm::cross(nn, tt), b[i]) > 0.0f ? -1.0f : 1.0f;
       verts[i].tangent = glm::vec4(tt, w);
     }
   }
@@ -457,6 +460,31 @@ struct Loader {
   }
 };
 
+// tinygltf's image loader, called with the model being parsed as user data: tinygltf hands an
+// image's bufferView to the decoder as &buffer.data[byteOffset] and byteLength without checking
+// either against the buffer, so check them here first (buffers and bufferViews are parsed by then).
+bool load_image_checked(tinygltf::Image* image, const int index, std::string* err, std::string* warn, int req_width,
+                        int req_height, const unsigned char* bytes, int size, void* user_data) {
+  if (image->bufferView >= 0) {
+    const auto& model = *static_cast<const tinygltf::Model*>(user_data);
+    std::string bad;
+    if (size_t(image->bufferView) >= model.bufferViews.size()) {
+      bad = "bufferView " + std::to_string(image->bufferView) + " out of range";
+    } else {
+      const auto& bv = model.bufferViews[image->bufferView];
+      size_t have = bv.buffer >= 0 && size_t(bv.buffer) < model.buffers.size() ? model.buffers[bv.buffer].data.size() : 0;
+      if (bv.byteOffset > have || bv.byteLength > have - bv.byteOffset || bv.byteLength > size_t(INT32_MAX))
+        bad = "bufferView " + std::to_string(image->bufferView) + " exceeds buffer " + std::to_string(bv.buffer) + " (byteOffset " +
+              std::to_string(bv.byteOffset) + " + byteLength " + std::to_string(bv.byteLength) + " > " + std::to_string(have) + " bytes)";
+    }
+    if (!bad.empty()) {
+      if (err) *err += "image " + std::to_string(index) + " " + bad + "\n";
+      return false;
+    }
+  }
+  return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes, size, nullptr);
+}
+
 bool ends_with(const std::string& s, const std::string& suf) {
   return s.size() >= suf.size() && std::equal(suf.rbegin(), suf.rend(), s.rbegin(), [](char a, char b) { return std::tolower(a) == std::tolower(b); });
 }
@@ -493,6 +521,7 @@ Scene load_scene(const std::string& source, const LoadOptions& options) {
   if (!(options.scale > 0.0f) || !std::isfinite(options.scale)) throw InputError(source + ": scene scale must be a positive finite number");
   tinygltf::TinyGLTF gltf;
   tinygltf::Model model;
+  gltf.SetImageLoader(load_image_checked, &model);
   std::string err, warn;
   bool ok = false;
   if (source.rfind("builtin:", 0) == 0) {

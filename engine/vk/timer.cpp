@@ -2,7 +2,7 @@
 
 namespace rfpt::vk {
 
-GpuTimer::GpuTimer(const Context& ctx, uint32_t max_passes) : ctx_(ctx), max_queries_(max_passes * 2) {
+GpuTimer::GpuTimer(const Context& ctx, uint32_t max_spans) : ctx_(ctx), max_queries_(max_spans * 2) {
   if (!ctx.timestamps_supported()) return;
   VkDevice dev = ctx.device();
   VkQueryPoolCreateInfo ci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
@@ -16,23 +16,24 @@ GpuTimer::GpuTimer(const Context& ctx, uint32_t max_passes) : ctx_(ctx), max_que
 void GpuTimer::reset(VkCommandBuffer cmd) {
   used_ = 0;
   spans_.clear();
+  open_.clear();
   if (pool_) vkCmdResetQueryPool(cmd, pool_, 0, max_queries_);
 }
 
 void GpuTimer::begin(VkCommandBuffer cmd, const std::string& pass) {
-  if (!pool_ || used_ + 2 > max_queries_) return;
+  open_[pass] = -1;
+  if (!pool_ || used_ + 2 > max_queries_) return;  // out of queries: this span goes untimed
+  open_[pass] = (int)spans_.size();
   spans_.push_back({pass, used_});
   vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, pool_, used_);
   used_ += 2;
 }
 
 void GpuTimer::end(VkCommandBuffer cmd, const std::string& pass) {
-  if (!pool_) return;
-  for (auto it = spans_.rbegin(); it != spans_.rend(); ++it)
-    if (it->first == pass) {
-      vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, pool_, it->second + 1);
-      return;
-    }
+  auto it = open_.find(pass);
+  if (!pool_ || it == open_.end() || it->second < 0) return;
+  vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, pool_, spans_[it->second].second + 1);
+  it->second = -1;
 }
 
 void GpuTimer::collect(std::map<std::string, double>& totals_ms) {

@@ -10,7 +10,7 @@ namespace rfpt::vk {
 
 class GpuTimer {
  public:
-  GpuTimer(const Context& ctx, uint32_t max_passes = 16);
+  GpuTimer(const Context& ctx, uint32_t max_spans = 1024);
   void reset(VkCommandBuffer cmd);
   void begin(VkCommandBuffer cmd, const std::string& pass);
   void end(VkCommandBuffer cmd, const std::string& pass);
@@ -23,6 +23,7 @@ class GpuTimer {
   uint32_t max_queries_;
   uint32_t used_ = 0;
   std::vector<std::pair<std::string, uint32_t>> spans_;  // pass, first query
+  std::map<std::string, int> open_;                       // pass -> span index awaiting end(), or -1
 };
 
 }  // namespace rfpt::vk

@@ -45,7 +45,10 @@ vec3 schlick(vec3 f0, float cos_theta) {
 vec3 dielectric_f0(BsdfParams p) { return min(vec3(0.04) * p.specular_color, vec3(1.0)); }
 
 // Probability of choosing the specular lobe, from the lobes' albedo estimates at this wo.
+bool bsdf_is_lambertian(BsdfParams p) { return p.metallic == 0.0 && p.specular == 0.0; }
+
 float specular_probability(BsdfParams p, vec3 wo) {
+  if (bsdf_is_lambertian(p)) return 0.0;
   float c = max(wo.z, 0.0);
   vec3 fr = schlick(dielectric_f0(p), c);
   float spec = luminance(mix(p.specular * fr, schlick(p.base_color, c), p.metallic));
@@ -56,6 +59,7 @@ float specular_probability(BsdfParams p, vec3 wo) {
 
 vec3 bsdf_eval(BsdfParams p, vec3 wo, vec3 wi) {
   if (wo.z <= 0.0 || wi.z <= 0.0) return vec3(0.0);
+  if (bsdf_is_lambertian(p)) return p.base_color * (INV_PI * wi.z);
   vec3 h = normalize(wo + wi);
   float voh = clamp(dot(wo, h), 0.0, 1.0);
   float a2 = p.alpha * p.alpha;
@@ -76,11 +80,13 @@ float ggx_reflection_pdf(BsdfParams p, vec3 wo, vec3 wi) {
   return ggx_d(h, a2) * g1 / (4.0 * wo.z);
 }
 
-float bsdf_pdf(BsdfParams p, vec3 wo, vec3 wi) {
+// ps = specular_probability(p, wo), passed in where the caller already has it.
+float bsdf_pdf_lobes(BsdfParams p, vec3 wo, vec3 wi, float ps) {
   if (wo.z <= 0.0 || wi.z <= 0.0) return 0.0;
-  float ps = specular_probability(p, wo);
-  return ps * ggx_reflection_pdf(p, wo, wi) + (1.0 - ps) * wi.z * INV_PI;
+  float diffuse = (1.0 - ps) * wi.z * INV_PI;
+  return ps > 0.0 ? ps * ggx_reflection_pdf(p, wo, wi) + diffuse : diffuse;
 }
+float bsdf_pdf(BsdfParams p, vec3 wo, vec3 wi) { return bsdf_pdf_lobes(p, wo, wi, specular_probability(p, wo)); }
 
 vec3 sample_ggx_vndf(vec3 wo, float alpha, vec2 u) {
   vec3 v = normalize(vec3(wo.xy * alpha, wo.z));
@@ -113,7 +119,7 @@ BsdfSample bsdf_sample(BsdfParams p, vec3 wo, vec3 u) {
     s.wi = sample_cosine_hemisphere(u.xy);
   }
   if (s.wi.z <= 0.0) return s;
-  s.pdf = bsdf_pdf(p, wo, s.wi);
+  s.pdf = bsdf_pdf_lobes(p, wo, s.wi, ps);
   if (!(s.pdf > 0.0)) return s;
   s.weight = bsdf_eval(p, wo, s.wi) / s.pdf;
   s.valid = is_finite(s.weight);

@@ -112,7 +112,8 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
     vec3 t, b;
     make_basis(h.ns, t, b);
     vec3 wo_l = vec3(dot(wo, t), dot(wo, b), dot(wo, h.ns));
-    BsdfParams bp = make_bsdf(h.base_color, h.metallic, h.roughness, materials[h.material].specular.rgb, materials[h.material].specular.w);
+    vec4 spec = materials[h.material].specular;
+    BsdfParams bp = make_bsdf(h.base_color, h.metallic, h.roughness, spec.rgb, spec.w);
 
     vec3 ld = sample_direct(h, wo_l, bp, t, b, emitter_count, rng, r.rays);
     if (depth == 0u) r.direct += ld; else r.incident += beta * ld;

@@ -1,0 +1,189 @@
+#version 460
+// Radiance filtering (Schwenk & Drevensek 2013): shade each pixel by applying ITS OWN BSDF to the
+// radiance samples of neighbouring pixels, weighted by a Gaussian of the world-space distance.
+// Only indirect light is filtered; direct light and emission stay per pixel. The kernel adapts to
+// the variance the user's threshold allows and shrinks as frames accumulate (SPPM-style bound);
+// below one pixel footprint it gathers only the pixel's own sample, i.e. plain path tracing.
+#extension GL_GOOGLE_include_directive : require
+
+#include "shared.h"
+#include "common/random.glsl"
+#include "common/bsdf.glsl"
+#include "common/accumulate.glsl"
+
+layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
+layout(push_constant) uniform Push { FilterConstants pc; };
+layout(std430, binding = RFPT_FILTER_BINDING_GBUFFER) readonly buffer GBufferBuffer { GBufferTexel gbuffer[]; };
+layout(std430, binding = RFPT_FILTER_BINDING_SAMPLES) readonly buffer SampleBuffer { RadianceSample samples[]; };
+layout(std430, binding = RFPT_FILTER_BINDING_DIRECT) readonly buffer DirectBuffer { vec4 direct[]; };
+layout(std430, binding = RFPT_FILTER_BINDING_STATS) buffer StatsBuffer { PixelStats stats[]; };
+layout(std430, binding = RFPT_FILTER_BINDING_ACCUM) buffer AccumBuffer { AccumPixel accum[]; };
+layout(std430, binding = RFPT_FILTER_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
+layout(std430, binding = RFPT_FILTER_BINDING_AOV) writeonly buffer AovBuffer { FilterAov aov[]; };
+
+const int MAX_TAPS = 49;      // 7 x 7: the whole window while it is small, a jittered lattice beyond
+const float PLANE_EPS = 0.1;  // thin walls: |n . (x_j - x)| must stay below this fraction of the radius
+const float NORMAL_COS = 0.9; // ~25 degrees, as ReSTIR GI
+
+struct Shading {
+  BsdfParams bsdf;
+  vec3 t, b, n;  // shading frame
+  vec3 wo_l;
+};
+
+Shading shading_of(GBufferTexel g) {
+  Shading s;
+  s.bsdf = make_bsdf(g.base_color.rgb, g.normal.w, g.shading.w, g.specular.rgb, g.base_color.w);
+  s.n = g.shading.xyz;
+  make_basis(s.n, s.t, s.b);
+  vec3 wo = g.wo.xyz;
+  s.wo_l = vec3(dot(wo, s.t), dot(wo, s.b), dot(wo, s.n));
+  return s;
+}
+vec3 to_local(Shading s, vec3 w) { return vec3(dot(w, s.t), dot(w, s.b), dot(w, s.n)); }
+
+// f * cos / p_j * L_j for this pixel's BSDF and a (possibly foreign) radiance sample.
+vec3 reuse_copy(Shading s, RadianceSample rs) {
+  float pdf = rs.direction_pdf.w;
+  if (!(pdf > 0.0)) return vec3(0.0);
+  return bsdf_eval(s.bsdf, s.wo_l, to_local(s, rs.direction_pdf.xyz)) * rs.radiance.rgb / pdf;
+}
+
+uint kind_of(GBufferTexel g) { return uint(g.specular.w + 0.5); }
+
+void main() {
+  ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
+  if (pix.x >= int(pc.width) || pix.y >= int(pc.height)) return;
+  uint index = uint(pix.y) * pc.width + uint(pix.x);
+  GBufferTexel g = gbuffer[index];
+  RadianceSample own = samples[index];
+  vec3 dir_light = direct[index].rgb;
+  uint kind = kind_of(g);
+  float t = float(pc.frame + 1u);
+
+  vec3 indirect = vec3(0.0);
+  float radius_px = 0.0, gathered = 1.0, variance = 0.0, radius_world = 0.0;
+  bool valid = own.radiance.w > 0.5;
+
+  if (kind != RFPT_GBUFFER_BACKGROUND) {
+    Shading s = shading_of(g);
+    vec3 y_self = reuse_copy(s, own);
+    // Running statistics of the unfiltered indirect estimate and of the direct part.
+    PixelStats st = stats[index];
+    if (valid && is_finite(y_self) && is_finite(dir_light))
+      st.moments += vec4(luminance(y_self), luminance(y_self) * luminance(y_self), luminance(dir_light), 1.0);
+    stats[index].moments = st.moments;
+    indirect = y_self;
+
+    if (kind == RFPT_GBUFFER_FILTER) {
+      // Spatially stabilised moments while few frames exist: pool the 3x3 neighbourhood.
+      vec4 m = st.moments;
+      if (m.w < 16.0) {
+        m = vec4(0.0);
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            ivec2 q = clamp(pix + ivec2(dx, dy), ivec2(0), ivec2(pc.width - 1u, pc.height - 1u));
+            uint qi = uint(q.y) * pc.width + uint(q.x);
+            if (kind_of(gbuffer[qi]) == RFPT_GBUFFER_FILTER) m += stats[qi].moments;
+          }
+      }
+      float n = max(m.w, 1.0);
+      float mean_y = m.x / n;
+      variance = max(m.y / n - mean_y * mean_y, 0.0) * (n > 1.0 ? n / (n - 1.0) : 1.0);
+      float mean_total = max(mean_y + m.z / n, 1e-6);
+      // Samples needed so that the accumulated pixel reaches relative standard error tau:
+      // Var/(k t) <= tau^2 mu^2  =>  k >= Var / (tau^2 mu^2 t).
+      float k = max(1.0, variance / (pc.threshold * pc.threshold * mean_total * mean_total * t));
+      float area = max(g.position.w, 1e-30);
+      float footprint = sqrt(area);
+      // A Gaussian of std sigma over one sample per footprint gathers about 4 pi sigma^2 / A samples.
+      float sigma = sqrt(k * area / (4.0 * PI));
+      // SPPM-style monotone bound: sigma_t^2 <= sigma_0^2 t^(alpha - 1) keeps it shrinking.
+      float sigma0 = 0.5 * pc.max_window * footprint;
+      sigma = min(sigma, sigma0 * pow(t, 0.5 * (pc.alpha - 1.0)));
+      float radius = 2.0 * sigma;  // support of the kernel
+      radius_world = radius;
+      radius_px = radius / footprint;
+      int window = int(min(ceil(radius_px), pc.max_window));
+      if (radius >= footprint && window >= 1) {
+        // Tap lattice: every pixel of the window while it fits in 7x7, else a jittered 7x7 lattice.
+        uint rng = rng_seed(index, pc.frame, pc.seed ^ 0x5f3759dfu);
+        float stride = window <= 3 ? 1.0 : float(window) / 3.0;
+        vec2 jitter = window <= 3 ? vec2(0.0) : (rng_next2(rng) - 0.5) * stride;
+        int half_taps = min(window, 3);
+        vec3 x = g.position.xyz, ng = g.normal.xyz;
+        float inv2s2 = 1.0 / (2.0 * sigma * sigma);
+        vec3 sum = vec3(0.0);
+        float wsum = 0.0;
+        float cnt = 0.0;
+        // MIS mode keeps what it gathered to evaluate every neighbour's pdf at every direction.
+        uint tap_index[MAX_TAPS];
+        float tap_weight[MAX_TAPS];
+        int taps = 0;
+        for (int ty = -half_taps; ty <= half_taps; ++ty)
+          for (int tx = -half_taps; tx <= half_taps; ++tx) {
+            ivec2 off = (tx == 0 && ty == 0) ? ivec2(0) : ivec2(round(vec2(tx, ty) * stride + jitter));
+            ivec2 q = pix + off;
+            if (q.x < 0 || q.y < 0 || q.x >= int(pc.width) || q.y >= int(pc.height)) continue;
+            uint qi = uint(q.y) * pc.width + uint(q.x);
+            GBufferTexel gq = gbuffer[qi];
+            if (kind_of(gq) != RFPT_GBUFFER_FILTER) continue;
+            RadianceSample rq = samples[qi];
+            if (rq.radiance.w < 0.5) continue;
+            vec3 d = gq.position.xyz - x;
+            float w = exp(-dot(d, d) * inv2s2);
+            if (qi != index) {
+              if (w < 1e-3) continue;
+              if (abs(dot(ng, d)) > PLANE_EPS * radius) continue;
+              if (dot(ng, gq.normal.xyz) < NORMAL_COS) continue;
+              // Directions below this pixel's geometric hemisphere cannot light it.
+              if (rq.direction_pdf.w > 0.0 && dot(rq.direction_pdf.xyz, ng) <= 0.0) continue;
+            }
+            cnt += 1.0;
+            if (pc.mode == RFPT_RF_MODE_COPY) {
+              sum += w * reuse_copy(s, rq);
+              wsum += w;
+            } else if (taps < MAX_TAPS) {
+              tap_index[taps] = qi;
+              tap_weight[taps] = w;
+              ++taps;
+              wsum += w;
+            }
+          }
+        if (pc.mode == RFPT_RF_MODE_MIS) {
+          // Balance heuristic over the gathered pdfs: sum_j c_j f L / sum_k c_k p_k(w_j).
+          for (int j = 0; j < taps; ++j) {
+            RadianceSample rj = samples[tap_index[j]];
+            float pdf_j = rj.direction_pdf.w;
+            if (!(pdf_j > 0.0)) continue;
+            vec3 wj = rj.direction_pdf.xyz;
+            float denom = 0.0;
+            for (int k2 = 0; k2 < taps; ++k2) {
+              Shading sk = shading_of(gbuffer[tap_index[k2]]);
+              denom += tap_weight[k2] * bsdf_pdf(sk.bsdf, sk.wo_l, to_local(sk, wj));
+            }
+            if (denom > 0.0) sum += tap_weight[j] * bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj)) * rj.radiance.rgb / denom;
+          }
+          indirect = sum;  // the weights cancel: sum_j c_j f L / sum_k c_k p_k
+        } else {
+          indirect = wsum > 0.0 ? sum / wsum : y_self;
+        }
+        gathered = cnt;
+      } else {
+        radius_px = min(radius_px, 1.0);
+      }
+    }
+  }
+
+  vec3 L = dir_light + indirect;
+  if (!valid || !is_finite(L)) {
+    atomicAdd(counters.dropped_samples, 1u);
+  } else {
+    AccumPixel a = accum[index];
+    accumulate_sample(a, L);
+    accum[index].sum = a.sum;
+    accum[index].comp = a.comp;
+    accum[index].sum_sq = a.sum_sq;
+  }
+  aov[index].values = vec4(radius_px, gathered, variance, radius_world);
+}
