@@ -21,7 +21,8 @@ layout(std430, binding = RFPT_FILTER_BINDING_ACCUM) buffer AccumBuffer { AccumPi
 layout(std430, binding = RFPT_FILTER_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 layout(std430, binding = RFPT_FILTER_BINDING_AOV) writeonly buffer AovBuffer { FilterAov aov[]; };
 
-const int MAX_TAPS = 49;      // 7 x 7: the whole window while it is small, a jittered lattice beyond
+const int TAP_RADIUS = 2;     // taps on a (2 TAP_RADIUS + 1)^2 lattice: every pixel of a small window, jittered beyond
+const int MAX_TAPS = (2 * TAP_RADIUS + 1) * (2 * TAP_RADIUS + 1);
 const float PLANE_EPS = 0.1;  // thin walls: |n . (x_j - x)| must stay below this fraction of the radius
 const float NORMAL_COS = 0.9; // ~25 degrees, as ReSTIR GI
 
@@ -106,11 +107,11 @@ void main() {
       radius_px = radius / footprint;
       int window = int(min(ceil(radius_px), pc.max_window));
       if (radius >= footprint && window >= 1) {
-        // Tap lattice: every pixel of the window while it fits in 7x7, else a jittered 7x7 lattice.
+        // Tap lattice: every pixel of the window while it fits, else a lattice jittered per frame.
         uint rng = rng_seed(index, pc.frame, pc.seed ^ 0x5f3759dfu);
-        float stride = window <= 3 ? 1.0 : float(window) / 3.0;
-        vec2 jitter = window <= 3 ? vec2(0.0) : (rng_next2(rng) - 0.5) * stride;
-        int half_taps = min(window, 3);
+        float stride = window <= TAP_RADIUS ? 1.0 : float(window) / float(TAP_RADIUS);
+        vec2 jitter = window <= TAP_RADIUS ? vec2(0.0) : (rng_next2(rng) - 0.5) * stride;
+        int half_taps = min(window, TAP_RADIUS);
         vec3 x = g.position.xyz, ng = g.normal.xyz;
         float inv2s2 = 1.0 / (2.0 * sigma * sigma);
         vec3 sum = vec3(0.0);
@@ -120,51 +121,52 @@ void main() {
         uint tap_index[MAX_TAPS];
         float tap_weight[MAX_TAPS];
         int taps = 0;
+        bool mis = pc.mode == RFPT_RF_MODE_MIS;
         for (int ty = -half_taps; ty <= half_taps; ++ty)
           for (int tx = -half_taps; tx <= half_taps; ++tx) {
             ivec2 off = (tx == 0 && ty == 0) ? ivec2(0) : ivec2(round(vec2(tx, ty) * stride + jitter));
             ivec2 q = pix + off;
             if (q.x < 0 || q.y < 0 || q.x >= int(pc.width) || q.y >= int(pc.height)) continue;
             uint qi = uint(q.y) * pc.width + uint(q.x);
-            GBufferTexel gq = gbuffer[qi];
-            if (kind_of(gq) != RFPT_GBUFFER_FILTER) continue;
-            RadianceSample rq = samples[qi];
-            if (rq.radiance.w < 0.5) continue;
-            vec3 d = gq.position.xyz - x;
+            // Only the members the tests need are loaded: the filter is bandwidth-bound.
+            if (uint(gbuffer[qi].specular.w + 0.5) != RFPT_GBUFFER_FILTER) continue;
+            vec4 rad = samples[qi].radiance;
+            if (rad.w < 0.5) continue;
+            vec3 d = gbuffer[qi].position.xyz - x;
             float w = exp(-dot(d, d) * inv2s2);
+            vec4 dir_pdf = samples[qi].direction_pdf;
             if (qi != index) {
               if (w < 1e-3) continue;
               if (abs(dot(ng, d)) > PLANE_EPS * radius) continue;
-              if (dot(ng, gq.normal.xyz) < NORMAL_COS) continue;
+              if (dot(ng, gbuffer[qi].normal.xyz) < NORMAL_COS) continue;
               // Directions below this pixel's geometric hemisphere cannot light it.
-              if (rq.direction_pdf.w > 0.0 && dot(rq.direction_pdf.xyz, ng) <= 0.0) continue;
+              if (dir_pdf.w > 0.0 && dot(dir_pdf.xyz, ng) <= 0.0) continue;
             }
             cnt += 1.0;
-            if (pc.mode == RFPT_RF_MODE_COPY) {
-              sum += w * reuse_copy(s, rq);
-              wsum += w;
+            wsum += w;
+            if (!mis) {
+              if (dir_pdf.w > 0.0) sum += w * bsdf_eval(s.bsdf, s.wo_l, to_local(s, dir_pdf.xyz)) * (rad.rgb / dir_pdf.w);
             } else if (taps < MAX_TAPS) {
               tap_index[taps] = qi;
               tap_weight[taps] = w;
               ++taps;
-              wsum += w;
             }
           }
-        if (pc.mode == RFPT_RF_MODE_MIS) {
-          // Balance heuristic over the gathered pdfs: sum_j c_j f L / sum_k c_k p_k(w_j).
+        if (mis) {
+          // Balance heuristic over the gathered pdfs: sum_j c_j f L / sum_k c_k p_k(w_j); the
+          // normalisation of the c cancels.
           for (int j = 0; j < taps; ++j) {
-            RadianceSample rj = samples[tap_index[j]];
-            float pdf_j = rj.direction_pdf.w;
-            if (!(pdf_j > 0.0)) continue;
-            vec3 wj = rj.direction_pdf.xyz;
+            vec4 dir_pdf = samples[tap_index[j]].direction_pdf;
+            if (!(dir_pdf.w > 0.0)) continue;
+            vec3 wj = dir_pdf.xyz;
             float denom = 0.0;
             for (int k2 = 0; k2 < taps; ++k2) {
               Shading sk = shading_of(gbuffer[tap_index[k2]]);
               denom += tap_weight[k2] * bsdf_pdf(sk.bsdf, sk.wo_l, to_local(sk, wj));
             }
-            if (denom > 0.0) sum += tap_weight[j] * bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj)) * rj.radiance.rgb / denom;
+            if (denom > 0.0) sum += tap_weight[j] * bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj)) * samples[tap_index[j]].radiance.rgb / denom;
           }
-          indirect = sum;  // the weights cancel: sum_j c_j f L / sum_k c_k p_k
+          indirect = sum;
         } else {
           indirect = wsum > 0.0 ? sum / wsum : y_self;
         }

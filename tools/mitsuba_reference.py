@@ -271,15 +271,11 @@ def main(argv=None):
     ap.add_argument("--rr-depth", type=int, default=5)
     ap.add_argument("--seed-offset", type=int, default=0,
                     help="pass i uses seed seed_offset + i")
-    ap.add_argument("--threads", type=int, default=0,
-                    help="Mitsuba worker threads (0 = all cores)")
     args = ap.parse_args(argv)
 
     import mitsuba as mi
     import drjit as dr
     mi.set_variant("scalar_rgb")
-    if args.threads > 0:
-        dr.set_thread_count(args.threads)
 
     w, h = (int(x) for x in args.size.lower().split("x"))
     if args.passes < 2:
@@ -336,7 +332,7 @@ def main(argv=None):
                        "rr_depth": args.rr_depth, "hide_emitters": False},
         "sampler": "independent",
         "rfilter": "box",
-        "threads": args.threads if args.threads > 0 else os.cpu_count(),
+        "cpu_count": os.cpu_count(),
         "seconds": round(render_s, 3),
         "seconds_load": round(t_load, 3),
         "seconds_per_pass_mean": round(render_s / k, 3),
