@@ -55,7 +55,7 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
   gbuffer[index].wo = g.wo;
   samples[index].direction_pdf = rs.direction_pdf;
   samples[index].radiance = rs.radiance;
-  direct[index] = vec4(r.direct, 0.0);
+  direct[index] = vec4(r.direct + r.weight0 * r.emitted1, 0.0);
 }
 
 void main() {
@@ -74,7 +74,7 @@ void main() {
     write_radiance_sample(index, dir, r);
     return;
   }
-  vec3 L = r.direct + r.weight0 * r.incident;
+  vec3 L = r.direct + r.weight0 * (r.emitted1 + r.incident);
   if ((fc.flags & RFPT_FLAG_INJECT_NAN) != 0u && index == 0u) L.x = uintBitsToFloat(0x7fc00000u);
   atomicAdd(counters.rays, r.rays);
   if (r.invalid || !is_finite(L)) {

@@ -483,6 +483,28 @@ TEST_F(RenderCli, StatsJsonIsValidAndComplete) {
   expect_dir_contents({"stats.exr", "stats.json"});
 }
 
+TEST_F(RenderCli, RadianceFilteringStatsAndAovs) {
+  RunResult r = run_rfpt(tiny_render("rf", {"--spp", "2", "--method", "rf", "--stats", path("rf.json"), "--aov", "radius,gathered,rfvariance"}));
+  ASSERT_EQ(r.exit_code, 0) << r;
+  std::string text = read_file(path("rf.json"));
+  Json js;
+  std::string error;
+  ASSERT_TRUE(JsonParser(text).parse(&js, &error)) << "invalid JSON (" << error << "):\n" << text;
+  ASSERT_TRUE(js.has("gpu_ms") && js.at("gpu_ms").has("filter")) << text;
+  EXPECT_GT(js.at("gpu_ms").at("filter").num, 0.0) << text;
+  ASSERT_TRUE(js.has("rf_kernel_radius_px_mean") && js.has("rf_kernel_radius_px_max")) << text;
+  EXPECT_GT(js.at("rf_kernel_radius_px_max").num, 0.0) << text;
+  EXPECT_LE(js.at("rf_kernel_radius_px_mean").num, js.at("rf_kernel_radius_px_max").num) << text;
+  int w = 0, h = 0;
+  for (const char* layer : {"radius.Y", "gathered.Y", "rfvariance.Y"}) {
+    std::vector<float> v = rfpt::read_exr_channel(path("rf.exr"), layer, &w, &h);
+    EXPECT_EQ(w, 16) << layer;
+    double mx = 0;
+    for (float x : v) mx = std::max<double>(mx, x);
+    EXPECT_GT(mx, 0.0) << layer << " is empty";
+  }
+}
+
 // The checker used above is strict enough to catch what a hand-written JSON writer gets wrong.
 TEST(RenderCliJsonChecker, RejectsInvalidJson) {
   EXPECT_TRUE(valid_json("{\"a\": 1.5e-3, \"b\": {\"c\": [true, null, \"x\\\"y\"]}, \"d\": -0}"));
@@ -607,6 +629,13 @@ const std::vector<ErrorCase>& error_cases() {
       {"OutEmpty", {"builtin:cornell", "--out=", "--size", "16x16", "--spp", "1", "--validate"}, "--out"},
       {"PngEmpty", {"builtin:cornell", "--out", "OUT", "--png=", "--size", "16x16", "--spp", "1", "--validate"}, "--png"},
       {"StatsEmpty", {"builtin:cornell", "--out", "OUT", "--stats=", "--size", "16x16", "--spp", "1", "--validate"}, "--stats"},
+      {"RfNegativeThreshold", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-threshold", "-0.1", "--validate"}, "--rf-threshold"},
+      {"RfZeroThreshold", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-threshold", "0", "--validate"}, "--rf-threshold"},
+      {"RfZeroWindow", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-max-window", "0", "--validate"}, "--rf-max-window"},
+      {"RfFractionalWindow", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-max-window", "2.5", "--validate"}, "--rf-max-window"},
+      {"RfUnknownMode", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-mode", "blur", "--validate"}, "--rf-mode"},
+      {"RfOptionWithoutRf", {"builtin:cornell", "--out", "OUT", "--rf-threshold", "0.1", "--validate"}, "--method rf"},
+      {"RfAovWithoutRf", {"builtin:cornell", "--out", "OUT", "--aov", "radius", "--validate"}, "--method rf"},
   };
   return cases;
 }

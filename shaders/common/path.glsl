@@ -2,7 +2,9 @@
 #define RFPT_PATH_GLSL
 // Unidirectional path tracing with next-event estimation of emissive triangles, combined with
 // BSDF sampling by the power heuristic. The result is split at the primary hit so radiance
-// filtering can reuse the first indirect bounce: L = direct + weight0 * incident.
+// filtering can reuse the first indirect bounce: L = direct + weight0 * (emitted1 + incident).
+// emitted1, the MIS-weighted emission found by the first BSDF sample, is direct light: it pairs
+// with the primary hit's own NEE, so it stays per pixel and only `incident` is filtered.
 #include "common/random.glsl"
 #include "common/bsdf.glsl"
 #include "common/offset_ray.glsl"
@@ -10,7 +12,8 @@
 
 struct PathResult {
   vec3 direct;        // emission seen by the camera + NEE at the primary hit
-  vec3 incident;      // radiance arriving along the first indirect direction (its own NEE/MIS included)
+  vec3 emitted1;      // MIS-weighted emission of the first bounce's hit (direct light via BSDF sampling)
+  vec3 incident;      // indirect radiance arriving along the first bounce (the rest of the path, its own NEE/MIS included)
   vec3 weight0;       // f * cos / pdf of the first indirect direction (0 when the path ended)
   vec3 wi0;           // first indirect direction (world)
   float pdf0;
@@ -76,6 +79,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
   PathResult r;
   r.direct = vec3(0.0);
   r.incident = vec3(0.0);
+  r.emitted1 = vec3(0.0);
   r.weight0 = vec3(0.0);
   r.wi0 = vec3(0.0);
   r.pdf0 = 0.0;
@@ -101,6 +105,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
       if (depth > 0u && h.emitter != RFPT_NO_EMITTER && emitter_count > 0u)
         w = power_heuristic(prev_pdf, light_pdf(h.emitter, prev_p, h.p, h.ng));
       if (depth == 0u) r.direct += le;
+      else if (depth == 1u) r.emitted1 += le * w;
       else r.incident += beta * le * w;
     }
     // Shade on the side the ray arrived from.
@@ -140,7 +145,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
       beta /= survive;
     }
   }
-  r.invalid = !is_finite(r.direct) || !is_finite(r.incident) || !is_finite(r.weight0);
+  r.invalid = !is_finite(r.direct) || !is_finite(r.incident) || !is_finite(r.emitted1) || !is_finite(r.weight0);
   return r;
 }
 #endif
