@@ -1,5 +1,6 @@
 // rfpt_bench: a benchmark, not a test. Renders builtin:cornell (default 512x512, 64 spp) with the
-// path tracer and with the bare ray-query loop baseline, and prints ms per pass, samples/s and
+// bare ray-query loop baseline, the path tracer and radiance filtering, and prints ms per pass,
+// samples/s and
 // rays/s. Usage: rfpt_bench [--size WxH] [--spp N] [--scene SCENE]
 #include <chrono>
 #include <cstdio>
@@ -46,6 +47,9 @@ int main(int argc, char** argv) {
     bare.trace_shader = "bench_bare_rays";
     run(ctx, scene, bare, spp, "bare ray loop");
     run(ctx, scene, s, spp, "path tracer");
+    RenderSettings rf = s;
+    rf.method = Method::RadianceFiltering;
+    run(ctx, scene, rf, spp, "radiance filter");
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rfpt_bench: %s\n", e.what());

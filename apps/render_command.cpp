@@ -29,11 +29,12 @@ const char* render_usage() {
          "  --seconds S          render for S seconds of wall time instead of a fixed spp\n"
          "  --seed N             random seed (default 0); the same seed gives the same image\n"
          "  --method pt|rf       pt: path tracing; rf: radiance filtering of the first indirect bounce\n"
-         "  --rf-threshold T     rf: relative standard error wanted of the accumulated pixel (default 0.05)\n"
+         "  --rf-threshold T     rf: relative standard error wanted of the accumulated pixel (default 0.02)\n"
          "  --rf-max-window W    rf: cap of the kernel window half-size in pixels (default 8)\n"
          "  --rf-mode copy|mis   rf: reuse neighbours' samples as they are (copy, default) or combine\n"
          "                       them by the balance heuristic over the gathered pdfs (mis)\n"
          "  --rf-roughness R     rf: non-Lambertian surfaces smoother than R pass through unfiltered (default 0.1)\n"
+         "  --rf-taps R          rf: (2R+1)^2 taps per pixel and frame, R in 1..3 (default 3)\n"
          "  --stats FILE.json    write spp, timings, GPU ms per pass, samples/s, rays/s, dropped samples, device\n"
          "  --quiet              no progress output\n"
          "  --exposure E         PNG exposure multiplier (default 1)\n"
@@ -96,7 +97,7 @@ void check_writable(const std::string& path, const char* what) {
 int run(int argc, char** argv) {
   Args args(argc, argv, 2,
             {"out", "png", "size", "spp", "seconds", "seed", "method", "stats", "exposure", "camera", "scale", "max-depth", "aov", "device",
-             "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness"},
+             "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps"},
             {"quiet", "validate", "help"});
   if (args.flag("help")) {
     std::fputs(render_usage(), stdout);
@@ -133,7 +134,9 @@ int run(int argc, char** argv) {
   settings.rf.roughness_threshold = (float)args.number("rf-roughness", settings.rf.roughness_threshold);
   if (!(settings.rf.roughness_threshold >= 0.0f) || settings.rf.roughness_threshold > 1.0f)
     throw InputError("--rf-roughness must be in [0, 1]");
-  if (method != "rf" && (args.has("rf-threshold") || args.has("rf-max-window") || args.has("rf-mode") || args.has("rf-roughness")))
+  settings.rf.tap_radius = (uint32_t)args.count("rf-taps", settings.rf.tap_radius, 1, RFPT_RF_MAX_TAP_RADIUS);
+  if (method != "rf" && (args.has("rf-threshold") || args.has("rf-max-window") || args.has("rf-mode") || args.has("rf-roughness") ||
+                         args.has("rf-taps")))
     throw InputError("--rf-* options need --method rf");
   float exposure = (float)args.number("exposure", 1.0);
   if (!(exposure > 0.0f)) throw InputError("--exposure must be positive");

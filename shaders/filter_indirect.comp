@@ -21,8 +21,8 @@ layout(std430, binding = RFPT_FILTER_BINDING_ACCUM) buffer AccumBuffer { AccumPi
 layout(std430, binding = RFPT_FILTER_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 layout(std430, binding = RFPT_FILTER_BINDING_AOV) writeonly buffer AovBuffer { FilterAov aov[]; };
 
-const int TAP_RADIUS = 2;     // taps on a (2 TAP_RADIUS + 1)^2 lattice: every pixel of a small window, jittered beyond
-const int MAX_TAPS = (2 * TAP_RADIUS + 1) * (2 * TAP_RADIUS + 1);
+// Taps lie on a (2 pc.tap_radius + 1)^2 lattice: every pixel of a small window, jittered beyond.
+const int MAX_TAPS = (2 * int(RFPT_RF_MAX_TAP_RADIUS) + 1) * (2 * int(RFPT_RF_MAX_TAP_RADIUS) + 1);
 const float PLANE_EPS = 0.1;  // thin walls: |n . (x_j - x)| must stay below this fraction of the radius
 const float NORMAL_COS = 0.9; // ~25 degrees, as ReSTIR GI
 
@@ -85,7 +85,7 @@ void main() {
           for (int dx = -1; dx <= 1; ++dx) {
             ivec2 q = clamp(pix + ivec2(dx, dy), ivec2(0), ivec2(pc.width - 1u, pc.height - 1u));
             uint qi = uint(q.y) * pc.width + uint(q.x);
-            if (kind_of(gbuffer[qi]) == RFPT_GBUFFER_FILTER) m += stats[qi].moments;
+            if (uint(gbuffer[qi].specular.w + 0.5) == RFPT_GBUFFER_FILTER) m += stats[qi].moments;
           }
       }
       float n = max(m.w, 1.0);
@@ -109,9 +109,10 @@ void main() {
       if (radius >= footprint && window >= 1) {
         // Tap lattice: every pixel of the window while it fits, else a lattice jittered per frame.
         uint rng = rng_seed(index, pc.frame, pc.seed ^ 0x5f3759dfu);
-        float stride = window <= TAP_RADIUS ? 1.0 : float(window) / float(TAP_RADIUS);
-        vec2 jitter = window <= TAP_RADIUS ? vec2(0.0) : (rng_next2(rng) - 0.5) * stride;
-        int half_taps = min(window, TAP_RADIUS);
+        int tap_radius = int(clamp(pc.tap_radius, 1u, RFPT_RF_MAX_TAP_RADIUS));
+        float stride = window <= tap_radius ? 1.0 : float(window) / float(tap_radius);
+        vec2 jitter = window <= tap_radius ? vec2(0.0) : (rng_next2(rng) - 0.5) * stride;
+        int half_taps = min(window, tap_radius);
         vec3 x = g.position.xyz, ng = g.normal.xyz;
         float inv2s2 = 1.0 / (2.0 * sigma * sigma);
         vec3 sum = vec3(0.0);
@@ -128,20 +129,21 @@ void main() {
             ivec2 q = pix + off;
             if (q.x < 0 || q.y < 0 || q.x >= int(pc.width) || q.y >= int(pc.height)) continue;
             uint qi = uint(q.y) * pc.width + uint(q.x);
-            // Only the members the tests need are loaded: the filter is bandwidth-bound.
+            // Cheap rejections first, and only the members each test needs: on a CPU device every
+            // load is a gather, and the loads dominate the cost of a tap.
             if (uint(gbuffer[qi].specular.w + 0.5) != RFPT_GBUFFER_FILTER) continue;
-            vec4 rad = samples[qi].radiance;
-            if (rad.w < 0.5) continue;
             vec3 d = gbuffer[qi].position.xyz - x;
             float w = exp(-dot(d, d) * inv2s2);
-            vec4 dir_pdf = samples[qi].direction_pdf;
             if (qi != index) {
               if (w < 1e-3) continue;
               if (abs(dot(ng, d)) > PLANE_EPS * radius) continue;
               if (dot(ng, gbuffer[qi].normal.xyz) < NORMAL_COS) continue;
-              // Directions below this pixel's geometric hemisphere cannot light it.
-              if (dir_pdf.w > 0.0 && dot(dir_pdf.xyz, ng) <= 0.0) continue;
             }
+            vec4 dir_pdf = samples[qi].direction_pdf;
+            // Directions below this pixel's geometric hemisphere cannot light it.
+            if (qi != index && dir_pdf.w > 0.0 && dot(dir_pdf.xyz, ng) <= 0.0) continue;
+            vec4 rad = samples[qi].radiance;
+            if (rad.w < 0.5) continue;
             cnt += 1.0;
             wsum += w;
             if (!mis) {

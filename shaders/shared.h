@@ -56,6 +56,7 @@ using uint = uint32_t;
 // FilterConstants::mode
 #define RFPT_RF_MODE_COPY 0u
 #define RFPT_RF_MODE_MIS 1u
+#define RFPT_RF_MAX_TAP_RADIUS 3u
 
 #define RFPT_ALPHA_OPAQUE 0u
 #define RFPT_ALPHA_MASK 1u
@@ -147,6 +148,10 @@ struct FilterConstants {
   float max_window;      // window half-size cap in pixels
   float alpha;           // SPPM shrink exponent
   uint seed;
+  uint tap_radius;       // taps per frame: a (2 tap_radius + 1)^2 lattice over the window, at most 3
+  uint pad0;
+  uint pad1;
+  uint pad2;
 };
 
 struct Counters {
@@ -215,7 +220,7 @@ static_assert(sizeof(GBufferTexel) == 96);
 static_assert(sizeof(RadianceSample) == 32);
 static_assert(sizeof(PixelStats) == 16);
 static_assert(sizeof(FilterAov) == 16);
-static_assert(sizeof(FilterConstants) == 48);
+static_assert(sizeof(FilterConstants) == 64);
 static_assert(sizeof(FrameConstants) == 112);
 static_assert(sizeof(FrameConstants) <= 128, "push constant limit");
 static_assert(sizeof(BsdfTestConstants) <= 128, "push constant limit");

@@ -64,12 +64,18 @@ TEST_F(RadianceFilter, BeatsPathTracingAtEqualSppWithoutEnergyLoss) {
     RenderSettings pt;
     pt.width = pt.height = 64;
     pt.seed = 21;
-    Errors ept = errors(render_scene(ctx(), "builtin:cornell", pt, spp), ref);
+    FrameImage pt_img = render_scene(ctx(), "builtin:cornell", pt, spp);
+    Errors ept = errors(pt_img, ref);
+    double pt_mean, pt_se;
+    image_mean(pt_img, &pt_mean, &pt_se);
     Errors erf = errors(render_scene(ctx(), "builtin:cornell", rf_settings(64, 21), spp), ref);
     std::printf("[ rf vs pt ] %2u spp: relMSE pt %.4f rf %.4f (x%.1f); mean pt %.4f rf %.4f ref %.4f\n", spp, ept.relmse, erf.relmse,
                 ept.relmse / erf.relmse, ept.mean, erf.mean, erf.ref_mean);
     EXPECT_LT(erf.relmse, 0.5 * ept.relmse) << spp << " spp";
-    EXPECT_NEAR(erf.mean / erf.ref_mean, 1.0, 0.03) << spp << " spp: energy lost or gained";
+    // No energy lost or gained: against the path tracer's mean over the same paths (same seed),
+    // and against the reference within a few percent plus the low-spp noise of that mean.
+    EXPECT_NEAR(erf.mean / ept.mean, 1.0, 0.03) << spp << " spp: the filter lost or gained energy";
+    EXPECT_NEAR(erf.mean / erf.ref_mean, 1.0, 0.03 + 4.0 * pt_se / pt_mean) << spp << " spp";
   }
 }
 

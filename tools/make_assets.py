@@ -2,20 +2,28 @@
 """Write the self-authored glTF 2.0 test scenes of rfpt into assets/.
 
 Only the Python standard library and numpy are used.  Every scene is a
-single .gltf file with one base64 data-URI buffer (little-endian).
+single .gltf file with one base64 data-URI buffer (little-endian); textures
+are PNG images embedded as data URIs (written with zlib + struct).
 
-  assets/cornell.gltf   Cornell box in the convention of Mitsuba 3's
-                        mi.cornell_box() (numbers copied from Mitsuba 3.x,
-                        see assets/README.md)
-  assets/furnace.gltf   white-furnace test: albedo-0.5 Lambertian icosphere
-                        inside an inward-facing emitter of radiance 1
+  assets/cornell.gltf     Cornell box in the convention of Mitsuba 3's
+                          mi.cornell_box() (numbers copied from Mitsuba 3.x,
+                          see assets/README.md)
+  assets/furnace.gltf     white-furnace test: albedo-0.5 Lambertian icosphere
+                          inside an inward-facing emitter of radiance 1
+  assets/checker.gltf     closed white room, checkerboard-textured floor, lit
+                          indirectly by an up-facing light (texture detail)
+  assets/glossy.gltf      Cornell box with a GGX metal box, a glossy
+                          dielectric box and a glossy dielectric floor
+  assets/thin_shelf.gltf  Cornell box (no boxes) with a 0.02-thick plate
+                          0.08 above the floor (thin-wall light leaks)
 
 Usage:  python3 tools/make_assets.py [--out-dir assets]
 
 Conventions (glTF 2.0): right-handed, +y up, cameras look along their local
 -z axis, counter-clockwise (CCW) winding is the front face.  All materials are
 purely Lambertian: metallicFactor 0, roughnessFactor 1 and
-KHR_materials_specular.specularFactor 0.  Emission radiance is
+KHR_materials_specular.specularFactor 0, except the glossy materials of
+glossy.gltf (see assets/README.md).  Emission radiance is
 emissiveFactor * KHR_materials_emissive_strength.emissiveStrength.
 """
 
@@ -25,6 +33,7 @@ import json
 import math
 import os
 import struct
+import zlib
 
 import numpy as np
 
@@ -35,6 +44,8 @@ UNSIGNED_INT = 5125
 ARRAY_BUFFER = 34962
 ELEMENT_ARRAY_BUFFER = 34963
 TRIANGLES = 4
+NEAREST = 9728
+REPEAT = 10497
 
 EXTENSIONS = ["KHR_materials_specular", "KHR_materials_emissive_strength"]
 
@@ -60,6 +71,33 @@ FURNACE_YFOV_DEG = 40.0
 FURNACE_ENCLOSURE_HALF = 5.0
 FURNACE_ALBEDO = 0.5
 ICOSPHERE_LEVEL = 3
+
+# checker.gltf: closed room [-1,1]^3, checkerboard floor, up-facing light
+CHECKER_TEX_SIZE = 256            # texels per side
+CHECKER_SQUARES = 16              # squares per side -> 16 texels per square
+CHECKER_BRIGHT = 0.8              # linear albedo of the bright squares
+CHECKER_DARK = 0.1                # linear albedo of the dark squares
+CHECKER_WALL = 0.8                # walls and ceiling
+CHECKER_LIGHT_CENTER = (0.0, 0.6, 0.0)
+CHECKER_LIGHT_HALF = 0.2
+CHECKER_LIGHT_STRENGTH = 20.0     # emissiveFactor (1,1,1) x 20
+CHECKER_CAMERA_TARGET = (0.0, -0.9, 0.0)
+# The brief asked for (0, 0.6, 2.4), which is outside the closed room (the
+# shader shades back faces, so it would see the unlit outside of the front
+# wall).  The camera is moved along the same line of sight into the room:
+# (0,-0.9,0) + 0.4 * (0, 1.5, 2.4) = (0, -0.3, 0.96).
+CHECKER_CAMERA_POS = (0.0, -0.3, 0.96)
+CHECKER_YFOV_DEG = 50.0
+
+# glossy.gltf: Cornell box, glossy materials (GGX)
+GLOSSY_TALL = dict(base=(0.9, 0.9, 0.9), metallic=1.0, roughness=0.25, specular=None)
+GLOSSY_SHORT = dict(base=(0.2, 0.4, 0.8), metallic=0.0, roughness=0.15, specular=1.0)
+GLOSSY_FLOOR = dict(base=(0.7, 0.7, 0.7), metallic=0.0, roughness=0.35, specular=1.0)
+
+# thin_shelf.gltf: closed plate, outward faces
+SHELF_MIN = (-0.6, -0.92, -0.6)
+SHELF_MAX = (0.6, -0.90, 0.3)
+SHELF_ALBEDO = 0.8
 
 
 # ---------------------------------------------------------------------------
@@ -104,6 +142,40 @@ def mat_rotate(axis, deg):
     return m
 
 
+def quat_look_at(eye, target, up=(0.0, 1.0, 0.0)):
+    """Quaternion [x, y, z, w] turning the camera's -z axis towards target,
+    keeping its +y axis in the plane of `up` (glTF camera convention)."""
+    f = np.asarray(target, dtype=np.float64) - np.asarray(eye, dtype=np.float64)
+    f /= np.linalg.norm(f)
+    r = np.cross(f, np.asarray(up, dtype=np.float64))
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    m = np.column_stack([r, u, -f])          # columns: local x, y, z in world
+    tr = np.trace(m)
+    if tr > 0:
+        s = math.sqrt(tr + 1.0) * 2.0
+        q = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s]
+    else:
+        i = int(np.argmax(np.diag(m)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = math.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k]) * 2.0
+        q = [0.0, 0.0, 0.0, (m[k, j] - m[j, k]) / s]
+        q[i] = 0.25 * s
+        q[j] = (m[j, i] + m[i, j]) / s
+        q[k] = (m[k, i] + m[i, k]) / s
+    q = np.asarray(q) / np.linalg.norm(q)
+    return [_clean(v) for v in q]
+
+
+def quat_rotate(q, v):
+    """Rotate vector v by unit quaternion q = [x, y, z, w]."""
+    x, y, z, w = q
+    qv = np.array([x, y, z])
+    v = np.asarray(v, dtype=np.float64)
+    t = 2.0 * np.cross(qv, v)
+    return v + w * t + np.cross(qv, t)
+
+
 def gltf_matrix(m):
     """4x4 numpy matrix -> glTF column-major list of 16 floats."""
     return [_clean(v) for v in np.asarray(m, dtype=np.float64).T.reshape(-1)]
@@ -121,6 +193,29 @@ def quad(center, u, v):
     nrm = np.tile(n, (4, 1))
     idx = np.array([0, 1, 2, 0, 2, 3])
     return pos, nrm, idx
+
+
+def box(lo, hi):
+    """Closed axis-aligned box [lo, hi], 24 vertices, outward CCW, flat normals."""
+    lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    c, h = (lo + hi) * 0.5, (hi - lo) * 0.5
+    faces = []
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            a = np.zeros(3)
+            a[(axis + 1) % 3] = h[(axis + 1) % 3]
+            b = np.zeros(3)
+            b[(axis + 2) % 3] = h[(axis + 2) % 3] * sign   # cross(a, b) = sign*axis
+            fc = c.copy()
+            fc[axis] += sign * h[axis]
+            faces.append(quad(fc, a, b))
+    return merge(faces)
+
+
+def quad_uv():
+    """TEXCOORD_0 for the vertices of quad()/unit_quad(): u = 0..1 along +u,
+    v = 0..1 along -v (glTF v runs down the image)."""
+    return np.array([[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]])
 
 
 def merge(parts):
@@ -195,6 +290,69 @@ def icosphere(level):
 
 
 # ---------------------------------------------------------------------------
+# images
+# ---------------------------------------------------------------------------
+def srgb_encode(lin):
+    """Linear [0,1] -> 8-bit sRGB (IEC 61966-2-1 transfer function)."""
+    lin = np.clip(np.asarray(lin, dtype=np.float64), 0.0, 1.0)
+    s = np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * lin ** (1.0 / 2.4) - 0.055)
+    return np.round(s * 255.0).astype(np.uint8)
+
+
+def srgb_decode(b):
+    s = np.asarray(b, dtype=np.float64) / 255.0
+    return np.where(s <= 0.04045, s / 12.92, ((s + 0.055) / 1.055) ** 2.4)
+
+
+def png_rgb8(img):
+    """Encode an (H, W, 3) uint8 array as a PNG (8-bit RGB, filter 0, no
+    gamma/sRGB chunks: baseColor textures are sRGB by the glTF spec)."""
+    img = np.ascontiguousarray(img, dtype=np.uint8)
+    h, w, c = img.shape
+    assert c == 3
+    raw = b"".join(b"\x00" + img[y].tobytes() for y in range(h))
+
+    def chunk(tag, data):
+        return (struct.pack(">I", len(data)) + tag + data
+                + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
+    return (b"\x89PNG\r\n\x1a\n"
+            + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(raw, 9))
+            + chunk(b"IEND", b""))
+
+
+def png_decode_rgb8(data):
+    """Minimal decoder for what png_rgb8 writes (used by the self-check)."""
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, idat, hdr = 8, b"", None
+    while pos < len(data):
+        n, = struct.unpack(">I", data[pos:pos + 4])
+        tag, body = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + n]
+        crc, = struct.unpack(">I", data[pos + 8 + n:pos + 12 + n])
+        assert crc == zlib.crc32(tag + body) & 0xFFFFFFFF, tag
+        if tag == b"IHDR":
+            hdr = struct.unpack(">IIBBBBB", body)
+        elif tag == b"IDAT":
+            idat += body
+        pos += 12 + n
+    w, h, depth, ctype, _, _, interlace = hdr
+    assert depth == 8 and ctype == 2 and interlace == 0
+    raw = np.frombuffer(zlib.decompress(idat), dtype=np.uint8).reshape(h, 1 + 3 * w)
+    assert np.all(raw[:, 0] == 0), "only filter type 0 is written"
+    return raw[:, 1:].reshape(h, w, 3)
+
+
+def checker_image():
+    """CHECKER_TEX_SIZE^2 texels, CHECKER_SQUARES^2 squares; texel (row j,
+    column i) is bright where (i // s + j // s) is even, s = texels/square."""
+    n, s = CHECKER_TEX_SIZE, CHECKER_TEX_SIZE // CHECKER_SQUARES
+    i = np.arange(n) // s
+    bright = ((i[None, :] + i[:, None]) % 2) == 0
+    lin = np.where(bright, CHECKER_BRIGHT, CHECKER_DARK)
+    return np.repeat(srgb_encode(lin)[:, :, None], 3, axis=2)
+
+
+# ---------------------------------------------------------------------------
 # glTF writer
 # ---------------------------------------------------------------------------
 class GltfBuilder:
@@ -228,11 +386,11 @@ class GltfBuilder:
         self.doc["accessors"].append(acc)
         return len(self.doc["accessors"]) - 1
 
-    def vec3(self, arr, with_minmax):
+    def vec3(self, arr, with_minmax, type_="VEC3"):
         a = np.ascontiguousarray(arr, dtype="<f4")
         view = self._view(a.tobytes(), ARRAY_BUFFER)
         acc = {"bufferView": view, "componentType": FLOAT, "count": int(a.shape[0]),
-               "type": "VEC3"}
+               "type": type_}
         if with_minmax:
             acc["min"] = [float(x) for x in a.min(axis=0)]
             acc["max"] = [float(x) for x in a.max(axis=0)]
@@ -246,28 +404,52 @@ class GltfBuilder:
                                "count": int(a.shape[0]), "type": "SCALAR",
                                "min": [int(a.min())], "max": [int(a.max())]})
 
-    def geometry(self, pos, nrm, idx, ctype):
+    def geometry(self, pos, nrm, idx, ctype, uv=None):
         """Returns primitive attribute dict + indices accessor (shareable)."""
         attrs = {"POSITION": self.vec3(pos, True)}
         if nrm is not None:
             attrs["NORMAL"] = self.vec3(nrm, False)
+        if uv is not None:
+            attrs["TEXCOORD_0"] = self.vec3(uv, True, "VEC2")
         return attrs, self.indices(idx, ctype)
 
-    def material(self, name, base, emissive_radiance=None):
+    def texture_png(self, name, png, mag=NEAREST, min_=NEAREST, wrap=REPEAT):
+        """Embed a PNG as a data-URI image; returns the texture index.
+        (images/samplers/textures only appear in files that use them.)"""
+        for k in ("images", "samplers", "textures"):
+            self.doc.setdefault(k, [])
+        self.doc["images"].append({"name": name, "mimeType": "image/png",
+                                   "uri": "data:image/png;base64," + base64.b64encode(png).decode()})
+        self.doc["samplers"].append({"magFilter": mag, "minFilter": min_,
+                                     "wrapS": wrap, "wrapT": wrap})
+        self.doc["textures"].append({"name": name, "sampler": len(self.doc["samplers"]) - 1,
+                                     "source": len(self.doc["images"]) - 1})
+        return len(self.doc["textures"]) - 1
+
+    def material(self, name, base, emissive_radiance=None, metallic=0.0, roughness=1.0,
+                 specular=0.0, base_tex=None):
+        """specular: KHR_materials_specular.specularFactor, None = extension omitted
+        (glTF default 1).  base_tex: baseColorTexture index (TEXCOORD_0)."""
         mat = {
             "name": name,
             "pbrMetallicRoughness": {
                 "baseColorFactor": [float(base[0]), float(base[1]), float(base[2]), 1.0],
-                "metallicFactor": 0.0,
-                "roughnessFactor": 1.0,
+                "metallicFactor": float(metallic),
+                "roughnessFactor": float(roughness),
             },
-            "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}},
+            "extensions": {},
         }
+        if base_tex is not None:
+            mat["pbrMetallicRoughness"]["baseColorTexture"] = {"index": int(base_tex)}
+        if specular is not None:
+            mat["extensions"]["KHR_materials_specular"] = {"specularFactor": float(specular)}
         if emissive_radiance is not None:
             m = max(emissive_radiance)
             mat["emissiveFactor"] = [float(c / m) for c in emissive_radiance]
             mat["extensions"]["KHR_materials_emissive_strength"] = {
                 "emissiveStrength": float(m)}
+        if not mat["extensions"]:
+            del mat["extensions"]
         self.doc["materials"].append(mat)
         return len(self.doc["materials"]) - 1
 
@@ -301,16 +483,26 @@ class GltfBuilder:
 # ---------------------------------------------------------------------------
 # scenes
 # ---------------------------------------------------------------------------
-def build_cornell():
+def build_cornell(variant="cornell"):
+    """variant 'cornell' (the reference scene), 'glossy' (GGX boxes and floor)
+    or 'thin_shelf' (no boxes, a thin plate above the floor).  The cornell
+    variant's output must stay byte-identical: only add things behind ifs."""
     g = GltfBuilder()
     white = g.material("white", CORNELL_WHITE)
     red = g.material("red", CORNELL_RED)
     green = g.material("green", CORNELL_GREEN)
     light = g.material("light", (0.0, 0.0, 0.0), CORNELL_LIGHT_RADIANCE)
+    if variant == "glossy":
+        m_tall = g.material("tall_box_metal_ggx", **GLOSSY_TALL)
+        m_short = g.material("short_box_glossy_dielectric", **GLOSSY_SHORT)
+        m_floorg = g.material("floor_glossy_dielectric", **GLOSSY_FLOOR)
+    elif variant == "thin_shelf":
+        shelf_mat = g.material("shelf_white_0.8", (SHELF_ALBEDO,) * 3)
 
     q = unit_quad()                       # [-1,1]^2, z = 0, front +z
     quad_geom = g.geometry(*q, UNSIGNED_SHORT)
-    box_geom = g.geometry(*cube(1.0), UNSIGNED_SHORT)   # outward cube [-1,1]^3
+    if variant != "thin_shelf":
+        box_geom = g.geometry(*cube(1.0), UNSIGNED_SHORT)   # outward cube [-1,1]^3
 
     # The white quad mesh is instanced by three nodes (floor, ceiling, back),
     # the white cube mesh by two nodes (small box, large box).
@@ -318,11 +510,20 @@ def build_cornell():
     m_red_quad = g.mesh("red_quad", quad_geom, red)
     m_green_quad = g.mesh("green_quad", quad_geom, green)
     m_light = g.mesh("light_quad", quad_geom, light)
-    m_box = g.mesh("white_box", box_geom, white)
+    m_floor = m_white_quad
+    if variant == "cornell":
+        m_box = g.mesh("white_box", box_geom, white)
+    elif variant == "glossy":
+        m_box_tall = g.mesh("tall_box", box_geom, m_tall)
+        m_box_short = g.mesh("short_box", box_geom, m_short)
+        m_floor = g.mesh("floor_quad", quad_geom, m_floorg)
+    else:
+        m_shelf = g.mesh("shelf", g.geometry(*box(SHELF_MIN, SHELF_MAX), UNSIGNED_SHORT),
+                         shelf_mat)
 
     kids = []
     # walls: TRS nodes, same transforms as mi.cornell_box() rectangles
-    kids.append(g.node(name="floor", mesh=m_white_quad, translation=[0.0, -1.0, 0.0],
+    kids.append(g.node(name="floor", mesh=m_floor, translation=[0.0, -1.0, 0.0],
                        rotation=quat_axis_angle((1, 0, 0), -90)))
     kids.append(g.node(name="ceiling", mesh=m_white_quad, translation=[0.0, 1.0, 0.0],
                        rotation=quat_axis_angle((1, 0, 0), 90)))
@@ -335,13 +536,19 @@ def build_cornell():
     lm = (mat_translate(CORNELL_LIGHT_CENTER) @ mat_rotate((1, 0, 0), 90)
           @ mat_scale((CORNELL_LIGHT_HALF, CORNELL_LIGHT_HALF, 1.0)))
     kids.append(g.node(name="light", mesh=m_light, matrix=gltf_matrix(lm)))
-    # small box: TRS (uniform scale)
-    kids.append(g.node(name="small_box", mesh=m_box, translation=[0.335, -0.7, 0.38],
-                       rotation=quat_axis_angle((0, 1, 0), -17), scale=[0.3, 0.3, 0.3]))
-    # large box: matrix (rotation + non-uniform scale -> normals need inverse transpose)
-    bm = (mat_translate((-0.33, -0.4, -0.28)) @ mat_rotate((0, 1, 0), 18.25)
-          @ mat_scale((0.3, 0.61, 0.3)))
-    kids.append(g.node(name="large_box", mesh=m_box, matrix=gltf_matrix(bm)))
+    if variant == "thin_shelf":
+        # plate baked in world space (identity node), 24 vertices
+        kids.append(g.node(name="shelf", mesh=m_shelf))
+    else:
+        small = m_box if variant == "cornell" else m_box_short
+        large = m_box if variant == "cornell" else m_box_tall
+        # small box: TRS (uniform scale)
+        kids.append(g.node(name="small_box", mesh=small, translation=[0.335, -0.7, 0.38],
+                           rotation=quat_axis_angle((0, 1, 0), -17), scale=[0.3, 0.3, 0.3]))
+        # large box: matrix (rotation + non-uniform scale -> normals need inverse transpose)
+        bm = (mat_translate((-0.33, -0.4, -0.28)) @ mat_rotate((0, 1, 0), 18.25)
+              @ mat_scale((0.3, 0.61, 0.3)))
+        kids.append(g.node(name="large_box", mesh=large, matrix=gltf_matrix(bm)))
     cam = g.camera("camera", CORNELL_YFOV_DEG)
     kids.append(g.node(name="camera", camera=cam, translation=list(CORNELL_CAMERA_POS)))
     return g.finish(kids)
@@ -363,6 +570,52 @@ def build_furnace():
     return g.finish(kids)
 
 
+def build_glossy():
+    return build_cornell("glossy")
+
+
+def build_thin_shelf():
+    return build_cornell("thin_shelf")
+
+
+def build_checker():
+    g = GltfBuilder()
+    tex = g.texture_png("checker_256_16x16", png_rgb8(checker_image()))
+    white = g.material("white_0.8", (CHECKER_WALL,) * 3)
+    floor = g.material("floor_checker", (1.0, 1.0, 1.0), base_tex=tex)
+    light = g.material("light_up", (0.0, 0.0, 0.0), (CHECKER_LIGHT_STRENGTH,) * 3)
+
+    q = unit_quad()                       # [-1,1]^2, z = 0, front +z
+    quad_geom = g.geometry(*q, UNSIGNED_SHORT)
+    floor_geom = g.geometry(*q, UNSIGNED_SHORT, uv=quad_uv())
+    m_white = g.mesh("white_quad", quad_geom, white)
+    m_floor = g.mesh("floor_quad", floor_geom, floor)
+    m_light = g.mesh("light_quad", quad_geom, light)
+
+    kids = []
+    # Floor: Rx(-90) turns front +z to +y and local +y to world -z, so
+    # u = 0..1 along +x and v = 0 at the back wall (z=-1) .. 1 at z=+1.
+    kids.append(g.node(name="floor", mesh=m_floor, translation=[0.0, -1.0, 0.0],
+                       rotation=quat_axis_angle((1, 0, 0), -90)))
+    kids.append(g.node(name="ceiling", mesh=m_white, translation=[0.0, 1.0, 0.0],
+                       rotation=quat_axis_angle((1, 0, 0), 90)))
+    kids.append(g.node(name="back_wall", mesh=m_white, translation=[0.0, 0.0, -1.0]))
+    kids.append(g.node(name="front_wall", mesh=m_white, translation=[0.0, 0.0, 1.0],
+                       rotation=quat_axis_angle((0, 1, 0), 180)))
+    kids.append(g.node(name="right_wall", mesh=m_white, translation=[1.0, 0.0, 0.0],
+                       rotation=quat_axis_angle((0, 1, 0), -90)))
+    kids.append(g.node(name="left_wall", mesh=m_white, translation=[-1.0, 0.0, 0.0],
+                       rotation=quat_axis_angle((0, 1, 0), 90)))
+    # light: front face up (+y), so only the ceiling is lit directly
+    kids.append(g.node(name="light", mesh=m_light, translation=list(CHECKER_LIGHT_CENTER),
+                       rotation=quat_axis_angle((1, 0, 0), -90),
+                       scale=[CHECKER_LIGHT_HALF, CHECKER_LIGHT_HALF, 1.0]))
+    cam = g.camera("camera", CHECKER_YFOV_DEG)
+    kids.append(g.node(name="camera", camera=cam, translation=list(CHECKER_CAMERA_POS),
+                       rotation=quat_look_at(CHECKER_CAMERA_POS, CHECKER_CAMERA_TARGET)))
+    return g.finish(kids)
+
+
 def check(doc):
     """Self-test: every triangle's CCW normal agrees with the NORMAL attribute."""
     blob = base64.b64decode(doc["buffers"][0]["uri"].split(",", 1)[1])
@@ -371,7 +624,7 @@ def check(doc):
         a = doc["accessors"][ai]
         v = doc["bufferViews"][a["bufferView"]]
         dt = {FLOAT: "<f4", UNSIGNED_SHORT: "<u2", UNSIGNED_INT: "<u4"}[a["componentType"]]
-        n = {"SCALAR": 1, "VEC3": 3}[a["type"]]
+        n = {"SCALAR": 1, "VEC2": 2, "VEC3": 3}[a["type"]]
         arr = np.frombuffer(blob, dtype=dt, count=a["count"] * n, offset=v["byteOffset"])
         return arr.reshape(a["count"], n) if n > 1 else arr
     for m in doc["meshes"]:
@@ -383,6 +636,26 @@ def check(doc):
             if "NORMAL" in p["attributes"]:
                 nrm = read(p["attributes"]["NORMAL"])
                 assert np.all(np.einsum("ij,ij->i", fn, nrm[idx[:, 0]]) > 0), m["name"]
+            if "TEXCOORD_0" in p["attributes"]:
+                uv = read(p["attributes"]["TEXCOORD_0"])
+                assert uv.shape == (pos.shape[0], 2) and uv.min() >= 0 and uv.max() <= 1, m["name"]
+    # embedded PNGs decode, and the checker has exactly its two linear albedos
+    for im in doc.get("images", []):
+        head, data = im["uri"].split(",", 1)
+        assert head == "data:image/png;base64", im["name"]
+        img = png_decode_rgb8(base64.b64decode(data))
+        if im["name"].startswith("checker"):
+            assert img.shape == (CHECKER_TEX_SIZE, CHECKER_TEX_SIZE, 3)
+            assert np.array_equal(img, checker_image())
+            lin = srgb_decode(img[:, :, 0])
+            s = CHECKER_TEX_SIZE // CHECKER_SQUARES
+            assert abs(lin[0, 0] - CHECKER_BRIGHT) < 2e-3 and abs(lin[0, s] - CHECKER_DARK) < 2e-3
+            assert abs(lin[s - 1, s - 1] - CHECKER_BRIGHT) < 2e-3 and abs(lin[s, 0] - CHECKER_DARK) < 2e-3
+            assert sorted(np.unique(img).tolist()) == sorted(srgb_encode([CHECKER_DARK, CHECKER_BRIGHT]).tolist())
+    # camera rotations are unit quaternions
+    for nd in doc["nodes"]:
+        if "rotation" in nd:
+            assert abs(np.linalg.norm(nd["rotation"]) - 1.0) < 1e-9, nd["name"]
 
 
 def main():
@@ -391,7 +664,9 @@ def main():
     ap.add_argument("--out-dir", default=os.path.join(here, "..", "assets"))
     args = ap.parse_args()
     os.makedirs(args.out_dir, exist_ok=True)
-    for name, fn in (("cornell.gltf", build_cornell), ("furnace.gltf", build_furnace)):
+    for name, fn in (("cornell.gltf", build_cornell), ("furnace.gltf", build_furnace),
+                     ("checker.gltf", build_checker), ("glossy.gltf", build_glossy),
+                     ("thin_shelf.gltf", build_thin_shelf)):
         doc = fn()
         check(doc)
         path = os.path.join(args.out_dir, name)

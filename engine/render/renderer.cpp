@@ -103,6 +103,7 @@ void Renderer::render(uint32_t frames) {
   pc.max_window = settings_.rf.max_window;
   pc.alpha = settings_.rf.alpha;
   pc.seed = settings_.seed;
+  pc.tap_radius = settings_.rf.tap_radius;
   auto barrier = [&]() {
     vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);

@@ -16,11 +16,12 @@ enum class Method { PathTracing, RadianceFiltering };
 
 // Radiance filtering settings; defaults chosen by measurement (see README).
 struct RfSettings {
-  float threshold = 0.05f;           // relative standard error wanted of the accumulated pixel
+  float threshold = 0.02f;           // relative standard error wanted of the accumulated pixel
   float max_window = 8.0f;           // kernel window half-size cap, pixels
   uint32_t mode = RFPT_RF_MODE_COPY; // or RFPT_RF_MODE_MIS
   float roughness_threshold = 0.1f;  // smoother non-Lambertian surfaces pass through unfiltered
   float alpha = 2.0f / 3.0f;         // SPPM shrink exponent of the radius bound
+  uint32_t tap_radius = 3;           // (2r+1)^2 taps per pixel and frame, r in [1, 3]
 };
 
 struct RenderSettings {

@@ -152,6 +152,7 @@ struct Loader {
     if (tex.sampler >= 0 && tex.sampler < (int)model.samplers.size()) {
       b.repeat_u = model.samplers[tex.sampler].wrapS != TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
       b.repeat_v = model.samplers[tex.sampler].wrapT != TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+      b.nearest = model.samplers[tex.sampler].magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
     }
     image_used[tex.source] = true;
     int slot = (int)scene.textures.size();

@@ -118,11 +118,11 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) {
   }
   tlas_ = vk::AccelerationStructure::build_tlas(ctx, instances);
 
-  for (int i = 0; i < 4; ++i) samplers_.push_back(vk::make_sampler(ctx, i & 1, i & 2));
+  for (int i = 0; i < 8; ++i) samplers_.push_back(vk::make_sampler(ctx, i & 1, i & 2, i & 4));
   for (const TextureBinding& b : scene.textures) {
     const Image& img = scene.images[b.image];
     textures_.emplace_back(ctx, img.width, img.height, img.rgba8.data(), b.srgb);
-    texture_infos_.push_back({samplers_[(b.repeat_u ? 1 : 0) + (b.repeat_v ? 2 : 0)].get(), textures_.back().view(),
+    texture_infos_.push_back({samplers_[(b.repeat_u ? 1 : 0) + (b.repeat_v ? 2 : 0) + (b.nearest ? 4 : 0)].get(), textures_.back().view(),
                               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
   }
   if (textures_.empty()) {

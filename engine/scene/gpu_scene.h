@@ -28,7 +28,7 @@ class GpuScene {
   std::vector<vk::AccelerationStructure> blas_;
   vk::AccelerationStructure tlas_;
   std::vector<vk::Texture> textures_;
-  std::vector<vk::Unique<VkSampler>> samplers_;  // index: repeat_u + 2 * repeat_v
+  std::vector<vk::Unique<VkSampler>> samplers_;  // index: repeat_u + 2 * repeat_v + 4 * nearest
   std::vector<VkDescriptorImageInfo> texture_infos_;
   uint32_t emitter_count_ = 0;
   double total_power_ = 0.0;

@@ -21,8 +21,9 @@ struct TextureBinding {
   uint32_t image = 0;
   bool srgb = false;
   bool repeat_u = true, repeat_v = true;
+  bool nearest = false;  // glTF sampler magFilter NEAREST
   bool operator==(const TextureBinding& o) const {
-    return image == o.image && srgb == o.srgb && repeat_u == o.repeat_u && repeat_v == o.repeat_v;
+    return image == o.image && srgb == o.srgb && repeat_u == o.repeat_u && repeat_v == o.repeat_v && nearest == o.nearest;
   }
 };
 

@@ -160,11 +160,11 @@ Texture::Texture(const Context& ctx, uint32_t width, uint32_t height, const uint
   view_ = Unique<VkImageView>(v, [dev](VkImageView x) { vkDestroyImageView(dev, x, nullptr); });
 }
 
-Unique<VkSampler> make_sampler(const Context& ctx, bool repeat_u, bool repeat_v) {
+Unique<VkSampler> make_sampler(const Context& ctx, bool repeat_u, bool repeat_v, bool nearest) {
   VkDevice dev = ctx.device();
   VkSamplerCreateInfo ci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-  ci.magFilter = VK_FILTER_LINEAR;
-  ci.minFilter = VK_FILTER_LINEAR;
+  ci.magFilter = nearest ? VK_FILTER_NEAREST : VK_FILTER_LINEAR;
+  ci.minFilter = nearest ? VK_FILTER_NEAREST : VK_FILTER_LINEAR;
   ci.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
   ci.addressModeU = repeat_u ? VK_SAMPLER_ADDRESS_MODE_REPEAT : VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
   ci.addressModeV = repeat_v ? VK_SAMPLER_ADDRESS_MODE_REPEAT : VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;

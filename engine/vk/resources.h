@@ -54,7 +54,7 @@ class Texture {
   Unique<VkImageView> view_;
 };
 
-Unique<VkSampler> make_sampler(const Context& ctx, bool repeat_u, bool repeat_v);
+Unique<VkSampler> make_sampler(const Context& ctx, bool repeat_u, bool repeat_v, bool nearest = false);
 
 void buffer_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access,
                     VkPipelineStageFlags dst, VkAccessFlags dst_access);

@@ -1,0 +1,111 @@
+// rfpt_bench_rf: a benchmark, not a test. Error against time for radiance filtering and path
+// tracing: for each size, a path-traced reference at high spp (cached under the build folder),
+// then RF and PT from cold starts at 1, 2, 4, ... spp, with wall time, relMSE against the
+// reference (minus the reference's own noise term) and the filter pass's share of frame time.
+// Usage: rfpt_bench_rf [--scene S] [--sizes 256,512] [--max-spp 256] [--ref-spp 1024] [--rf-taps R]
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "apps/args.h"
+#include "io/image_io.h"
+#include "io/metrics.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+#include "vk/context.h"
+
+using namespace rfpt;
+
+namespace {
+
+struct Run {
+  double seconds = 0, relmse = 0, trace_ms = 0, filter_ms = 0;
+};
+
+FrameImage render(const vk::Context& ctx, const Scene& scene, const RenderSettings& s, uint32_t spp, Run* run) {
+  auto t0 = std::chrono::steady_clock::now();
+  Renderer r(ctx, scene, s);
+  for (uint32_t done = 0; done < spp;) {
+    uint32_t n = std::min<uint32_t>(16, spp - done);
+    r.render(n);
+    done += n;
+  }
+  FrameImage img = r.resolve();
+  if (run) {
+    run->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    auto& ms = r.stats().gpu_ms;
+    run->trace_ms = ms.count("path_trace") ? ms.at("path_trace") / spp : 0;
+    run->filter_ms = ms.count("filter") ? ms.at("filter") / spp : 0;
+  }
+  return img;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    Args args(argc, argv, 1, {"scene", "sizes", "max-spp", "ref-spp", "rf-taps", "rf-threshold"}, {});
+    std::string scene_name = args.get("scene", "builtin:cornell");
+    uint32_t max_spp = (uint32_t)args.count("max-spp", 256, 1, 1 << 16);
+    uint32_t ref_spp = (uint32_t)args.count("ref-spp", 1024, 16, 1 << 20);
+    Scene scene = load_scene(scene_name);
+    vk::Context ctx(vk::ContextOptions{});
+    std::printf("device: %s; scene %s; reference: PT %u spp\n", ctx.device_name().c_str(), scene_name.c_str(), ref_spp);
+    std::stringstream sizes(args.get("sizes", "256,512"));
+    std::string item;
+    while (std::getline(sizes, item, ',')) {
+      uint32_t size = std::stoul(item);
+      RenderSettings base;
+      base.width = base.height = size;
+      base.seed = 1000;
+      std::string tag = scene_name;
+      for (auto& c : tag)
+        if (!isalnum(c)) c = '_';
+      std::filesystem::create_directories("bench_cache");
+      std::string ref_path = "bench_cache/" + tag + "_" + std::to_string(size) + "_pt" + std::to_string(ref_spp) + ".exr";
+      std::vector<float> ref, ref_var;
+      if (std::filesystem::exists(ref_path)) {
+        ref = read_exr(ref_path).rgb;
+        int w, h;
+        for (const char* c : {"R", "G", "B"}) {
+          auto ch = read_exr_channel(ref_path, std::string("variance.") + c, &w, &h);
+          if (ref_var.empty()) ref_var.resize(ch.size() * 3);
+          for (size_t i = 0; i < ch.size(); ++i) ref_var[i * 3 + (c[0] == 'R' ? 0 : c[0] == 'G' ? 1 : 2)] = ch[i];
+        }
+      } else {
+        std::fprintf(stderr, "rendering reference %s ...\n", ref_path.c_str());
+        RenderSettings rs = base;
+        rs.seed = 77;
+        FrameImage img = render(ctx, scene, rs, ref_spp, nullptr);
+        write_exr(ref_path, size, size, {{"", {"R", "G", "B"}, img.mean.data()}, {"variance", {"R", "G", "B"}, img.variance.data()}});
+        ref = img.mean;
+        ref_var = img.variance;
+      }
+      // The reference's own noise adds E[var_ref / (ref^2 + eps)] to every relMSE: remove it.
+      double ref_noise = 0;
+      for (size_t i = 0; i < ref.size(); ++i) ref_noise += ref_var[i] / (double(ref[i]) * ref[i] + 0.01);
+      ref_noise /= ref.size();
+      std::printf("\n%ux%u (reference noise term %.2e)\n", size, size, ref_noise);
+      std::printf("%6s | %10s %10s | %10s %10s %8s %9s\n", "spp", "PT s", "PT relMSE", "RF s", "RF relMSE", "PT/RF", "filter %");
+      for (uint32_t spp = 1; spp <= max_spp; spp *= 2) {
+        Run pt, rf;
+        FrameImage a = render(ctx, scene, base, spp, &pt);
+        RenderSettings r = base;
+        r.method = Method::RadianceFiltering;
+        r.rf.tap_radius = (uint32_t)args.count("rf-taps", r.rf.tap_radius, 1, 3);
+        r.rf.threshold = (float)args.number("rf-threshold", r.rf.threshold);
+        FrameImage b = render(ctx, scene, r, spp, &rf);
+        pt.relmse = compare_images(a.mean, ref).relmse - ref_noise;
+        rf.relmse = compare_images(b.mean, ref).relmse - ref_noise;
+        std::printf("%6u | %10.3f %10.5f | %10.3f %10.5f %8.2f %8.1f%%\n", spp, pt.seconds, pt.relmse, rf.seconds, rf.relmse,
+                    pt.relmse / rf.relmse, 100.0 * rf.filter_ms / rf.trace_ms);
+        std::fflush(stdout);
+      }
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rfpt_bench_rf: %s\n", e.what());
+    return 2;
+  }
+}
