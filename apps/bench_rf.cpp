@@ -3,6 +3,7 @@
 // then RF and PT from cold starts at 1, 2, 4, ... spp, with wall time, relMSE against the
 // reference (minus the reference's own noise term) and the filter pass's share of frame time.
 // Usage: rfpt_bench_rf [--scene S] [--sizes 256,512] [--max-spp 256] [--ref-spp 1024] [--rf-taps R]
+//                     [--rf-threshold T] [--rf-mode copy|mis]
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -45,7 +46,7 @@ FrameImage render(const vk::Context& ctx, const Scene& scene, const RenderSettin
 
 int main(int argc, char** argv) {
   try {
-    Args args(argc, argv, 1, {"scene", "sizes", "max-spp", "ref-spp", "rf-taps", "rf-threshold"}, {});
+    Args args(argc, argv, 1, {"scene", "sizes", "max-spp", "ref-spp", "rf-taps", "rf-threshold", "rf-mode"}, {});
     std::string scene_name = args.get("scene", "builtin:cornell");
     uint32_t max_spp = (uint32_t)args.count("max-spp", 256, 1, 1 << 16);
     uint32_t ref_spp = (uint32_t)args.count("ref-spp", 1024, 16, 1 << 20);
@@ -95,6 +96,7 @@ int main(int argc, char** argv) {
         r.method = Method::RadianceFiltering;
         r.rf.tap_radius = (uint32_t)args.count("rf-taps", r.rf.tap_radius, 1, 3);
         r.rf.threshold = (float)args.number("rf-threshold", r.rf.threshold);
+        r.rf.mode = args.get("rf-mode", "copy") == "mis" ? RFPT_RF_MODE_MIS : RFPT_RF_MODE_COPY;
         FrameImage b = render(ctx, scene, r, spp, &rf);
         pt.relmse = compare_images(a.mean, ref).relmse - ref_noise;
         rf.relmse = compare_images(b.mean, ref).relmse - ref_noise;

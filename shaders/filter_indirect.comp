@@ -136,8 +136,10 @@ void main() {
             float w = exp(-dot(d, d) * inv2s2);
             if (qi != index) {
               if (w < 1e-3) continue;
-              if (abs(dot(ng, d)) > PLANE_EPS * radius) continue;
-              if (dot(ng, gbuffer[qi].normal.xyz) < NORMAL_COS) continue;
+              if ((pc.flags & RFPT_RF_FLAG_NO_SURFACE_TESTS) == 0u) {
+                if (abs(dot(ng, d)) > PLANE_EPS * radius) continue;
+                if (dot(ng, gbuffer[qi].normal.xyz) < NORMAL_COS) continue;
+              }
             }
             vec4 dir_pdf = samples[qi].direction_pdf;
             // Directions below this pixel's geometric hemisphere cannot light it.

@@ -57,6 +57,7 @@ using uint = uint32_t;
 #define RFPT_RF_MODE_COPY 0u
 #define RFPT_RF_MODE_MIS 1u
 #define RFPT_RF_MAX_TAP_RADIUS 3u
+#define RFPT_RF_FLAG_NO_SURFACE_TESTS 1u  // measurement only: drop the plane-distance and normal tests
 
 #define RFPT_ALPHA_OPAQUE 0u
 #define RFPT_ALPHA_MASK 1u
@@ -149,7 +150,7 @@ struct FilterConstants {
   float alpha;           // SPPM shrink exponent
   uint seed;
   uint tap_radius;       // taps per frame: a (2 tap_radius + 1)^2 lattice over the window, at most 3
-  uint pad0;
+  uint flags;            // RFPT_RF_FLAG_*
   uint pad1;
   uint pad2;
 };

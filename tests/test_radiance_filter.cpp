@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "io/image_io.h"
@@ -202,6 +203,171 @@ INSTANTIATE_TEST_SUITE_P(Modes, FlatFurnace,
                          ::testing::Values(FlatCase{RFPT_RF_MODE_COPY, true, "copy_uniform"}, FlatCase{RFPT_RF_MODE_COPY, false, "copy_cosine"},
                                            FlatCase{RFPT_RF_MODE_MIS, false, "mis_cosine"}),
                          [](const auto& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace rfpt::test
+
+namespace rfpt::test {
+namespace {
+
+// The textured floor of assets/checker.gltf: which checker square a camera ray hits, from the
+// scene's own camera and the floor primitive's vertices (an affine map from world x, z to uv).
+struct CheckerFloor {
+  gpu::FrameConstants fc;
+  glm::dvec3 p0;
+  glm::dmat2 to_uv;
+  glm::dvec2 uv0;
+  double y;
+  int squares = 16;
+  CheckerFloor(const Scene& scene, uint32_t w, uint32_t h) {
+    fc = make_frame_constants(scene.camera, w, h);
+    for (auto& inst : scene.instances)
+      for (auto& p : scene.meshes[inst.mesh].primitives) {
+        if (scene.materials[p.material].base_color_tex == RFPT_NO_TEXTURE) continue;
+        glm::dvec3 q[3];
+        glm::dvec2 t[3];
+        for (int k = 0; k < 3; ++k) {
+          const gpu::Vertex& v = scene.vertices[p.vertex_offset + scene.indices[p.first_index + k]];
+          q[k] = glm::dvec3(inst.transform * glm::vec4(glm::vec3(v.position_u), 1.0f));
+          t[k] = glm::dvec2(v.position_u.w, v.normal_v.w);
+        }
+        y = q[0].y;
+        p0 = q[0];
+        uv0 = t[0];
+        glm::dmat2 dxz(q[1].x - q[0].x, q[1].z - q[0].z, q[2].x - q[0].x, q[2].z - q[0].z);
+        glm::dmat2 duv(t[1] - t[0], t[2] - t[0]);
+        to_uv = duv * glm::inverse(dxz);
+      }
+  }
+  // Square id hit through image point (px, py), or -1 off the floor.
+  int square(double px, double py) const {
+    glm::dvec2 ndc(px / fc.width * 2.0 - 1.0, py / fc.height * 2.0 - 1.0);
+    glm::dvec3 d = glm::dvec3(fc.camera_forward) + ndc.x * glm::dvec3(fc.camera_right) - ndc.y * glm::dvec3(fc.camera_up);
+    glm::dvec3 o(fc.camera_position);
+    if (d.y >= 0.0) return -1;
+    double t = (y - o.y) / d.y;
+    glm::dvec3 p = o + t * d;
+    glm::dvec2 uv = uv0 + to_uv * glm::dvec2(p.x - p0.x, p.z - p0.z);
+    if (uv.x < 0 || uv.y < 0 || uv.x >= 1 || uv.y >= 1) return -1;
+    return int(uv.y * squares) * squares + int(uv.x * squares);
+  }
+};
+
+TEST_F(RadianceFilter, CheckerboardKeepsContrastWithLessNoise) {
+  const uint32_t size = 64;
+  const std::string scene_path = source_path("assets/checker.gltf");
+  Scene scene = load_scene(scene_path);
+  CheckerFloor floor(scene, size, size);
+  RenderSettings pt;
+  pt.width = pt.height = size;
+  pt.seed = 2;
+  RenderSettings ref_settings = pt;
+  ref_settings.seed = 99;
+  FrameImage ref = render_scene(ctx(), scene_path, ref_settings, 512);
+  FrameImage a = render_scene(ctx(), scene_path, pt, 4);
+  FrameImage b = render_scene(ctx(), scene_path, rf_settings(size, 2), 4);
+  // Pixels wholly inside one square (all four corners and the centre agree).
+  std::map<int, std::vector<size_t>> pixels;
+  for (uint32_t y = 0; y < size; ++y)
+    for (uint32_t x = 0; x < size; ++x) {
+      int s = floor.square(x + 0.5, y + 0.5);
+      if (s < 0) continue;
+      bool pure = true;
+      for (int c = 0; c < 4; ++c) pure = pure && floor.square(x + (c & 1), y + (c >> 1)) == s;
+      if (pure) pixels[s].push_back(y * size + x);
+    }
+  auto lum = [](const FrameImage& img, size_t i) { return (img.mean[i * 3] + img.mean[i * 3 + 1] + img.mean[i * 3 + 2]) / 3.0; };
+  double err_pt = 0, err_rf = 0, bright_ref = 0, dark_ref = 0, bright_rf = 0, dark_rf = 0;
+  int n_squares = 0, n_bright = 0, n_dark = 0;
+  std::vector<double> ref_means;
+  for (auto& [s, px] : pixels) {
+    if (px.size() < 3) continue;
+    double r = 0, p = 0, f = 0;
+    for (size_t i : px) {
+      r += lum(ref, i);
+      p += lum(a, i);
+      f += lum(b, i);
+    }
+    r /= px.size();
+    p /= px.size();
+    f /= px.size();
+    err_pt += std::fabs(p - r) / r;
+    err_rf += std::fabs(f - r) / r;
+    bool bright = ((s / floor.squares) + (s % floor.squares)) % 2 == 0;
+    (bright ? bright_ref : dark_ref) += r;
+    (bright ? bright_rf : dark_rf) += f;
+    (bright ? n_bright : n_dark)++;
+    ++n_squares;
+  }
+  ASSERT_GT(n_bright, 10);
+  ASSERT_GT(n_dark, 10);
+  double contrast_ref = (bright_ref / n_bright) / (dark_ref / n_dark);
+  double contrast_rf = (bright_rf / n_bright) / (dark_rf / n_dark);
+  if (contrast_ref < 1.0) {
+    contrast_ref = 1.0 / contrast_ref;
+    contrast_rf = 1.0 / contrast_rf;
+  }
+  // Noise: per-pixel relMSE against the reference over the floor's pure pixels.
+  double noise_pt = 0, noise_rf = 0;
+  size_t n = 0;
+  for (auto& [s, px] : pixels)
+    for (size_t i : px) {
+      double r = lum(ref, i);
+      noise_pt += (lum(a, i) - r) * (lum(a, i) - r) / (r * r + 0.01);
+      noise_rf += (lum(b, i) - r) * (lum(b, i) - r) / (r * r + 0.01);
+      ++n;
+    }
+  std::printf("[ checker ] %d squares: contrast ref %.2f rf %.2f; per-square error pt %.3f rf %.3f; floor relMSE pt %.4f rf %.4f\n",
+              n_squares, contrast_ref, contrast_rf, err_pt / n_squares, err_rf / n_squares, noise_pt / n, noise_rf / n);
+  EXPECT_GT(contrast_ref, 4.0) << "the scene does not show its checkerboard";
+  EXPECT_NEAR(contrast_rf / contrast_ref, 1.0, 0.1) << "radiance filtering blurred the texture";
+  EXPECT_LT(err_rf, err_pt) << "per-square means";
+  EXPECT_LT(noise_rf, 0.5 * noise_pt) << "radiance filtering must lower the noise";
+}
+
+}  // namespace
+}  // namespace rfpt::test
+
+namespace rfpt::test {
+namespace {
+
+// Thin walls: in assets/thin_shelf.gltf a lit shelf top lies 0.1 above the floor it shadows. A
+// world-space kernel wider than the gap leaks the top's light onto the shadowed floor; the
+// plane-distance and normal tests must stop that while keeping the variance reduction. Regions
+// (64x64): shelf top rows 50..53, the shadowed gap row 55, columns 21..43 (tools/make_assets.py).
+TEST_F(RadianceFilter, ThinShelfLeakIsReduced) {
+  const std::string scene_path = source_path("assets/thin_shelf.gltf");
+  RenderSettings pt;
+  pt.width = pt.height = 64;
+  pt.seed = 4;
+  RenderSettings ref_settings = pt;
+  ref_settings.seed = 98;
+  FrameImage ref = render_scene(ctx(), scene_path, ref_settings, 1024);
+  RenderSettings with = rf_settings(64, 4), without = rf_settings(64, 4);
+  without.rf.surface_tests = false;
+  FrameImage a = render_scene(ctx(), scene_path, pt, 4);
+  FrameImage b = render_scene(ctx(), scene_path, with, 4);
+  FrameImage c = render_scene(ctx(), scene_path, without, 4);
+  auto region = [](const FrameImage& img, int y0, int y1) {
+    double s = 0;
+    int n = 0;
+    for (int y = y0; y <= y1; ++y)
+      for (int x = 21; x <= 43; ++x, ++n)
+        for (int k = 0; k < 3; ++k) s += img.mean[(y * 64 + x) * 3 + k] / 3.0;
+    return s / n;
+  };
+  double top = region(ref, 50, 53), gap_ref = region(ref, 55, 55);
+  double gap_with = region(b, 55, 55), gap_without = region(c, 55, 55), gap_pt = region(a, 55, 55);
+  double e_pt = compare_images(a.mean, ref.mean).relmse, e_with = compare_images(b.mean, ref.mean).relmse,
+         e_without = compare_images(c.mean, ref.mean).relmse;
+  std::printf("[ thin shelf ] top %.4f, gap: reference %.4f, pt %.4f, rf %.4f, rf without surface tests %.4f; "
+              "relMSE pt %.4f rf %.4f rf-without %.4f\n", top, gap_ref, gap_pt, gap_with, gap_without, e_pt, e_with, e_without);
+  ASSERT_GT(top, 4.0 * gap_ref) << "the scene lost its shadowed gap";
+  double leak_without = gap_without - gap_ref, leak_with = gap_with - gap_ref;
+  EXPECT_GT(leak_without, 0.5 * gap_ref) << "without the tests the kernel should leak (else this test shows nothing)";
+  EXPECT_LT(std::fabs(leak_with), 0.5 * leak_without) << "the surface tests must at least halve the leak";
+  EXPECT_LT(e_with, 0.5 * e_pt) << "and keep the variance reduction";
+}
 
 }  // namespace
 }  // namespace rfpt::test

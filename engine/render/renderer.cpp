@@ -104,6 +104,7 @@ void Renderer::render(uint32_t frames) {
   pc.alpha = settings_.rf.alpha;
   pc.seed = settings_.seed;
   pc.tap_radius = settings_.rf.tap_radius;
+  pc.flags = settings_.rf.surface_tests ? 0u : RFPT_RF_FLAG_NO_SURFACE_TESTS;
   auto barrier = [&]() {
     vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);

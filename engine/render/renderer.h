@@ -22,6 +22,7 @@ struct RfSettings {
   float roughness_threshold = 0.1f;  // smoother non-Lambertian surfaces pass through unfiltered
   float alpha = 2.0f / 3.0f;         // SPPM shrink exponent of the radius bound
   uint32_t tap_radius = 3;           // (2r+1)^2 taps per pixel and frame, r in [1, 3]
+  bool surface_tests = true;         // plane-distance and normal tests against thin-wall leaks
 };
 
 struct RenderSettings {
