@@ -41,7 +41,8 @@ const char* render_usage() {
          "  --camera NAME        use the glTF camera with this name (default: the first camera node)\n"
          "  --scale S            scale the whole scene, camera included (default 1)\n"
          "  --max-depth N        bounce cap, a guard only: Russian roulette ends paths (default 64, min 32)\n"
-         "  --aov LIST           extra EXR layers, comma-separated: variance, count, and for rf:\n"
+         "  --aov LIST           extra EXR layers, comma-separated: variance (of the mean, RGB), count,\n"
+         "                       albedo (first-hit base colour), normal (world, X Y Z), depth (camera distance), and for rf:\n"
          "                       radius (kernel radius, pixels), gathered (samples), rfvariance (variance estimate)\n"
          "  --validate           enable Vulkan validation layers; any message makes the exit code 3\n"
          "  --device N|NAME      pick a Vulkan device by index or name substring\n"
@@ -141,16 +142,20 @@ int run(int argc, char** argv) {
   float exposure = (float)args.number("exposure", 1.0);
   if (!(exposure > 0.0f)) throw InputError("--exposure must be positive");
   bool aov_variance = false, aov_count = false, aov_radius = false, aov_gathered = false, aov_rfvariance = false;
+  bool aov_albedo = false, aov_normal = false, aov_depth = false;
   if (args.has("aov")) {
     std::stringstream ss(args.get("aov"));
     std::string item;
     while (std::getline(ss, item, ',')) {
       if (item == "variance") aov_variance = true;
       else if (item == "count") aov_count = true;
+      else if (item == "albedo") aov_albedo = true;
+      else if (item == "normal") aov_normal = true;
+      else if (item == "depth") aov_depth = true;
       else if (item == "radius") aov_radius = true;
       else if (item == "gathered") aov_gathered = true;
       else if (item == "rfvariance") aov_rfvariance = true;
-      else throw InputError("--aov: unknown layer '" + item + "' (have: variance, count, radius, gathered, rfvariance)");
+      else throw InputError("--aov: unknown layer '" + item + "' (have: variance, count, albedo, normal, depth, radius, gathered, rfvariance)");
     }
   }
   if ((aov_radius || aov_gathered || aov_rfvariance) && method != "rf") throw InputError("--aov radius, gathered and rfvariance need --method rf");
@@ -202,6 +207,9 @@ int run(int argc, char** argv) {
   std::vector<ExrLayer> layers{{"", {"R", "G", "B"}, img.mean.data()}};
   if (aov_variance) layers.push_back({"variance", {"R", "G", "B"}, img.variance.data()});
   if (aov_count) layers.push_back({"count", {"Y"}, img.count.data()});
+  if (aov_albedo) layers.push_back({"albedo", {"R", "G", "B"}, img.albedo.data()});
+  if (aov_normal) layers.push_back({"normal", {"X", "Y", "Z"}, img.normal.data()});
+  if (aov_depth) layers.push_back({"depth", {"Z"}, img.depth.data()});
   if (aov_radius) layers.push_back({"radius", {"Y"}, img.rf_radius_px.data()});
   if (aov_gathered) layers.push_back({"gathered", {"Y"}, img.rf_gathered.data()});
   if (aov_rfvariance) layers.push_back({"rfvariance", {"Y"}, img.rf_variance.data()});

@@ -15,6 +15,18 @@ layout(std430, set = 0, binding = RFPT_BINDING_COUNTERS) buffer CounterBuffer { 
 layout(std430, set = 0, binding = RFPT_BINDING_GBUFFER) writeonly buffer GBufferBuffer { GBufferTexel gbuffer[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_SAMPLES) writeonly buffer SampleBuffer { RadianceSample samples[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_DIRECT) writeonly buffer DirectBuffer { vec4 direct[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_AUX) buffer AuxBuffer { AuxPixel aux[]; };
+
+void accumulate_aux(uint index, PathResult r) {
+  vec4 albedo = aux[index].albedo;
+  albedo.w += 1.0;
+  if (r.hit) {
+    albedo.rgb += r.primary.base_color;
+    aux[index].normal.xyz += r.primary.ns;
+    aux[index].position += vec4(r.primary.p, distance(r.primary.p, fc.camera_position.xyz));
+  }
+  aux[index].albedo = albedo;
+}
 
 // Radiance filtering: hand the primary hit, the direct part and the first indirect bounce to
 // filter_indirect.comp instead of accumulating here.
@@ -69,6 +81,7 @@ void main() {
   vec3 dir = normalize(fc.camera_forward.xyz + ndc.x * fc.camera_right.xyz - ndc.y * fc.camera_up.xyz);
 
   PathResult r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, rng);
+  accumulate_aux(index, r);
   if ((fc.flags & RFPT_FLAG_RF_SAMPLES) != 0u) {
     atomicAdd(counters.rays, r.rays);
     write_radiance_sample(index, dir, r);

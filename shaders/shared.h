@@ -31,6 +31,7 @@ using uint = uint32_t;
 #define RFPT_BINDING_GBUFFER 9     // radiance filtering: written by the trace pass
 #define RFPT_BINDING_SAMPLES 10
 #define RFPT_BINDING_DIRECT 11
+#define RFPT_BINDING_AUX 12        // first-hit albedo / normal / position sums (AOVs, denoisers, a-trous)
 
 // Descriptor set 0 of the radiance filtering pass (filter_indirect.comp).
 #define RFPT_FILTER_BINDING_GBUFFER 0
@@ -155,6 +156,14 @@ struct FilterConstants {
   uint pad2;
 };
 
+// Per-pixel sums of first-hit features over frames (background: zeros). Divide by the count in
+// albedo.w: denoiser guides (OIDN), the a-trous edge stops and the --aov albedo,normal layers.
+struct AuxPixel {
+  vec4 albedo;    // rgb sum of the base colour, w = frames
+  vec4 normal;    // xyz sum of the shading normal (world), w = unused
+  vec4 position;  // xyz sum of the world position, w = sum of the camera distance
+};
+
 struct Counters {
   uint dropped_samples;  // NaN/Inf samples dropped, never accumulated
   uint rays;             // rays traced (primary, bounce and shadow)
@@ -220,6 +229,7 @@ static_assert(sizeof(Counters) == 16);
 static_assert(sizeof(GBufferTexel) == 96);
 static_assert(sizeof(RadianceSample) == 32);
 static_assert(sizeof(PixelStats) == 16);
+static_assert(sizeof(AuxPixel) == 48);
 static_assert(sizeof(FilterAov) == 16);
 static_assert(sizeof(FilterConstants) == 64);
 static_assert(sizeof(FrameConstants) == 112);

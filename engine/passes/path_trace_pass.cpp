@@ -16,6 +16,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
                                    {RFPT_BINDING_GBUFFER, SB},
                                    {RFPT_BINDING_SAMPLES, SB},
                                    {RFPT_BINDING_DIRECT, SB},
+                                   {RFPT_BINDING_AUX, SB},
                                    {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
                                     (uint32_t)scene.texture_descriptors().size()}},
                                   sizeof(gpu::FrameConstants));
@@ -31,6 +32,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
   set_.buffer(RFPT_BINDING_GBUFFER, out.gbuffer);
   set_.buffer(RFPT_BINDING_SAMPLES, out.samples);
   set_.buffer(RFPT_BINDING_DIRECT, out.direct);
+  set_.buffer(RFPT_BINDING_AUX, out.aux);
   set_.images(RFPT_BINDING_TEXTURES, scene.texture_descriptors());
 }
 

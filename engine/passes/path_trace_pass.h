@@ -14,6 +14,7 @@ class PathTracePass {
     const vk::Buffer& gbuffer;  // radiance filtering outputs (written with RFPT_FLAG_RF_SAMPLES)
     const vk::Buffer& samples;
     const vk::Buffer& direct;
+    const vk::Buffer& aux;
   };
   PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader = "path_trace");
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;

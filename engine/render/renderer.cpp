@@ -30,6 +30,8 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   accum_ = vk::Buffer(ctx, pixels * sizeof(gpu::AccumPixel),
                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
   counters_ = vk::Buffer(ctx, sizeof(gpu::Counters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+  aux_ = vk::Buffer(ctx, pixels * sizeof(gpu::AuxPixel),
+                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
   std::memset(counters_.mapped(), 0, sizeof(gpu::Counters));
   bool rf = settings.method == Method::RadianceFiltering;
   VkDeviceSize rf_pixels = rf ? pixels : 1;
@@ -39,7 +41,7 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   direct_ = vk::Buffer(ctx, rf_pixels * sizeof(glm::vec4), sb, false);
   stats_buf_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::PixelStats), sb, false);
   aov_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::FilterAov), sb, false);
-  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_, samples_, direct_},
+  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_, samples_, direct_, aux_},
                                                 settings.trace_shader);
   if (rf) filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_, samples_, direct_, stats_buf_, accum_, counters_, aov_});
 
@@ -83,6 +85,7 @@ void Renderer::render(uint32_t frames) {
   if (needs_clear_) {
     vkCmdFillBuffer(cmd_, accum_.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd_, stats_buf_.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd_, aux_.get(), 0, VK_WHOLE_SIZE, 0);
     vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     needs_clear_ = false;
@@ -153,6 +156,21 @@ FrameImage Renderer::resolve() const {
   img.mean.resize(n * 3);
   img.variance.resize(n * 3);
   img.count.resize(n);
+  std::vector<gpu::AuxPixel> aux(n);
+  vk::download_buffer(ctx_, aux_, aux.data(), n * sizeof(gpu::AuxPixel));
+  img.albedo.resize(n * 3);
+  img.normal.resize(n * 3);
+  img.depth.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    float frames = std::max(aux[i].albedo.w, 1.0f);
+    glm::vec3 nrm(aux[i].normal);
+    float len = glm::length(nrm);
+    for (int c = 0; c < 3; ++c) {
+      img.albedo[i * 3 + c] = aux[i].albedo[c] / frames;
+      img.normal[i * 3 + c] = len > 0.0f ? nrm[c] / len : 0.0f;
+    }
+    img.depth[i] = aux[i].position.w / frames;
+  }
   if (filter_) {
     std::vector<gpu::FilterAov> aov(n);
     vk::download_buffer(ctx_, aov_, aov.data(), n * sizeof(gpu::FilterAov));

@@ -49,6 +49,9 @@ struct FrameImage {
   std::vector<float> mean;      // w*h*3
   std::vector<float> variance;  // w*h*3, variance of the mean
   std::vector<float> count;     // w*h valid samples
+  std::vector<float> albedo;    // w*h*3 mean first-hit base colour (0 on background)
+  std::vector<float> normal;    // w*h*3 mean first-hit shading normal, world space, in [-1, 1]
+  std::vector<float> depth;     // w*h mean camera distance of the first hit (0 on background)
   // Radiance filtering debug outputs of the last frame (empty for path tracing), w*h each.
   std::vector<float> rf_radius_px, rf_gathered, rf_variance;
 };
@@ -66,13 +69,18 @@ class Renderer {
   const RenderStats& stats() const { return stats_; }
   const RenderSettings& settings() const { return settings_; }
   const GpuScene& gpu_scene() const { return *scene_; }
+  const Camera& camera() const { return camera_; }
+  // Device buffers for passes that read the accumulation (display, image filters).
+  const vk::Buffer& accum_buffer() const { return accum_; }   // gpu::AccumPixel per pixel
+  const vk::Buffer& aux_buffer() const { return aux_; }       // gpu::AuxPixel per pixel
+  const vk::Buffer& rf_aov_buffer() const { return aov_; }    // gpu::FilterAov per pixel (1 element for PT)
 
  private:
   const vk::Context& ctx_;
   RenderSettings settings_;
   Camera camera_;
   std::unique_ptr<GpuScene> scene_;
-  vk::Buffer accum_, counters_;
+  vk::Buffer accum_, counters_, aux_;
   vk::Buffer gbuffer_, samples_, direct_, stats_buf_, aov_;  // radiance filtering (1 element for PT)
   std::unique_ptr<PathTracePass> path_trace_;
   std::unique_ptr<FilterPass> filter_;
