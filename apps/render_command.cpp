@@ -28,13 +28,18 @@ const char* render_usage() {
          "  --spp N              samples per pixel (default 64)\n"
          "  --seconds S          render for S seconds of wall time instead of a fixed spp\n"
          "  --seed N             random seed (default 0); the same seed gives the same image\n"
-         "  --method pt|rf       pt: path tracing; rf: radiance filtering of the first indirect bounce\n"
+         "  --method pt|rf|atrous  pt: path tracing; rf: radiance filtering of the first indirect bounce;\n"
+         "                       atrous: path tracing + an SVGF-style edge-avoiding a-trous filter of the\n"
+         "                       albedo-demodulated indirect light (5 iterations, sigma_l 4, sigma_n 128)\n"
          "  --rf-threshold T     rf: relative standard error wanted of the accumulated pixel (default 0.02)\n"
          "  --rf-max-window W    rf: cap of the kernel window half-size in pixels (default 8)\n"
          "  --rf-mode copy|mis   rf: reuse neighbours' samples as they are (copy, default) or combine\n"
          "                       them by the balance heuristic over the gathered pdfs (mis)\n"
          "  --rf-roughness R     rf: non-Lambertian surfaces smoother than R pass through unfiltered (default 0.1)\n"
          "  --rf-taps R          rf: (2R+1)^2 taps per pixel and frame, R in 1..3 (default 3)\n"
+         "  --atrous-iterations N, --atrous-phi-color S, --atrous-phi-normal E, --atrous-phi-depth D\n"
+         "                       atrous: iterations (default 5), luminance stop in std devs (4), normal\n"
+         "                       exponent (128), relative depth stop per pixel of spacing (0.05)\n"
          "  --stats FILE.json    write spp, timings, GPU ms per pass, samples/s, rays/s, dropped samples, device\n"
          "  --quiet              no progress output\n"
          "  --exposure E         PNG exposure multiplier (default 1)\n"
@@ -98,7 +103,8 @@ void check_writable(const std::string& path, const char* what) {
 int run(int argc, char** argv) {
   Args args(argc, argv, 2,
             {"out", "png", "size", "spp", "seconds", "seed", "method", "stats", "exposure", "camera", "scale", "max-depth", "aov", "device",
-             "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps"},
+             "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps", "atrous-iterations", "atrous-phi-color",
+             "atrous-phi-normal", "atrous-phi-depth"},
             {"quiet", "validate", "help"});
   if (args.flag("help")) {
     std::fputs(render_usage(), stdout);
@@ -122,8 +128,8 @@ int run(int argc, char** argv) {
   settings.seed = (uint32_t)args.count("seed", 0, 0, 0xffffffffull);
   settings.max_depth = (uint32_t)args.count("max-depth", 64, 32, 1024);
   std::string method = args.get("method", "pt");
-  if (method != "pt" && method != "rf") throw InputError("--method must be pt or rf, got '" + method + "'");
-  settings.method = method == "rf" ? Method::RadianceFiltering : Method::PathTracing;
+  if (method != "pt" && method != "rf" && method != "atrous") throw InputError("--method must be pt, rf or atrous, got '" + method + "'");
+  settings.method = method == "rf" ? Method::RadianceFiltering : method == "atrous" ? Method::Atrous : Method::PathTracing;
   settings.rf.threshold = (float)args.number("rf-threshold", settings.rf.threshold);
   if (!(settings.rf.threshold > 0.0f)) throw InputError("--rf-threshold must be positive, got '" + args.get("rf-threshold") + "'");
   settings.rf.max_window = (float)args.number("rf-max-window", settings.rf.max_window);
@@ -136,6 +142,15 @@ int run(int argc, char** argv) {
   if (!(settings.rf.roughness_threshold >= 0.0f) || settings.rf.roughness_threshold > 1.0f)
     throw InputError("--rf-roughness must be in [0, 1]");
   settings.rf.tap_radius = (uint32_t)args.count("rf-taps", settings.rf.tap_radius, 1, RFPT_RF_MAX_TAP_RADIUS);
+  settings.atrous.iterations = (uint32_t)args.count("atrous-iterations", settings.atrous.iterations, 1, 8);
+  settings.atrous.phi_color = (float)args.number("atrous-phi-color", settings.atrous.phi_color);
+  settings.atrous.phi_normal = (float)args.number("atrous-phi-normal", settings.atrous.phi_normal);
+  settings.atrous.phi_depth = (float)args.number("atrous-phi-depth", settings.atrous.phi_depth);
+  if (!(settings.atrous.phi_color > 0.0f) || !(settings.atrous.phi_normal >= 0.0f) || !(settings.atrous.phi_depth > 0.0f))
+    throw InputError("--atrous-phi-* must be positive");
+  if (method != "atrous" && (args.has("atrous-iterations") || args.has("atrous-phi-color") || args.has("atrous-phi-normal") ||
+                             args.has("atrous-phi-depth")))
+    throw InputError("--atrous-* options need --method atrous");
   if (method != "rf" && (args.has("rf-threshold") || args.has("rf-max-window") || args.has("rf-mode") || args.has("rf-roughness") ||
                          args.has("rf-taps")))
     throw InputError("--rf-* options need --method rf");

@@ -16,6 +16,7 @@ layout(std430, set = 0, binding = RFPT_BINDING_GBUFFER) writeonly buffer GBuffer
 layout(std430, set = 0, binding = RFPT_BINDING_SAMPLES) writeonly buffer SampleBuffer { RadianceSample samples[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_DIRECT) writeonly buffer DirectBuffer { vec4 direct[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_AUX) buffer AuxBuffer { AuxPixel aux[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_DIRECT_ACCUM) buffer DirectAccumBuffer { AccumPixel direct_accum[]; };
 
 void accumulate_aux(uint index, PathResult r) {
   vec4 albedo = aux[index].albedo;
@@ -93,6 +94,13 @@ void main() {
   if (r.invalid || !is_finite(L)) {
     atomicAdd(counters.dropped_samples, 1u);
     return;
+  }
+  if ((fc.flags & RFPT_FLAG_SPLIT_ACCUM) != 0u) {
+    AccumPixel d = direct_accum[index];
+    accumulate_sample(d, r.direct + r.weight0 * r.emitted1);
+    direct_accum[index].sum = d.sum;
+    direct_accum[index].comp = d.comp;
+    direct_accum[index].sum_sq = d.sum_sq;
   }
   AccumPixel a = accum[index];  // cleared by the host on reset
   accumulate_sample(a, L);

@@ -32,6 +32,19 @@ using uint = uint32_t;
 #define RFPT_BINDING_SAMPLES 10
 #define RFPT_BINDING_DIRECT 11
 #define RFPT_BINDING_AUX 12        // first-hit albedo / normal / position sums (AOVs, denoisers, a-trous)
+#define RFPT_BINDING_DIRECT_ACCUM 13  // a-trous: running sum of the direct part alone
+
+// Descriptor set 0 of the a-trous image filter (atrous.comp).
+#define RFPT_ATROUS_BINDING_ACCUM 0
+#define RFPT_ATROUS_BINDING_DIRECT_ACCUM 1
+#define RFPT_ATROUS_BINDING_AUX 2
+#define RFPT_ATROUS_BINDING_PING 3
+#define RFPT_ATROUS_BINDING_PONG 4
+#define RFPT_ATROUS_BINDING_OUTPUT 5
+
+#define RFPT_ATROUS_PREPARE 0u
+#define RFPT_ATROUS_STEP 1u
+#define RFPT_ATROUS_COMPOSE 2u
 
 // Descriptor set 0 of the radiance filtering pass (filter_indirect.comp).
 #define RFPT_FILTER_BINDING_GBUFFER 0
@@ -48,6 +61,7 @@ using uint = uint32_t;
 // FrameConstants::flags
 #define RFPT_FLAG_INJECT_NAN 1u    // tests: pixel 0 produces a NaN sample every frame
 #define RFPT_FLAG_RF_SAMPLES 2u    // write G-buffer, direct light and radiance samples instead of accumulating
+#define RFPT_FLAG_SPLIT_ACCUM 4u   // also accumulate the direct part alone (a-trous filters the rest)
 
 // GBufferTexel::specular.w
 #define RFPT_GBUFFER_BACKGROUND 0u   // no surface: nothing to filter or gather
@@ -164,6 +178,17 @@ struct AuxPixel {
   vec4 position;  // xyz sum of the world position, w = sum of the camera distance
 };
 
+struct AtrousConstants {
+  uint width;
+  uint height;
+  uint mode;          // RFPT_ATROUS_*
+  uint step;          // tap spacing of this iteration: 1, 2, 4, 8, 16
+  float phi_color;    // luminance edge stop, in standard deviations (SVGF's sigma_l)
+  float phi_normal;   // exponent of the normal edge stop (SVGF's sigma_n)
+  float phi_depth;    // relative camera-distance edge stop
+  uint src_is_ping;   // STEP: read ping, write pong (1) or the reverse (0); COMPOSE: which holds the result
+};
+
 struct Counters {
   uint dropped_samples;  // NaN/Inf samples dropped, never accumulated
   uint rays;             // rays traced (primary, bounce and shadow)
@@ -230,6 +255,7 @@ static_assert(sizeof(GBufferTexel) == 96);
 static_assert(sizeof(RadianceSample) == 32);
 static_assert(sizeof(PixelStats) == 16);
 static_assert(sizeof(AuxPixel) == 48);
+static_assert(sizeof(AtrousConstants) == 32);
 static_assert(sizeof(FilterAov) == 16);
 static_assert(sizeof(FilterConstants) == 64);
 static_assert(sizeof(FrameConstants) == 112);

@@ -17,6 +17,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
                                    {RFPT_BINDING_SAMPLES, SB},
                                    {RFPT_BINDING_DIRECT, SB},
                                    {RFPT_BINDING_AUX, SB},
+                                   {RFPT_BINDING_DIRECT_ACCUM, SB},
                                    {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
                                     (uint32_t)scene.texture_descriptors().size()}},
                                   sizeof(gpu::FrameConstants));
@@ -33,6 +34,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
   set_.buffer(RFPT_BINDING_SAMPLES, out.samples);
   set_.buffer(RFPT_BINDING_DIRECT, out.direct);
   set_.buffer(RFPT_BINDING_AUX, out.aux);
+  set_.buffer(RFPT_BINDING_DIRECT_ACCUM, out.direct_accum);
   set_.images(RFPT_BINDING_TEXTURES, scene.texture_descriptors());
 }
 

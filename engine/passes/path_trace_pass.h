@@ -15,6 +15,7 @@ class PathTracePass {
     const vk::Buffer& samples;
     const vk::Buffer& direct;
     const vk::Buffer& aux;
+    const vk::Buffer& direct_accum;  // a-trous: the direct part accumulated alone
   };
   PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader = "path_trace");
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;

@@ -41,8 +41,15 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   direct_ = vk::Buffer(ctx, rf_pixels * sizeof(glm::vec4), sb, false);
   stats_buf_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::PixelStats), sb, false);
   aov_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::FilterAov), sb, false);
-  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_, samples_, direct_, aux_},
-                                                settings.trace_shader);
+  bool atrous = settings.method == Method::Atrous;
+  VkDeviceSize at_pixels = atrous ? pixels : 1;
+  direct_accum_ = vk::Buffer(ctx, at_pixels * sizeof(gpu::AccumPixel), sb, false);
+  ping_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
+  pong_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
+  atrous_out_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
+  path_trace_ = std::make_unique<PathTracePass>(
+      ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_, samples_, direct_, aux_, direct_accum_}, settings.trace_shader);
+  if (atrous) atrous_ = std::make_unique<AtrousPass>(ctx, AtrousPass::Buffers{accum_, direct_accum_, aux_, ping_, pong_, atrous_out_});
   if (rf) filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_, samples_, direct_, stats_buf_, accum_, counters_, aov_});
 
   VkDevice dev = ctx.device();
@@ -86,6 +93,7 @@ void Renderer::render(uint32_t frames) {
     vkCmdFillBuffer(cmd_, accum_.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd_, stats_buf_.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd_, aux_.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd_, direct_accum_.get(), 0, VK_WHOLE_SIZE, 0);
     vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     needs_clear_ = false;
@@ -95,7 +103,7 @@ void Renderer::render(uint32_t frames) {
   fc.emitter_count = scene_->emitter_count();
   fc.max_depth = settings_.max_depth;
   fc.rr_start_depth = settings_.rr_start_depth;
-  fc.flags = settings_.debug_flags | (filter_ ? RFPT_FLAG_RF_SAMPLES : 0u);
+  fc.flags = settings_.debug_flags | (filter_ ? RFPT_FLAG_RF_SAMPLES : 0u) | (atrous_ ? RFPT_FLAG_SPLIT_ACCUM : 0u);
   fc.rf_roughness_threshold = settings_.rf.roughness_threshold;
   gpu::FilterConstants pc{};
   pc.camera_position = fc.camera_position;
@@ -127,6 +135,12 @@ void Renderer::render(uint32_t frames) {
       timer_.end(cmd_, "filter");
     }
   }
+  // The image filter runs once per batch on the accumulation so far (its cost counts per batch).
+  if (atrous_) {
+    timer_.begin(cmd_, "atrous");
+    atrous_->record(cmd_, settings_.width, settings_.height, settings_.atrous);
+    timer_.end(cmd_, "atrous");
+  }
   vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                      VK_ACCESS_HOST_READ_BIT);
   vk::check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer");
@@ -150,6 +164,11 @@ FrameImage Renderer::resolve() const {
   size_t n = size_t(settings_.width) * settings_.height;
   std::vector<gpu::AccumPixel> px(n);
   vk::download_buffer(ctx_, accum_, px.data(), n * sizeof(gpu::AccumPixel));
+  std::vector<glm::vec4> filtered;
+  if (atrous_) {
+    filtered.resize(n);
+    vk::download_buffer(ctx_, atrous_out_, filtered.data(), n * sizeof(glm::vec4));
+  }
   FrameImage img;
   img.width = settings_.width;
   img.height = settings_.height;
@@ -190,7 +209,7 @@ FrameImage Renderer::resolve() const {
       double sum = double(px[i].sum[c]) - double(px[i].comp[c]);
       double mean = cnt > 0 ? sum / cnt : 0.0;
       double var = cnt > 1 ? std::max(0.0, (double(px[i].sum_sq[c]) - cnt * mean * mean) / (cnt - 1)) / cnt : 0.0;
-      img.mean[i * 3 + c] = (float)mean;
+      img.mean[i * 3 + c] = atrous_ ? filtered[i][c] : (float)mean;
       img.variance[i * 3 + c] = (float)var;
     }
   }

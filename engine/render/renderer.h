@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "passes/atrous_pass.h"
 #include "passes/filter_pass.h"
 #include "passes/path_trace_pass.h"
 #include "scene/gpu_scene.h"
@@ -12,7 +13,7 @@
 
 namespace rfpt {
 
-enum class Method { PathTracing, RadianceFiltering };
+enum class Method { PathTracing, RadianceFiltering, Atrous };
 
 // Radiance filtering settings; defaults chosen by measurement (see README).
 struct RfSettings {
@@ -28,6 +29,7 @@ struct RfSettings {
 struct RenderSettings {
   Method method = Method::PathTracing;
   RfSettings rf;
+  AtrousSettings atrous;
   uint32_t width = 512, height = 512;
   uint32_t seed = 0;
   uint32_t max_depth = 64;     // a guard only: Russian roulette ends paths long before
@@ -81,9 +83,11 @@ class Renderer {
   Camera camera_;
   std::unique_ptr<GpuScene> scene_;
   vk::Buffer accum_, counters_, aux_;
-  vk::Buffer gbuffer_, samples_, direct_, stats_buf_, aov_;  // radiance filtering (1 element for PT)
+  vk::Buffer gbuffer_, samples_, direct_, stats_buf_, aov_;  // radiance filtering (1 element otherwise)
+  vk::Buffer direct_accum_, ping_, pong_, atrous_out_;       // a-trous (1 element otherwise)
   std::unique_ptr<PathTracePass> path_trace_;
   std::unique_ptr<FilterPass> filter_;
+  std::unique_ptr<AtrousPass> atrous_;
   vk::GpuTimer timer_;
   vk::Unique<VkCommandPool> pool_;
   VkCommandBuffer cmd_ = VK_NULL_HANDLE;

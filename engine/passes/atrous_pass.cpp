@@ -1,0 +1,55 @@
+#include "passes/atrous_pass.h"
+
+namespace rfpt {
+
+AtrousPass::AtrousPass(const vk::Context& ctx, const Buffers& b) {
+  const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  pipeline_ = vk::ComputePipeline(ctx, "atrous",
+                                  {{RFPT_ATROUS_BINDING_ACCUM, SB},
+                                   {RFPT_ATROUS_BINDING_DIRECT_ACCUM, SB},
+                                   {RFPT_ATROUS_BINDING_AUX, SB},
+                                   {RFPT_ATROUS_BINDING_PING, SB},
+                                   {RFPT_ATROUS_BINDING_PONG, SB},
+                                   {RFPT_ATROUS_BINDING_OUTPUT, SB}},
+                                  sizeof(gpu::AtrousConstants));
+  set_ = vk::DescriptorSet(ctx, pipeline_);
+  set_.buffer(RFPT_ATROUS_BINDING_ACCUM, b.accum);
+  set_.buffer(RFPT_ATROUS_BINDING_DIRECT_ACCUM, b.direct_accum);
+  set_.buffer(RFPT_ATROUS_BINDING_AUX, b.aux);
+  set_.buffer(RFPT_ATROUS_BINDING_PING, b.ping);
+  set_.buffer(RFPT_ATROUS_BINDING_PONG, b.pong);
+  set_.buffer(RFPT_ATROUS_BINDING_OUTPUT, b.output);
+}
+
+void AtrousPass::record(VkCommandBuffer cmd, uint32_t width, uint32_t height, const AtrousSettings& s) const {
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.get());
+  VkDescriptorSet set = set_.get();
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.layout(), 0, 1, &set, 0, nullptr);
+  gpu::AtrousConstants pc{};
+  pc.width = width;
+  pc.height = height;
+  pc.phi_color = s.phi_color;
+  pc.phi_normal = s.phi_normal;
+  pc.phi_depth = s.phi_depth;
+  auto dispatch = [&]() {
+    vkCmdPushConstants(cmd, pipeline_.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(pc), &pc);
+    vkCmdDispatch(cmd, (width + RFPT_WORKGROUP_X - 1) / RFPT_WORKGROUP_X, (height + RFPT_WORKGROUP_Y - 1) / RFPT_WORKGROUP_Y, 1);
+    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  };
+  pc.mode = RFPT_ATROUS_PREPARE;
+  dispatch();
+  bool in_ping = true;  // PREPARE wrote ping
+  for (uint32_t i = 0; i < s.iterations; ++i) {
+    pc.mode = RFPT_ATROUS_STEP;
+    pc.step = 1u << i;
+    pc.src_is_ping = in_ping ? 1u : 0u;
+    dispatch();
+    in_ping = !in_ping;
+  }
+  pc.mode = RFPT_ATROUS_COMPOSE;
+  pc.src_is_ping = in_ping ? 1u : 0u;
+  dispatch();
+}
+
+}  // namespace rfpt

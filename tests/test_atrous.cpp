@@ -1,0 +1,66 @@
+// The a-trous baseline (--method atrous): it must leave a flat, noise-free image exactly as it is,
+// stay validation-clean, and actually denoise a path-traced Cornell box without moving its mean.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "io/image_io.h"
+#include "io/metrics.h"
+#include "passes/atrous_pass.h"
+#include "test_support.h"
+
+namespace rfpt::test {
+namespace {
+
+class Atrous : public GpuTest {};
+
+TEST_F(Atrous, PreservesAFlatNoiseFreeImageExactly) {
+  const uint32_t W = 40, H = 24;
+  const size_t n = size_t(W) * H;
+  const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+  vk::Buffer accum(ctx(), n * sizeof(gpu::AccumPixel), sb, true), direct(ctx(), n * sizeof(gpu::AccumPixel), sb, true);
+  vk::Buffer aux(ctx(), n * sizeof(gpu::AuxPixel), sb, true), ping(ctx(), n * 16, sb, true), pong(ctx(), n * 16, sb, true),
+      out(ctx(), n * 16, sb, true);
+  const glm::vec3 value(0.7f, 0.3f, 0.11f), direct_value(0.2f, 0.1f, 0.05f), albedo(0.6f, 0.5f, 0.4f);
+  const float frames = 16.0f;
+  auto* a = static_cast<gpu::AccumPixel*>(accum.mapped());
+  auto* d = static_cast<gpu::AccumPixel*>(direct.mapped());
+  auto* x = static_cast<gpu::AuxPixel*>(aux.mapped());
+  for (size_t i = 0; i < n; ++i) {
+    a[i] = {glm::vec4(value * frames, frames), glm::vec4(0), glm::vec4(value * value * frames, 0)};
+    d[i] = {glm::vec4(direct_value * frames, frames), glm::vec4(0), glm::vec4(direct_value * direct_value * frames, 0)};
+    x[i] = {glm::vec4(albedo * frames, frames), glm::vec4(0, 0, frames, 0), glm::vec4(0, 0, 0, 3.0f * frames)};
+  }
+  AtrousPass pass(ctx(), AtrousPass::Buffers{accum, direct, aux, ping, pong, out});
+  vk::submit_now(ctx(), [&](VkCommandBuffer cmd) {
+    pass.record(cmd, W, H, AtrousSettings{});
+    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                       VK_ACCESS_HOST_READ_BIT);
+  });
+  auto* o = static_cast<glm::vec4*>(out.mapped());
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(o[i][c], value[c], 1e-6f * value[c]) << "pixel " << i << " channel " << c;
+}
+
+TEST_F(Atrous, DenoisesCornellWithoutMovingItsMean) {
+  RgbImage ref = read_exr(source_path("tests/reference/cornell_64.exr"));
+  RenderSettings s;
+  s.width = s.height = 64;
+  s.seed = 12;
+  FrameImage pt = render_scene(ctx(), "builtin:cornell", s, 8);
+  s.method = Method::Atrous;
+  FrameImage at = render_scene(ctx(), "builtin:cornell", s, 8);
+  double e_pt = compare_images(pt.mean, ref.rgb).relmse, e_at = compare_images(at.mean, ref.rgb).relmse;
+  double m_pt = 0, m_at = 0;
+  for (size_t i = 0; i < pt.mean.size(); ++i) {
+    m_pt += pt.mean[i];
+    m_at += at.mean[i];
+  }
+  std::printf("[ atrous ] 8 spp relMSE pt %.4f atrous %.4f; mean pt %.5f atrous %.5f\n", e_pt, e_at, m_pt / pt.mean.size(),
+              m_at / at.mean.size());
+  EXPECT_LT(e_at, 0.5 * e_pt);
+  EXPECT_NEAR(m_at / m_pt, 1.0, 0.03);
+}
+
+}  // namespace
+}  // namespace rfpt::test
