@@ -23,11 +23,7 @@ std::vector<Out> run_test_shader(const vk::Context& ctx, const char* shader, con
   set.buffer(RFPT_TEST_BINDING_OUT, out);
   set.buffer(RFPT_TEST_BINDING_IN, in);
   vk::submit_now(ctx, [&](VkCommandBuffer cmd) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe.get());
-    VkDescriptorSet s = set.get();
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe.layout(), 0, 1, &s, 0, nullptr);
-    vkCmdPushConstants(cmd, pipe.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push), &push);
-    vkCmdDispatch(cmd, (count + RFPT_TEST_WORKGROUP - 1) / RFPT_TEST_WORKGROUP, 1, 1);
+    pipe.dispatch(cmd, set.get(), &push, sizeof(Push), count, 1, RFPT_TEST_WORKGROUP, 1);
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                        VK_ACCESS_HOST_READ_BIT);
   });

@@ -22,9 +22,6 @@ AtrousPass::AtrousPass(const vk::Context& ctx, const Buffers& b) {
 }
 
 void AtrousPass::record(VkCommandBuffer cmd, uint32_t width, uint32_t height, const AtrousSettings& s) const {
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.get());
-  VkDescriptorSet set = set_.get();
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.layout(), 0, 1, &set, 0, nullptr);
   gpu::AtrousConstants pc{};
   pc.width = width;
   pc.height = height;
@@ -32,8 +29,7 @@ void AtrousPass::record(VkCommandBuffer cmd, uint32_t width, uint32_t height, co
   pc.phi_normal = s.phi_normal;
   pc.phi_depth = s.phi_depth;
   auto dispatch = [&]() {
-    vkCmdPushConstants(cmd, pipeline_.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(pc), &pc);
-    vkCmdDispatch(cmd, (width + RFPT_WORKGROUP_X - 1) / RFPT_WORKGROUP_X, (height + RFPT_WORKGROUP_Y - 1) / RFPT_WORKGROUP_Y, 1);
+    pipeline_.dispatch(cmd, set_.get(), &pc, sizeof(pc), width, height, RFPT_WORKGROUP_X, RFPT_WORKGROUP_Y);
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   };

@@ -24,11 +24,7 @@ FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
 }
 
 void FilterPass::record(VkCommandBuffer cmd, const gpu::FilterConstants& pc) const {
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.get());
-  VkDescriptorSet s = set_.get();
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.layout(), 0, 1, &s, 0, nullptr);
-  vkCmdPushConstants(cmd, pipeline_.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(pc), &pc);
-  vkCmdDispatch(cmd, (pc.width + RFPT_WORKGROUP_X - 1) / RFPT_WORKGROUP_X, (pc.height + RFPT_WORKGROUP_Y - 1) / RFPT_WORKGROUP_Y, 1);
+  pipeline_.dispatch(cmd, set_.get(), &pc, sizeof(pc), pc.width, pc.height, RFPT_WORKGROUP_X, RFPT_WORKGROUP_Y);
 }
 
 }  // namespace rfpt

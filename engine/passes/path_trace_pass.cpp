@@ -39,11 +39,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
 }
 
 void PathTracePass::record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const {
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.get());
-  VkDescriptorSet s = set_.get();
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.layout(), 0, 1, &s, 0, nullptr);
-  vkCmdPushConstants(cmd, pipeline_.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(fc), &fc);
-  vkCmdDispatch(cmd, (fc.width + RFPT_WORKGROUP_X - 1) / RFPT_WORKGROUP_X, (fc.height + RFPT_WORKGROUP_Y - 1) / RFPT_WORKGROUP_Y, 1);
+  pipeline_.dispatch(cmd, set_.get(), &fc, sizeof(fc), fc.width, fc.height, RFPT_WORKGROUP_X, RFPT_WORKGROUP_Y);
 }
 
 }  // namespace rfpt

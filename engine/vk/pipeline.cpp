@@ -56,6 +56,14 @@ ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader, 
   pipeline_ = Unique<VkPipeline>(p, [dev](VkPipeline x) { vkDestroyPipeline(dev, x, nullptr); });
 }
 
+void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t push_bytes, uint32_t width,
+                               uint32_t height, uint32_t group_x, uint32_t group_y) const {
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
+  if (push_bytes) vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes, push);
+  vkCmdDispatch(cmd, (width + group_x - 1) / group_x, (height + group_y - 1) / group_y, 1);
+}
+
 DescriptorSet::DescriptorSet(const Context& ctx, const ComputePipeline& pipeline) : device_(ctx.device()) {
   std::map<VkDescriptorType, uint32_t> counts;
   for (auto& b : pipeline.bindings()) counts[b.type] += b.count;

@@ -21,6 +21,10 @@ class ComputePipeline {
   VkPipelineLayout layout() const { return layout_; }
   VkDescriptorSetLayout set_layout() const { return set_layout_; }
   const std::vector<BindingDesc>& bindings() const { return bindings_; }
+  // Binds this pipeline and `set`, pushes `push_bytes` of constants and dispatches enough
+  // workgroups of size group_x * group_y to cover width * height invocations.
+  void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t push_bytes, uint32_t width, uint32_t height,
+                uint32_t group_x, uint32_t group_y) const;
 
  private:
   std::vector<BindingDesc> bindings_;
