@@ -16,7 +16,7 @@ layout(push_constant) uniform Push { FilterConstants pc; };
 layout(std430, binding = RFPT_FILTER_BINDING_GBUFFER) readonly buffer GBufferBuffer { GBufferTexel gbuffer[]; };
 layout(std430, binding = RFPT_FILTER_BINDING_SAMPLES) readonly buffer SampleBuffer { RadianceSample samples[]; };
 layout(std430, binding = RFPT_FILTER_BINDING_DIRECT) readonly buffer DirectBuffer { vec4 direct[]; };
-layout(std430, binding = RFPT_FILTER_BINDING_STATS) buffer StatsBuffer { PixelStats stats[]; };
+layout(std430, binding = RFPT_FILTER_BINDING_STATS) readonly buffer StatsBuffer { PixelStats stats[]; };  // written by the trace pass
 layout(std430, binding = RFPT_FILTER_BINDING_ACCUM) buffer AccumBuffer { AccumPixel accum[]; };
 layout(std430, binding = RFPT_FILTER_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 layout(std430, binding = RFPT_FILTER_BINDING_AOV) writeonly buffer AovBuffer { FilterAov aov[]; };
@@ -69,11 +69,7 @@ void main() {
   if (kind != RFPT_GBUFFER_BACKGROUND) {
     Shading s = shading_of(g);
     vec3 y_self = reuse_copy(s, own);
-    // Running statistics of the unfiltered indirect estimate and of the direct part.
     PixelStats st = stats[index];
-    if (valid && is_finite(y_self) && is_finite(dir_light))
-      st.moments += vec4(luminance(y_self), luminance(y_self) * luminance(y_self), luminance(dir_light), 1.0);
-    stats[index].moments = st.moments;
     indirect = y_self;
 
     if (kind == RFPT_GBUFFER_FILTER) {

@@ -17,6 +17,7 @@ layout(std430, set = 0, binding = RFPT_BINDING_SAMPLES) writeonly buffer SampleB
 layout(std430, set = 0, binding = RFPT_BINDING_DIRECT) writeonly buffer DirectBuffer { vec4 direct[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_AUX) buffer AuxBuffer { AuxPixel aux[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_DIRECT_ACCUM) buffer DirectAccumBuffer { AccumPixel direct_accum[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_STATS) buffer StatsBuffer { PixelStats stats[]; };
 
 void accumulate_aux(uint index, PathResult r) {
   vec4 albedo = aux[index].albedo;
@@ -68,7 +69,14 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
   gbuffer[index].wo = g.wo;
   samples[index].direction_pdf = rs.direction_pdf;
   samples[index].radiance = rs.radiance;
-  direct[index] = vec4(r.direct + r.weight0 * r.emitted1, 0.0);
+  vec3 direct_total = r.direct + r.weight0 * r.emitted1;
+  direct[index] = vec4(direct_total, 0.0);
+  // Running moments of the unfiltered indirect estimate (f cos / p * L) and of the direct part,
+  // updated here so the filter pass only reads them: its neighbourhood pooling then sees every
+  // pixel's moments after this frame, whatever order the invocations run in.
+  vec3 y = r.weight0 * r.incident;
+  if (r.hit && !r.invalid && is_finite(y) && is_finite(direct_total))
+    stats[index].moments += vec4(luminance(y), luminance(y) * luminance(y), luminance(direct_total), 1.0);
 }
 
 void main() {

@@ -33,6 +33,7 @@ using uint = uint32_t;
 #define RFPT_BINDING_DIRECT 11
 #define RFPT_BINDING_AUX 12        // first-hit albedo / normal / position sums (AOVs, denoisers, a-trous)
 #define RFPT_BINDING_DIRECT_ACCUM 13  // a-trous: running sum of the direct part alone
+#define RFPT_BINDING_STATS 14         // radiance filtering: per-pixel running moments (PixelStats)
 
 // Descriptor set 0 of the a-trous image filter (atrous.comp).
 #define RFPT_ATROUS_BINDING_ACCUM 0

@@ -156,6 +156,7 @@ TEST_P(FlatFurnace, FilteredEstimateIsUnbiased) {
   std::mt19937 rng(1234);
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);
   auto* rs = static_cast<gpu::RadianceSample*>(samples.mapped());
+  auto* st = static_cast<gpu::PixelStats*>(stats.mapped());
   for (uint32_t f = 0; f < frames; ++f) {
     for (size_t i = 0; i < n; ++i) {
       float u = u01(rng), phi = 6.2831853f * u01(rng);
@@ -165,6 +166,9 @@ TEST_P(FlatFurnace, FilteredEstimateIsUnbiased) {
       rs[i].direction_pdf = glm::vec4(r * std::cos(phi), z, r * std::sin(phi), pdf);
       float L = c.uniform ? 1.0f : 2.0f * u01(rng);
       rs[i].radiance = glm::vec4(L, L, L, 1);
+      // The trace pass keeps these moments (f cos / p * L, its square, direct, frames).
+      float y = albedo / 3.14159265f * z / pdf * L;
+      st[i].moments += glm::vec4(y, y * y, 0.0f, 1.0f);
     }
     gpu::FilterConstants pc{};
     pc.width = W;

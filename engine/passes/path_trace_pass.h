@@ -16,6 +16,7 @@ class PathTracePass {
     const vk::Buffer& direct;
     const vk::Buffer& aux;
     const vk::Buffer& direct_accum;  // a-trous: the direct part accumulated alone
+    const vk::Buffer& stats;         // radiance filtering: per-pixel running moments
   };
   PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader = "path_trace");
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;
