@@ -35,8 +35,10 @@ target_include_directories(rfpt_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE
 target_link_libraries(rfpt_engine PUBLIC Vulkan::Vulkan OpenEXR::OpenEXR rfpt_shaders tinygltf)
 target_compile_options(rfpt_engine PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 
-add_executable(rfpt apps/main.cpp apps/render_command.cpp apps/diff_command.cpp)
-target_link_libraries(rfpt PRIVATE rfpt_engine)
+# The viewer (rfpt view) is the only part that needs a window system; the engine stays headless.
+find_package(glfw3 REQUIRED)
+add_executable(rfpt apps/main.cpp apps/render_command.cpp apps/diff_command.cpp apps/view_command.cpp)
+target_link_libraries(rfpt PRIVATE rfpt_engine glfw)
 set_target_properties(rfpt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 add_executable(rfpt_bench apps/bench.cpp)

@@ -4,4 +4,6 @@ int render_command(int argc, char** argv);
 const char* render_usage();
 int diff_command(int argc, char** argv);
 const char* diff_usage();
+int view_command(int argc, char** argv);
+const char* view_usage();
 }  // namespace rfpt

@@ -10,7 +10,7 @@ export DEBIAN_FRONTEND=noninteractive
 
 PKGS=(libvulkan-dev vulkan-validationlayers vulkan-tools glslang-tools libglm-dev libglfw3-dev
       libtinygltf-dev libopenexr-dev libstb-dev googletest cmake ninja-build g++ pkg-config
-      xvfb xauth python3-numpy)
+      xvfb xauth python3 python3-numpy)
 
 have_backports() {
   grep -rqs "bookworm-backports" /etc/apt/sources.list /etc/apt/sources.list.d/ 2>/dev/null
@@ -43,6 +43,44 @@ if [ ${#missing[@]} -gt 0 ] || ! mesa_ok; then
     $SUDO apt-get install -y -qq --no-install-recommends -t bookworm-backports mesa-vulkan-drivers
   fi
 fi
+
+# Python packages of `rfpt compare` (tools/rfpt_compare.py), for the python3 on PATH (the one
+# `rfpt compare` runs). Skipped when they import already; pip falls back to
+# --break-system-packages only when the interpreter is externally managed (PEP 668, Debian's own).
+REQS="$(cd "$(dirname "$0")/.." && pwd)/tools/requirements.txt"
+py_reqs_ok() {
+  python3 - <<'PY' 2>/dev/null
+import importlib.metadata as md, sys
+import numpy, OpenEXR, matplotlib, pyoidn, flip_evaluator
+pins = {"pyoidn": "2.5.1.0", "flip-evaluator": "1.7"}
+sys.exit(0 if all(md.version(k) == v for k, v in pins.items()) else 1)
+PY
+}
+if ! py_reqs_ok; then
+  if ! python3 -m pip --version >/dev/null 2>&1; then
+    echo "install-deps: installing python3-pip"
+    $SUDO apt-get update -qq
+    $SUDO apt-get install -y -qq --no-install-recommends python3-pip
+  fi
+  echo "install-deps: installing the Python requirements ($REQS)"
+  pip_log=$(mktemp)
+  if ! python3 -m pip install -q -r "$REQS" 2>"$pip_log"; then
+    if grep -q "externally-managed-environment" "$pip_log"; then
+      python3 -m pip install -q --break-system-packages -r "$REQS"
+    else
+      cat "$pip_log" >&2
+      rm -f "$pip_log"
+      echo "install-deps: error: pip could not install $REQS" >&2
+      exit 1
+    fi
+  fi
+  rm -f "$pip_log"
+  if ! py_reqs_ok; then
+    echo "install-deps: error: the Python requirements still do not import in $(command -v python3)" >&2
+    exit 1
+  fi
+fi
+echo "install-deps: Python requirements present ($(command -v python3))"
 
 if ! mesa_ok; then
   echo "install-deps: error: mesa-vulkan-drivers >= 24.1 is not installed; lavapipe has no VK_KHR_ray_query" >&2

@@ -79,6 +79,7 @@ void Renderer::set_camera(const Camera& cam) {
 
 void Renderer::reset() {
   needs_clear_ = true;
+  filtered_frames_ = ~0u;
   stats_ = RenderStats{};
 }
 
@@ -135,12 +136,6 @@ void Renderer::render(uint32_t frames) {
       timer_.end(cmd_, "filter");
     }
   }
-  // The image filter runs once per batch on the accumulation so far (its cost counts per batch).
-  if (atrous_) {
-    timer_.begin(cmd_, "atrous");
-    atrous_->record(cmd_, settings_.width, settings_.height, settings_.atrous);
-    timer_.end(cmd_, "atrous");
-  }
   vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                      VK_ACCESS_HOST_READ_BIT);
   vk::check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer");
@@ -160,7 +155,23 @@ void Renderer::render(uint32_t frames) {
   stats_.frames += frames;
 }
 
-FrameImage Renderer::resolve() const {
+void Renderer::run_image_filter() {
+  if (!atrous_ || filtered_frames_ == stats_.frames) return;
+  vk::GpuTimer timer(ctx_, 2);
+  vk::submit_now(ctx_, [&](VkCommandBuffer cmd) {
+    timer.reset(cmd);
+    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       VK_ACCESS_SHADER_READ_BIT);
+    timer.begin(cmd, "atrous");
+    atrous_->record(cmd, settings_.width, settings_.height, settings_.atrous);
+    timer.end(cmd, "atrous");
+  });
+  timer.collect(stats_.gpu_ms);
+  filtered_frames_ = stats_.frames;
+}
+
+FrameImage Renderer::resolve() {
+  run_image_filter();
   size_t n = size_t(settings_.width) * settings_.height;
   std::vector<gpu::AccumPixel> px(n);
   vk::download_buffer(ctx_, accum_, px.data(), n * sizeof(gpu::AccumPixel));

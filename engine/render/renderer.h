@@ -67,7 +67,10 @@ class Renderer {
   void set_camera(const Camera& cam);
   void reset();
   void render(uint32_t frames);
-  FrameImage resolve() const;
+  // Image filters (a-trous) run on the accumulation when asked, not per frame: resolve() runs
+  // them first; the viewer calls run_image_filter() for each displayed frame.
+  void run_image_filter();
+  FrameImage resolve();
   const RenderStats& stats() const { return stats_; }
   const RenderSettings& settings() const { return settings_; }
   const GpuScene& gpu_scene() const { return *scene_; }
@@ -76,6 +79,7 @@ class Renderer {
   const vk::Buffer& accum_buffer() const { return accum_; }   // gpu::AccumPixel per pixel
   const vk::Buffer& aux_buffer() const { return aux_; }       // gpu::AuxPixel per pixel
   const vk::Buffer& rf_aov_buffer() const { return aov_; }    // gpu::FilterAov per pixel (1 element for PT)
+  const vk::Buffer& atrous_output_buffer() const { return atrous_out_; }  // vec4 per pixel: the filtered image (1 element otherwise)
 
  private:
   const vk::Context& ctx_;
@@ -94,6 +98,7 @@ class Renderer {
   vk::Unique<VkFence> fence_;
   RenderStats stats_;
   bool needs_clear_ = true;
+  uint32_t filtered_frames_ = ~0u;  // frames the image filter's output reflects
 };
 
 }  // namespace rfpt

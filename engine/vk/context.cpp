@@ -27,6 +27,7 @@ VKAPI_ATTR VkBool32 VKAPI_CALL Context::on_message(VkDebugUtilsMessageSeverityFl
   auto* self = static_cast<Context*>(user);
   if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
     self->validation_messages_++;
+    if (self->message_counter_) (*self->message_counter_)++;
     std::fprintf(stderr, "rfpt: validation: %s\n", data->pMessage);
   }
   return VK_FALSE;
@@ -42,7 +43,7 @@ static bool has_layer(const char* name) {
   return false;
 }
 
-Context::Context(const ContextOptions& o) : validation_(o.validation), quiet_(o.quiet) {
+Context::Context(const ContextOptions& o) : validation_(o.validation), quiet_(o.quiet), message_counter_(o.message_counter) {
   try {
     create_instance(o);
     pick_device(o);
@@ -72,7 +73,7 @@ void Context::destroy() {
   }
 }
 
-void Context::create_instance(const ContextOptions&) {
+void Context::create_instance(const ContextOptions& o) {
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "rfpt";
   app.apiVersion = VK_API_VERSION_1_2;
@@ -83,6 +84,8 @@ void Context::create_instance(const ContextOptions&) {
     layers.push_back("VK_LAYER_KHRONOS_validation");
     exts.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   }
+  for (const std::string& e : o.instance_extensions)
+    if (std::none_of(exts.begin(), exts.end(), [&](const char* x) { return e == x; })) exts.push_back(e.c_str());
   VkDebugUtilsMessengerCreateInfoEXT dbg{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
   dbg.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
   dbg.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
@@ -105,6 +108,25 @@ void Context::create_instance(const ContextOptions&) {
     auto create = (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT");
     check(create(instance_, &dbg, nullptr, &messenger_), "vkCreateDebugUtilsMessengerEXT");
   }
+}
+
+static bool has_device_extension(VkPhysicalDevice pd, const char* name) {
+  uint32_t n = 0;
+  vkEnumerateDeviceExtensionProperties(pd, nullptr, &n, nullptr);
+  std::vector<VkExtensionProperties> exts(n);
+  vkEnumerateDeviceExtensionProperties(pd, nullptr, &n, exts.data());
+  return std::any_of(exts.begin(), exts.end(), [&](auto& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
+// The first queue family that computes (and presents, when asked), or -1.
+static int pick_queue_family(VkInstance instance, VkPhysicalDevice pd, const ContextOptions& o) {
+  uint32_t qn = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(pd, &qn, nullptr);
+  std::vector<VkQueueFamilyProperties> qf(qn);
+  vkGetPhysicalDeviceQueueFamilyProperties(pd, &qn, qf.data());
+  for (uint32_t i = 0; i < qn; ++i)
+    if ((qf[i].queueFlags & VK_QUEUE_COMPUTE_BIT) && (!o.present_support || o.present_support(instance, pd, i))) return int(i);
+  return -1;
 }
 
 static const char* kRequiredExtensions[] = {
@@ -192,6 +214,11 @@ void Context::pick_device(const ContextOptions& o) {
   std::string reasons;
   for (auto d : candidates) {
     std::string missing = missing_capabilities(d);
+    // One queue both computes and presents, so the viewer needs no queue-ownership transfers.
+    if (missing.empty() && o.present_support) {
+      if (!has_device_extension(d, VK_KHR_SWAPCHAIN_EXTENSION_NAME)) missing = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
+      else if (pick_queue_family(instance_, d, o) < 0) missing = "a compute queue that can present to this display";
+    }
     if (missing.empty()) {
       physical_ = d;
       break;
@@ -213,16 +240,11 @@ void Context::pick_device(const ContextOptions& o) {
   vkGetPhysicalDeviceQueueFamilyProperties(physical_, &qn, nullptr);
   std::vector<VkQueueFamilyProperties> qf(qn);
   vkGetPhysicalDeviceQueueFamilyProperties(physical_, &qn, qf.data());
-  bool found = false;
-  for (uint32_t i = 0; i < qn; ++i) {
-    if (qf[i].queueFlags & VK_QUEUE_COMPUTE_BIT) {
-      queue_family_ = i;
-      timestamps_ = qf[i].timestampValidBits > 0 && props_.limits.timestampComputeAndGraphics;
-      found = true;
-      break;
-    }
-  }
-  if (!found) throw DeviceError(device_name() + " has no compute queue");
+  int family = pick_queue_family(instance_, physical_, o);
+  if (family < 0) throw DeviceError(device_name() + " has no compute queue");
+  queue_family_ = uint32_t(family);
+  timestamps_ = qf[queue_family_].timestampValidBits > 0 && props_.limits.timestampComputeAndGraphics;
+  presentable_ = bool(o.present_support);
 }
 
 void Context::create_device() {
@@ -253,8 +275,10 @@ void Context::create_device() {
   VkDeviceCreateInfo ci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &f2};
   ci.queueCreateInfoCount = 1;
   ci.pQueueCreateInfos = &q;
-  ci.enabledExtensionCount = (uint32_t)(sizeof(kRequiredExtensions) / sizeof(kRequiredExtensions[0]));
-  ci.ppEnabledExtensionNames = kRequiredExtensions;
+  std::vector<const char*> device_exts(std::begin(kRequiredExtensions), std::end(kRequiredExtensions));
+  if (presentable_) device_exts.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  ci.enabledExtensionCount = (uint32_t)device_exts.size();
+  ci.ppEnabledExtensionNames = device_exts.data();
   check(vkCreateDevice(physical_, &ci, nullptr, &device_), "vkCreateDevice");
   vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 

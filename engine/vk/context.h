@@ -1,6 +1,7 @@
 #pragma once
 // Instance, optional validation, device selection and the one compute queue.
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,15 @@ struct ContextOptions {
   bool validation = false;
   std::string device;  // "" = best; a number = index in enumeration order; otherwise a name substring
   bool quiet = false;
+  // Windowed use only (rfpt view); the defaults keep the context headless. Instance extensions the
+  // window system needs (glfwGetRequiredInstanceExtensions), and a test of whether a queue family
+  // of a device can present (glfwGetPhysicalDevicePresentationSupport): when set, the device must
+  // also have VK_KHR_swapchain and a compute queue family that presents, which becomes the queue.
+  std::vector<std::string> instance_extensions;
+  std::function<bool(VkInstance, VkPhysicalDevice, uint32_t family)> present_support;
+  // Validation messages are also counted here. It may outlive the context, so the leaked objects
+  // the layers report while the device is destroyed still count (the viewer's exit code).
+  std::atomic<uint32_t>* message_counter = nullptr;
 };
 
 // Extension entry points the loader does not export.
@@ -47,6 +57,8 @@ class Context {
   // Validation messages (warnings and errors) seen so far; tests require zero.
   uint32_t validation_message_count() const { return validation_messages_.load(); }
   bool validation_enabled() const { return validation_; }
+  // VK_KHR_swapchain is enabled and queue() presents (only when ContextOptions::present_support was set).
+  bool presentable() const { return presentable_; }
 
   void wait_idle() const;
 
@@ -58,6 +70,8 @@ class Context {
 
   bool validation_ = false;
   bool quiet_ = false;
+  bool presentable_ = false;
+  std::atomic<uint32_t>* message_counter_ = nullptr;
   VkInstance instance_ = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;

@@ -1,0 +1,561 @@
+// rfpt view: a window in which the scene converges progressively. The rendering is the same
+// Renderer as `rfpt render`; this file adds only windowing (GLFW), input and display
+// (engine/display/: swapchain, the tone-map/AOV pass, the camera controller and the overlay).
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+
+#include <stb_image_write.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "apps/args.h"
+#include "apps/commands.h"
+#include "display/camera_controller.h"
+#include "display/camera_path.h"
+#include "display/display_pass.h"
+#include "display/overlay.h"
+#include "display/swapchain.h"
+#include "io/image_io.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+#include "vk/context.h"
+#include "vk/timer.h"
+
+namespace rfpt {
+
+const char* view_usage() {
+  return "usage: rfpt view SCENE [options]\n"
+         "\n"
+         "A window in which SCENE (a .gltf/.glb path or builtin:NAME) converges progressively, one\n"
+         "sample per pixel and frame. The render follows the window's size; any change of camera,\n"
+         "method, size or threshold restarts accumulation (exposure and the view do not).\n"
+         "\n"
+         "  --size WxH           initial window and render size (default 256x256)\n"
+         "  --method pt|rf|atrous  path tracing, radiance filtering, or path tracing + a-trous filter\n"
+         "  --rf-threshold T     rf: relative standard error wanted of the accumulated pixel (default 0.02)\n"
+         "  --seed N             random seed (default 0): frames equal `rfpt render --seed N` ones\n"
+         "  --exposure E         display exposure multiplier (default 1)\n"
+         "  --view V             color (default), radius (RF kernel radius, heat map 0..window cap),\n"
+         "                       variance (log10 variance of the mean, heat map 1e-6..1), albedo, normal\n"
+         "  --max-spp N          interactive: stop accumulating at N samples per pixel (default: never)\n"
+         "  --no-hud             start with the heads-up display hidden\n"
+         "  --camera NAME        the glTF camera to start from (default: the first)\n"
+         "  --scale S            scale the whole scene, camera included (default 1)\n"
+         "  --screenshot FILE    where screenshots go: FILE.exr (linear mean RGB + variance layer) and\n"
+         "                       FILE.png (what the view shows, without the HUD); a .exr or .png suffix\n"
+         "                       is dropped. Default: rfpt-view-NNN in the current directory\n"
+         "  --frames N           scripted: render N frames, write the screenshot (if asked), print a\n"
+         "                       summary line and exit; input is ignored\n"
+         "  --camera-path FILE   scripted: camera keyframes and events per frame, one per line:\n"
+         "                         FRAME PX PY PZ TX TY TZ [FOV]  camera at P looking at T (+Y up), FOV in\n"
+         "                                                        degrees; linear to the next keyframe\n"
+         "                         FRAME home                     the scene's camera exactly (as R)\n"
+         "                         FRAME resize W H               resize the window (and render)\n"
+         "                         FRAME method pt|rf|atrous      FRAME view V\n"
+         "                         FRAME threshold T              FRAME exposure E\n"
+         "                       '#' starts a comment; entries apply before their frame renders\n"
+         "  --validate           enable Vulkan validation layers; any message makes the exit code 3\n"
+         "  --device N|NAME      pick a Vulkan device by index or name substring\n"
+         "  --quiet              no messages but errors and the summary line\n"
+         "\n"
+         "keys and mouse:\n"
+         "  left drag: orbit   middle drag: pan   wheel: zoom   right drag: look, with W A S D (move),\n"
+         "  Q E (down, up), Shift (4x faster): fly   F: frame the scene   R: back to the scene's camera\n"
+         "  M: next method (1 PT, 2 RF, 3 a-trous)   [ ]: RF threshold / or x 1.5\n"
+         "  V / Shift+V: next / previous view   - =: exposure down / up half a stop\n"
+         "  P: screenshot (EXR + PNG)   H: heads-up display   Space: pause   Esc: quit\n"
+         "\n"
+         "The summary line (stdout, at exit): view: N frames, X fps, M ms/frame, then the mean GPU ms per\n"
+         "frame of every pass over the frames it ran in (path_trace, filter, atrous, display).\n"
+         "Needs a display (X11 or Wayland); without one it fails with exit code 3 (xvfb-run gives one).\n"
+         "exit codes: 0 success, 2 bad input or usage, 3 device, driver or display failure\n";
+}
+
+namespace {
+
+std::string g_glfw_error;  // GLFW reports errors through a callback; the last one explains a failure
+
+struct GlfwSession {
+  GlfwSession() {
+    glfwSetErrorCallback([](int, const char* description) { g_glfw_error = description ? description : "unknown GLFW error"; });
+    if (!glfwInit())
+      throw DeviceError("rfpt view needs a display, and none could be opened (" + g_glfw_error +
+                        "); `rfpt render` renders without one, and `xvfb-run -a rfpt view ...` provides a virtual one");
+  }
+  ~GlfwSession() { glfwTerminate(); }
+};
+
+const char* method_word(Method m) {
+  switch (m) {
+    case Method::RadianceFiltering: return "rf";
+    case Method::Atrous: return "atrous";
+    default: return "pt";
+  }
+}
+const char* method_label(Method m) {
+  switch (m) {
+    case Method::RadianceFiltering: return "RF";
+    case Method::Atrous: return "a-trous";
+    default: return "PT";
+  }
+}
+bool parse_method(const std::string& s, Method* m) {
+  if (s == "pt") *m = Method::PathTracing;
+  else if (s == "rf") *m = Method::RadianceFiltering;
+  else if (s == "atrous") *m = Method::Atrous;
+  else return false;
+  return true;
+}
+const Method kMethods[] = {Method::PathTracing, Method::RadianceFiltering, Method::Atrous};
+const size_t kMethodCount = sizeof(kMethods) / sizeof(kMethods[0]);
+
+std::string format(const char* fmt, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, fmt, v);
+  return b;
+}
+
+void check_writable_dir(const std::string& stem) {
+  std::filesystem::path p(stem);
+  std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) throw InputError(stem + ": --screenshot directory does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) throw InputError(stem + ": --screenshot directory is not writable");
+}
+
+struct Options {
+  std::string scene_path;
+  RenderSettings settings;
+  DisplaySettings display;
+  uint32_t frames = 0;  // scripted when > 0
+  uint32_t max_spp = 0;
+  bool hud = true, quiet = false;
+  std::string screenshot;  // stem
+  bool has_path = false;
+  CameraPath path;
+};
+
+// Everything the window's callbacks change; the loop applies it once per frame.
+struct Viewer {
+  const vk::Context& ctx;
+  const Scene& scene;
+  Options& o;
+  CameraController controller;
+  std::unique_ptr<Renderer> renderer;
+  std::unique_ptr<DisplayPass> pass;
+  uint64_t camera_version = 0;
+  bool rebuild = true, quit = false, paused = false, screenshot = false;
+  int screenshots = 0;
+  std::map<std::string, double> ema_ms;  // per pass, smoothed for the HUD
+  double ema_frame_ms = 0.0;
+
+  Viewer(const vk::Context& c, const Scene& s, Options& opts)
+      : ctx(c), scene(s), o(opts), controller(s.camera, s.bounds_min, s.bounds_max) {}
+
+  void build(uint32_t w, uint32_t h) {
+    pass.reset();
+    renderer.reset();
+    o.settings.width = w;
+    o.settings.height = h;
+    renderer = std::make_unique<Renderer>(ctx, scene, o.settings);
+    renderer->set_camera(controller.camera());
+    camera_version = controller.version();
+    DisplaySources src;
+    src.width = w;
+    src.height = h;
+    src.accum = &renderer->accum_buffer();
+    src.aux = &renderer->aux_buffer();
+    src.rf_aov = &renderer->rf_aov_buffer();
+    src.has_rf_aov = o.settings.method == Method::RadianceFiltering;
+    // A-trous shows the renderer's filtered image, straight from the device.
+    if (o.settings.method == Method::Atrous) src.filtered = &renderer->atrous_output_buffer();
+    pass = std::make_unique<DisplayPass>(ctx, src);
+    o.display.heat_max = o.settings.rf.max_window;
+    ema_ms.clear();
+    rebuild = false;
+  }
+
+  void set_method(Method m) {
+    if (m == o.settings.method) return;
+    o.settings.method = m;
+    rebuild = true;
+  }
+  void set_threshold(float t) {
+    o.settings.rf.threshold = std::clamp(t, 1e-4f, 1.0f);
+    if (o.settings.method == Method::RadianceFiltering) rebuild = true;
+  }
+
+  void on_key(int key, int action, int mods) {
+    bool press = action == GLFW_PRESS, repeat = action == GLFW_REPEAT;
+    controller.set_fast(mods & GLFW_MOD_SHIFT);
+    const std::pair<int, FlyKey> fly[] = {{GLFW_KEY_W, FlyKey::Forward}, {GLFW_KEY_S, FlyKey::Back}, {GLFW_KEY_A, FlyKey::Left},
+                                          {GLFW_KEY_D, FlyKey::Right},   {GLFW_KEY_Q, FlyKey::Down}, {GLFW_KEY_E, FlyKey::Up}};
+    for (auto& [k, f] : fly)
+      if (key == k && action != GLFW_REPEAT) controller.key(f, press);
+    if (!press && !repeat) return;
+    switch (key) {
+      case GLFW_KEY_ESCAPE: quit = true; break;
+      case GLFW_KEY_F: if (press) controller.frame_scene(); break;
+      case GLFW_KEY_R: if (press) controller.home(); break;
+      case GLFW_KEY_M:
+        if (press) {
+          size_t i = 0;
+          while (i < kMethodCount && kMethods[i] != o.settings.method) ++i;
+          set_method(kMethods[(i + 1) % kMethodCount]);
+        }
+        break;
+      case GLFW_KEY_1: set_method(Method::PathTracing); break;
+      case GLFW_KEY_2: set_method(Method::RadianceFiltering); break;
+      case GLFW_KEY_3: set_method(Method::Atrous); break;
+      case GLFW_KEY_LEFT_BRACKET: set_threshold(o.settings.rf.threshold / 1.5f); break;
+      case GLFW_KEY_RIGHT_BRACKET: set_threshold(o.settings.rf.threshold * 1.5f); break;
+      case GLFW_KEY_V: o.display.view = next_display_view(o.display.view, (mods & GLFW_MOD_SHIFT) ? -1 : 1); break;
+      case GLFW_KEY_MINUS: case GLFW_KEY_KP_SUBTRACT: o.display.exposure /= std::sqrt(2.0f); break;
+      case GLFW_KEY_EQUAL: case GLFW_KEY_KP_ADD: o.display.exposure *= std::sqrt(2.0f); break;
+      case GLFW_KEY_P: if (press) screenshot = true; break;
+      case GLFW_KEY_H: if (press) o.hud = !o.hud; break;
+      case GLFW_KEY_SPACE: if (press) paused = !paused; break;
+      default: break;
+    }
+  }
+
+  std::vector<std::vector<std::string>> hud_lines(uint32_t spp) const {
+    std::vector<std::string> l1{method_label(o.settings.method)};
+    if (o.settings.method == Method::RadianceFiltering) l1[0] += format(" t=%.3g", o.settings.rf.threshold);
+    l1.push_back(std::to_string(spp) + " spp");
+    if (paused) l1.push_back("paused");
+    else if (o.max_spp && spp >= o.max_spp) l1.push_back("done");
+    std::vector<std::string> l2;
+    if (ema_frame_ms > 0.0) l2 = {format("%.1f fps", 1000.0 / ema_frame_ms), format("%.1f ms/frame", ema_frame_ms)};
+    std::vector<std::string> l3;
+    for (const char* p : {"path_trace", "filter", "atrous", "display"}) {
+      auto it = ema_ms.find(p);
+      if (it != ema_ms.end()) l3.push_back(std::string(p) + format(" %.1f ms", it->second));
+    }
+    std::vector<std::string> l4{std::string("view ") + display_view_name(o.display.view)};
+    if (o.display.view == DisplayView::Radius) l4[0] += format(" 0-%.0f px", o.display.heat_max);
+    if (o.display.view == DisplayView::Variance) l4[0] += " 1e-6..1";
+    if (o.display.view == DisplayView::Color) l4.push_back(format("exposure %.2f", o.display.exposure));
+    return {l1, l2, l3, l4};
+  }
+
+  std::string next_screenshot_stem() {
+    if (!o.screenshot.empty()) return o.screenshot;
+    for (;;) {
+      char b[32];
+      std::snprintf(b, sizeof b, "rfpt-view-%03d", ++screenshots);
+      std::error_code ec;
+      if (!std::filesystem::exists(std::string(b) + ".exr", ec) && !std::filesystem::exists(std::string(b) + ".png", ec)) return b;
+    }
+  }
+
+  void write_screenshot(const std::string& stem) {
+    FrameImage img = renderer->resolve();
+    write_exr(stem + ".exr", img.width, img.height, {{"", {"R", "G", "B"}, img.mean.data()}, {"variance", {"R", "G", "B"}, img.variance.data()}});
+    std::vector<uint8_t> rgb = pass->capture(o.display);
+    std::string png = stem + ".png";
+    write_atomically(png, [&](const std::string& tmp) {
+      if (!stbi_write_png(tmp.c_str(), int(pass->width()), int(pass->height()), 3, rgb.data(), int(pass->width()) * 3))
+        throw InputError(png + ": cannot write PNG");
+    });
+    if (!o.quiet)
+      std::fprintf(stderr, "rfpt: view: wrote %s.exr and %s.png (%ux%u, %s, %u spp)\n", stem.c_str(), stem.c_str(), img.width, img.height,
+                   method_word(o.settings.method), renderer->stats().frames);
+  }
+};
+
+Viewer* viewer_of(GLFWwindow* w) { return static_cast<Viewer*>(glfwGetWindowUserPointer(w)); }
+
+void install_input(GLFWwindow* window, Viewer* v) {
+  glfwSetWindowUserPointer(window, v);
+  glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int mods) { viewer_of(w)->on_key(key, action, mods); });
+  glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int) {
+    double x, y;
+    glfwGetCursorPos(w, &x, &y);
+    MouseButton b = button == GLFW_MOUSE_BUTTON_MIDDLE ? MouseButton::Middle : button == GLFW_MOUSE_BUTTON_RIGHT ? MouseButton::Right : MouseButton::Left;
+    if (button <= GLFW_MOUSE_BUTTON_MIDDLE) viewer_of(w)->controller.mouse_button(b, action == GLFW_PRESS, x, y);
+  });
+  glfwSetCursorPosCallback(window, [](GLFWwindow* w, double x, double y) { viewer_of(w)->controller.cursor(x, y); });
+  glfwSetScrollCallback(window, [](GLFWwindow* w, double, double dy) { viewer_of(w)->controller.scroll(dy); });
+}
+
+// Scripted resizes wait until the window system has applied them, so a scripted run renders the
+// same frames every time.
+void resize_window(GLFWwindow* window, uint32_t w, uint32_t h, bool quiet) {
+  glfwSetWindowSize(window, int(w), int(h));
+  auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    glfwPollEvents();
+    int fw, fh;
+    glfwGetFramebufferSize(window, &fw, &fh);
+    if (fw == int(w) && fh == int(h)) return;
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(3)) {
+      if (!quiet) std::fprintf(stderr, "rfpt: view: warning: the window system kept the window at %dx%d instead of %ux%u\n", fw, fh, w, h);
+      return;
+    }
+    glfwWaitEventsTimeout(0.01);
+  }
+}
+
+int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, Options& o) {
+  VkSurfaceKHR raw_surface;
+  vk::check(glfwCreateWindowSurface(ctx.instance(), window, nullptr, &raw_surface), "glfwCreateWindowSurface");
+  VkInstance instance = ctx.instance();
+  vk::Unique<VkSurfaceKHR> surface(raw_surface, [instance](VkSurfaceKHR s) { vkDestroySurfaceKHR(instance, s, nullptr); });
+  Swapchain swapchain(ctx, surface);
+  vk::GpuTimer display_timer(ctx, 4);
+  Viewer v(ctx, scene, o);
+  bool scripted = o.frames > 0;
+  if (!scripted) install_input(window, &v);
+
+  uint32_t frame = 0, swap_w = 0, swap_h = 0;
+  std::map<std::string, double> total_ms;  // per pass, over the frames it ran in (methods may switch)
+  std::map<std::string, uint32_t> pass_frames;
+  double build_seconds = 0.0;  // renderer (re)builds: pipelines and acceleration structures, not frames
+  auto clock = std::chrono::steady_clock::now;
+  auto t_start = clock(), t_last = clock(), t_title = clock();
+  while (!v.quit && !glfwWindowShouldClose(window)) {
+    if (scripted) {
+      if (frame >= o.frames) break;
+      if (o.has_path) {
+        for (const PathEvent& e : o.path.events_at(frame)) {
+          switch (e.kind) {
+            case PathEvent::Resize: resize_window(window, e.width, e.height, o.quiet); break;
+            case PathEvent::Method: {
+              Method m;
+              parse_method(e.word, &m);
+              v.set_method(m);
+              break;
+            }
+            case PathEvent::View: parse_display_view(e.word, &o.display.view); break;
+            case PathEvent::Threshold: v.set_threshold(e.value); break;
+            case PathEvent::Exposure: o.display.exposure = e.value; break;
+          }
+        }
+        Camera want = o.path.camera_at(frame, scene.camera);
+        Camera have = v.controller.camera();
+        if (want.position != have.position || want.forward != have.forward || want.up != have.up || want.yfov != have.yfov)
+          v.controller.set_camera(want);
+      }
+      glfwPollEvents();
+    } else if (v.paused || (o.max_spp && v.renderer && v.renderer->stats().frames >= o.max_spp)) {
+      glfwWaitEventsTimeout(0.1);  // nothing to accumulate: leave the CPU (lavapipe's device) alone
+    } else {
+      glfwPollEvents();
+    }
+
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(window, &fw, &fh);
+    // Minimised: keep everything and wait. Some window systems report a zero framebuffer, X11
+    // keeps the size and says iconified; presenting then could block on some compositors.
+    if (fw <= 0 || fh <= 0 || glfwGetWindowAttrib(window, GLFW_ICONIFIED)) {
+      glfwWaitEventsTimeout(0.1);
+      t_last = clock();
+      continue;
+    }
+    int ww, wh;
+    glfwGetWindowSize(window, &ww, &wh);
+    v.controller.set_viewport(uint32_t(std::max(ww, 1)), uint32_t(std::max(wh, 1)));
+    if (!swapchain.valid() || swapchain.out_of_date() || swap_w != uint32_t(fw) || swap_h != uint32_t(fh)) {
+      swap_w = uint32_t(fw);
+      swap_h = uint32_t(fh);
+      if (!swapchain.resize(swap_w, swap_h)) {
+        glfwWaitEventsTimeout(0.05);
+        continue;
+      }
+    }
+    o.display.linear_out = swapchain.srgb();
+    if (v.rebuild || !v.renderer || v.renderer->settings().width != uint32_t(fw) || v.renderer->settings().height != uint32_t(fh))
+    {
+      auto tb = clock();
+      v.build(uint32_t(fw), uint32_t(fh));
+      build_seconds += std::chrono::duration<double>(clock() - tb).count();
+      t_last = clock();
+    }
+
+    auto now = clock();
+    v.controller.update(std::chrono::duration<double>(now - t_last).count());
+    double frame_ms = std::chrono::duration<double, std::milli>(now - t_last).count();
+    t_last = now;
+    if (v.controller.version() != v.camera_version) {
+      v.renderer->set_camera(v.controller.camera());
+      v.camera_version = v.controller.version();
+    }
+
+    std::map<std::string, double> pass_ms;
+    bool rendering = scripted || !(v.paused || (o.max_spp && v.renderer->stats().frames >= o.max_spp));
+    if (rendering) {
+      std::map<std::string, double> before = v.renderer->stats().gpu_ms;
+      v.renderer->render(1);
+      v.renderer->run_image_filter();  // a-trous: the displayed frame shows the filtered image
+      for (auto& [pass, ms] : v.renderer->stats().gpu_ms) pass_ms[pass] = ms - before[pass];
+    }
+
+    uint32_t spp = v.renderer->stats().frames;
+    if (o.hud) {
+      OverlayMask m = rasterize_overlay(v.hud_lines(spp), std::min(uint32_t(fw), DisplayPass::kOverlayMaxWidth),
+                                        std::min(uint32_t(fh), DisplayPass::kOverlayMaxHeight));
+      v.pass->set_overlay(m.coverage, m.width, m.height, 0, 0);
+    }
+    DisplayPass& pass = *v.pass;
+    bool shown = swapchain.present([&](VkCommandBuffer cmd, VkImage image, VkExtent2D extent) {
+      display_timer.reset(cmd);
+      display_timer.begin(cmd, "display");
+      pass.record(cmd, o.display, o.hud);
+      VkImageBlit blit{};
+      blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      blit.srcOffsets[1] = {int32_t(pass.width()), int32_t(pass.height()), 1};
+      blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      blit.dstOffsets[1] = {int32_t(extent.width), int32_t(extent.height), 1};
+      vkCmdBlitImage(cmd, pass.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit,
+                     VK_FILTER_NEAREST);
+      display_timer.end(cmd, "display");
+    });
+    if (shown) display_timer.collect(pass_ms);
+
+    if (rendering) {
+      for (auto& [pass_name, ms] : pass_ms) {
+        auto it = v.ema_ms.find(pass_name);
+        v.ema_ms[pass_name] = it == v.ema_ms.end() ? ms : 0.8 * it->second + 0.2 * ms;
+        total_ms[pass_name] += ms;
+        ++pass_frames[pass_name];
+      }
+      if (frame_ms > 0.0 && frame > 0) v.ema_frame_ms = v.ema_frame_ms > 0.0 ? 0.8 * v.ema_frame_ms + 0.2 * frame_ms : frame_ms;
+      ++frame;
+    }
+    if (v.screenshot) {
+      v.screenshot = false;
+      try {
+        v.write_screenshot(v.next_screenshot_stem());
+      } catch (const InputError& e) {  // a full disk should not end the session
+        std::fprintf(stderr, "rfpt: view: screenshot failed: %s\n", e.what());
+      }
+    }
+    if (std::chrono::duration<double>(clock() - t_title).count() > 0.5) {
+      t_title = clock();
+      std::string title = "rfpt view - " + o.scene_path + " - " + method_label(o.settings.method) + " - " + std::to_string(spp) + " spp";
+      if (v.ema_frame_ms > 0.0) title += format(" - %.1f fps", 1000.0 / v.ema_frame_ms);
+      glfwSetWindowTitle(window, title.c_str());
+    }
+  }
+  double seconds = std::chrono::duration<double>(clock() - t_start).count() - build_seconds;
+  if (scripted && !o.screenshot.empty() && v.renderer) v.write_screenshot(o.screenshot);
+
+  std::string summary = "view: " + std::to_string(frame) + " frames, " + format("%.2f fps", frame / std::max(seconds, 1e-9)) + ", " +
+                        format("%.1f ms/frame", 1000.0 * seconds / std::max(frame, 1u));
+  for (const char* p : {"path_trace", "filter", "atrous", "display"})
+    if (total_ms.count(p)) summary += std::string(", ") + p + format(" %.2f ms", total_ms[p] / std::max(pass_frames[p], 1u));
+  if (v.renderer)
+    summary += " (" + std::to_string(v.renderer->settings().width) + "x" + std::to_string(v.renderer->settings().height) + ", " +
+               method_word(o.settings.method) + ", " + std::to_string(v.renderer->stats().frames) + " spp, " +
+               std::to_string(swapchain.recreations()) + " swapchain recreations, " + format("%.2f s", build_seconds) +
+               " of renderer builds not counted)";
+  std::printf("%s\n", summary.c_str());
+  std::fflush(stdout);
+  return kExitOk;
+}
+
+int run(int argc, char** argv) {
+  Args args(argc, argv, 2,
+            {"size", "method", "rf-threshold", "seed", "exposure", "view", "max-spp", "camera", "scale", "screenshot", "frames", "camera-path",
+             "device"},
+            {"no-hud", "validate", "quiet", "help"});
+  if (args.flag("help")) {
+    std::fputs(view_usage(), stdout);
+    return kExitOk;
+  }
+  if (args.positional().size() != 1) throw InputError("view needs exactly one SCENE (see rfpt view --help)");
+  Options o;
+  o.scene_path = args.positional()[0];
+  o.settings.width = o.settings.height = 256;
+  if (args.has("size")) parse_size(args.get("size"), &o.settings.width, &o.settings.height);
+  std::string method = args.get("method", "pt");
+  if (!parse_method(method, &o.settings.method)) throw InputError("--method must be pt, rf or atrous, got '" + method + "'");
+  o.settings.rf.threshold = (float)args.number("rf-threshold", o.settings.rf.threshold);
+  if (!(o.settings.rf.threshold > 0.0f)) throw InputError("--rf-threshold must be positive");
+  o.settings.seed = (uint32_t)args.count("seed", 0, 0, 0xffffffffull);
+  o.display.exposure = (float)args.number("exposure", 1.0);
+  if (!(o.display.exposure > 0.0f)) throw InputError("--exposure must be positive");
+  if (args.has("view") && !parse_display_view(args.get("view"), &o.display.view))
+    throw InputError("--view must be one of " + display_view_names() + ", got '" + args.get("view") + "'");
+  o.max_spp = (uint32_t)args.count("max-spp", 0, 1, 1u << 24);
+  o.frames = (uint32_t)args.count("frames", 0, 1, 1u << 24);
+  o.hud = !args.flag("no-hud");
+  o.quiet = args.flag("quiet");
+  if (args.has("screenshot")) {
+    o.screenshot = args.get("screenshot");
+    for (const char* ext : {".exr", ".png"})
+      if (o.screenshot.size() > 4 && o.screenshot.compare(o.screenshot.size() - 4, 4, ext) == 0) o.screenshot.resize(o.screenshot.size() - 4);
+    if (o.screenshot.empty()) throw InputError("--screenshot needs a file name");
+    check_writable_dir(o.screenshot);
+  }
+  if (args.has("camera-path")) {
+    if (!o.frames) throw InputError("--camera-path needs --frames N");
+    o.path = load_camera_path(args.get("camera-path"));
+    o.has_path = true;
+  }
+  LoadOptions lo;
+  lo.camera_name = args.get("camera");
+  lo.scale = (float)args.number("scale", 1.0);
+  Scene scene = load_scene(o.scene_path, lo);
+  if (!o.quiet)
+    for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());
+
+  GlfwSession glfw;
+  if (!glfwVulkanSupported()) throw DeviceError("rfpt view: GLFW finds no Vulkan loader for this display (" + g_glfw_error + ")");
+  uint32_t n_ext = 0;
+  const char** exts = glfwGetRequiredInstanceExtensions(&n_ext);
+  if (!exts) throw DeviceError("rfpt view: this display has no Vulkan surface extension (" + g_glfw_error + ")");
+  vk::ContextOptions co;
+  co.validation = args.flag("validate");
+  co.device = args.get("device");
+  co.instance_extensions.assign(exts, exts + n_ext);
+  std::atomic<uint32_t> messages{0};
+  co.message_counter = &messages;
+  co.present_support = [](VkInstance inst, VkPhysicalDevice pd, uint32_t family) {
+    return glfwGetPhysicalDevicePresentationSupport(inst, pd, family) == GLFW_TRUE;
+  };
+  glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
+  glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
+  std::unique_ptr<GLFWwindow, void (*)(GLFWwindow*)> window(
+      glfwCreateWindow(int(o.settings.width), int(o.settings.height), ("rfpt view - " + o.scene_path).c_str(), nullptr, nullptr),
+      glfwDestroyWindow);
+  if (!window) throw DeviceError("rfpt view: cannot open a window (" + g_glfw_error + ")");
+  auto ctx = std::make_unique<vk::Context>(co);
+  if (!o.quiet) std::fprintf(stderr, "rfpt: view %s on %s (%s)\n", o.scene_path.c_str(), ctx->device_name().c_str(), ctx->driver_name().c_str());
+  int code = run_viewer(window.get(), *ctx, scene, o);
+  // Counted after the context is gone: the layers report leaked objects while the device is destroyed.
+  ctx.reset();
+  if (messages.load() > 0) {
+    std::fprintf(stderr, "rfpt: %u Vulkan validation message(s)\n", messages.load());
+    return kExitDevice;
+  }
+  return code;
+}
+
+}  // namespace
+
+int view_command(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "rfpt: error: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const DeviceError& e) {
+    std::fprintf(stderr, "rfpt: device error: %s\n", e.what());
+    return kExitDevice;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rfpt: error: %s\n", e.what());
+    return kExitDevice;
+  }
+}
+
+}  // namespace rfpt

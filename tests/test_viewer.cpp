@@ -1,0 +1,264 @@
+// rfpt view: scripted runs under xvfb-run on lavapipe. The screenshot of N frames equals
+// `rfpt render --spp N` of the same camera and seed (EXR to float tolerance, PNG to one 8-bit
+// step), and a run that moves the camera, resizes the window twice (swapchain recreation),
+// switches methods and shows AOVs stays validation-clean, leaks included (the layers report
+// leaked objects when the device goes). Plus the display pass's tone mapping in-process, and
+// the failures that need no display.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#include <stb_image.h>
+#pragma GCC diagnostic pop
+
+#include "display/display_pass.h"
+#include "io/image_io.h"
+#include "io/metrics.h"
+#include "test_support.h"
+
+namespace rfpt::test {
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result run(const std::string& command) {
+  Result r;
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  return r;
+}
+
+std::string rfpt() { return std::string(RFPT_BINARY); }
+
+// The viewer under a virtual X server. A missing xvfb-run is a broken test machine, not a skip.
+// `ctest -j` starts several at once, and xvfb-run -a can hand two of them the same free display
+// number, so each test starts its search elsewhere, and a server that failed to start is retried.
+Result run_xvfb(const std::string& command) {
+  static bool present = run("command -v xvfb-run").code == 0;
+  if (!present) {
+    ADD_FAILURE() << "xvfb-run is not installed: the viewer tests need it (bash scripts/install-deps.sh installs xvfb and xauth)";
+    return {};
+  }
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  size_t start = 100 + (std::hash<std::string>()(std::string(info->test_suite_name()) + info->name()) + size_t(getpid())) % 800;
+  Result r;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    r = run("xvfb-run -a -n " + std::to_string(start + 1000 * attempt) + " -s \"-screen 0 640x480x24\" " + command);
+    if (r.output.find("Xvfb failed to start") == std::string::npos) break;
+  }
+  return r;
+}
+
+std::vector<uint8_t> read_png(const std::string& path, int* w, int* h) {
+  int c = 0;
+  unsigned char* data = stbi_load(path.c_str(), w, h, &c, 3);
+  if (!data) return {};
+  std::vector<uint8_t> v(data, data + size_t(*w) * *h * 3);
+  stbi_image_free(data);
+  return v;
+}
+
+// The golden-image test's threshold: a tenth of the relMSE of two independent renders.
+double golden_threshold(const std::string& reference_exr) {
+  RgbImage ref = read_exr(reference_exr);
+  double independent = 0.0;
+  int w, h;
+  for (const char* c : {"R", "G", "B"}) {
+    auto var = read_exr_channel(reference_exr, std::string("variance.") + c, &w, &h);
+    int k = c[0] == 'R' ? 0 : c[0] == 'G' ? 1 : 2;
+    for (size_t i = 0; i < var.size(); ++i) independent += 2.0 * var[i] / (ref.rgb[i * 3 + k] * ref.rgb[i * 3 + k] + 0.01);
+  }
+  return 0.1 * independent / ref.rgb.size();
+}
+
+void expect_no_validation_messages(const Result& r) {
+  EXPECT_EQ(r.output.find("validation"), std::string::npos) << r.output;
+}
+
+// The viewer's screenshot against `rfpt render` of the same camera, seed and spp. `exact`: the
+// method is bit-reproducible (radiance filtering is not: two identical `rfpt render --method rf`
+// runs differ by a relMSE of ~1e-7, so it gets the golden-image threshold only).
+void expect_matches_render(const std::string& shot, const std::string& render_args, const std::string& name, bool exact) {
+  std::string ref = output_path("viewer_" + name + "_render");
+  Result r = run(rfpt() + " render builtin:cornell --quiet --seed 1 --aov variance --out " + ref + ".exr --png " + ref + ".png " + render_args);
+  ASSERT_EQ(r.code, 0) << r.output;
+  RgbImage a = read_exr(shot + ".exr"), b = read_exr(ref + ".exr");
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  ImageMetrics m = compare_images(a.rgb, b.rgb);
+  double threshold = golden_threshold(ref + ".exr");
+  std::printf("[ viewer %s ] relmse %.3g against rfpt render (threshold %.3g)\n", name.c_str(), m.relmse, threshold);
+  EXPECT_EQ(m.nonfinite, 0u);
+  EXPECT_LE(m.relmse, threshold);
+  if (exact) {
+    EXPECT_LE(m.relmse, 1e-10) << "the same seed and camera should give the same samples";
+  }
+  // The PNG shows what the EXR holds, tone-mapped as `rfpt render --png` does.
+  int w1, h1, w2, h2;
+  std::vector<uint8_t> p1 = read_png(shot + ".png", &w1, &h1), p2 = read_png(ref + ".png", &w2, &h2);
+  ASSERT_FALSE(p1.empty()) << shot << ".png";
+  ASSERT_FALSE(p2.empty());
+  ASSERT_EQ(w1, a.width);
+  ASSERT_EQ(h1, a.height);
+  ASSERT_EQ(w2, w1);
+  ASSERT_EQ(h2, h1);
+  int worst = 0, worst_render = 0;
+  size_t differ = 0;
+  for (size_t i = 0; i < p1.size(); ++i) {
+    int d = std::abs(int(p1[i]) - int(std::lround(tonemap_channel(a.rgb[i], 1.0f) * 255.0f)));
+    worst = std::max(worst, d);
+    differ += d != 0;
+    worst_render = std::max(worst_render, std::abs(int(p1[i]) - int(p2[i])));
+  }
+  // The GPU's pow may land on the other side of a rounding boundary now and then.
+  EXPECT_LE(worst, 1) << "display.comp's tone mapping differs from tonemap_channel";
+  EXPECT_LE(differ, p1.size() / 100);
+  if (exact) {
+    EXPECT_LE(worst_render, 1) << "the PNG differs from rfpt render --png";
+  }
+}
+
+TEST(ViewerCli, HelpDocumentsKeysAndCameraPaths) {
+  Result r = run(rfpt() + " view --help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* s : {"--frames N", "--screenshot FILE", "--camera-path FILE", "FRAME home", "FRAME resize W H", "left drag: orbit",
+                        "W A S D", "F: frame", "R: back", "[ ]", "P: screenshot"})
+    EXPECT_NE(r.output.find(s), std::string::npos) << s;
+  EXPECT_NE(run(rfpt() + " --help").output.find("view SCENE"), std::string::npos);
+}
+
+TEST(ViewerCli, BadInputIsAUsageError) {
+  EXPECT_EQ(run(rfpt() + " view").code, 2);
+  Result m = run(rfpt() + " view builtin:cornell --method nope");
+  EXPECT_EQ(m.code, 2);
+  EXPECT_NE(m.output.find("--method must be pt, rf or atrous"), std::string::npos) << m.output;
+  std::string path = output_path("viewer_bad.path");
+  std::ofstream(path) << "0 home\n5 resize 10\n";
+  Result p = run(rfpt() + " view builtin:cornell --frames 4 --camera-path " + path);
+  EXPECT_EQ(p.code, 2);
+  EXPECT_NE(p.output.find(path + ":2: 'resize' takes 2 value(s)"), std::string::npos) << p.output;
+  EXPECT_EQ(run(rfpt() + " view builtin:cornell --camera-path " + path).code, 2);  // needs --frames
+  EXPECT_EQ(run(rfpt() + " view builtin:nothing --frames 1").code, 2);
+}
+
+TEST(ViewerCli, WithoutADisplayFailsWithAClearMessage) {
+  Result r = run("env -u DISPLAY -u WAYLAND_DISPLAY " + rfpt() + " view builtin:cornell --frames 1 --size 16x16");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("needs a display"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("xvfb-run"), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line: " << r.output;
+}
+
+class ViewerScreenshot : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ViewerScreenshot, EqualsRenderOfTheSameCameraAndSpp) {
+  std::string method = GetParam();
+  std::string shot = output_path("viewer_" + method + "_shot");
+  std::remove((shot + ".exr").c_str());
+  Result r = run_xvfb(rfpt() + " view builtin:cornell --size 64x64 --frames 12 --seed 1 --validate --quiet --method " + method +
+                 " --screenshot " + shot + ".exr");
+  ASSERT_EQ(r.code, 0) << r.output;
+  expect_no_validation_messages(r);
+  EXPECT_NE(r.output.find("view: 12 frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("path_trace"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(method + ", 12 spp"), std::string::npos) << r.output;
+  expect_matches_render(shot, "--size 64x64 --spp 12 --method " + method, method, method != "rf");
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, ViewerScreenshot, ::testing::Values("pt", "rf", "atrous"), [](const auto& info) { return info.param; });
+
+TEST(Viewer, ResizeCameraMoveAndMethodSwitchStayCleanAndConverge) {
+  std::string path = output_path("viewer_script.path");
+  std::ofstream(path) << "# moves, resizes twice, switches methods and views, then comes home\n"
+                         "2 0.6 0.3 3.6  0 0 0\n"
+                         "4 -0.6 0 3.6  0 0 0 45\n"
+                         "5 resize 96 72\n"
+                         "7 method rf\n"
+                         "8 view radius\n"
+                         "9 view variance\n"
+                         "10 view albedo\n"
+                         "11 resize 64 64\n"
+                         "11 view normal\n"
+                         "12 threshold 0.05\n"
+                         "13 method atrous\n"
+                         "13 view color\n"
+                         "14 home\n";
+  std::string shot = output_path("viewer_script_shot");
+  std::remove((shot + ".exr").c_str());
+  Result r = run_xvfb(rfpt() + " view builtin:cornell --size 64x64 --frames 22 --seed 1 --validate --quiet --camera-path " + path +
+                 " --screenshot " + shot);
+  ASSERT_EQ(r.code, 0) << r.output;
+  expect_no_validation_messages(r);
+  EXPECT_NE(r.output.find("view: 22 frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(64x64, atrous, 8 spp, "), std::string::npos) << r.output;
+  size_t at = r.output.find(" swapchain recreations");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_GE(std::atoi(r.output.c_str() + r.output.rfind(' ', at - 1) + 1), 2) << "both resizes recreate the swapchain: " << r.output;
+  // The last 8 frames accumulate from the scene camera after the last restart.
+  expect_matches_render(shot, "--size 64x64 --spp 8 --method atrous", "script", true);
+}
+
+// The display pass in-process: the colour view is tonemap_channel at any exposure, and the AOV
+// views run validation-clean.
+class DisplayPassTest : public GpuTest {};
+
+TEST_F(DisplayPassTest, ColorViewIsTheRenderToneMapping) {
+  Scene scene = load_scene("builtin:cornell");
+  RenderSettings s;
+  s.width = 40;
+  s.height = 24;
+  s.seed = 3;
+  s.method = Method::RadianceFiltering;
+  Renderer r(ctx(), scene, s);
+  r.render(4);
+  DisplaySources src;
+  src.width = s.width;
+  src.height = s.height;
+  src.accum = &r.accum_buffer();
+  src.aux = &r.aux_buffer();
+  src.rf_aov = &r.rf_aov_buffer();
+  src.has_rf_aov = true;
+  DisplayPass pass(ctx(), src);
+  FrameImage img = r.resolve();
+  for (float exposure : {1.0f, 3.0f}) {
+    DisplaySettings ds;
+    ds.exposure = exposure;
+    std::vector<uint8_t> got = pass.capture(ds);
+    ASSERT_EQ(got.size(), img.mean.size());
+    int worst = 0;
+    for (size_t i = 0; i < got.size(); ++i)
+      worst = std::max(worst, std::abs(int(got[i]) - int(std::lround(tonemap_channel(img.mean[i], exposure) * 255.0f))));
+    EXPECT_LE(worst, 1) << "exposure " << exposure;
+  }
+  for (DisplayView v : {DisplayView::Radius, DisplayView::Variance, DisplayView::Albedo, DisplayView::Normal}) {
+    DisplaySettings ds;
+    ds.view = v;
+    std::vector<uint8_t> got = pass.capture(ds);
+    size_t lit = 0;
+    for (uint8_t b : got) lit += b > 0;
+    EXPECT_GT(lit, got.size() / 4) << display_view_name(v);
+  }
+  std::vector<uint8_t> text(30 * 10, 255);
+  pass.set_overlay(text, 30, 10, 2, 2);
+  vk::submit_now(ctx(), [&](VkCommandBuffer cmd) { pass.record(cmd, DisplaySettings{}, true); });
+}
+
+}  // namespace
+}  // namespace rfpt::test
