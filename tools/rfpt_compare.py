@@ -655,8 +655,12 @@ def run(argv):
 
     rows, unavailable, device = [], {}, "?"
     ran_methods = []
-    for m in methods:
-        for b in budgets:
+    # Budget-major order (every method at the smallest budget, then the next), so that a change in
+    # the machine's load affects all methods alike rather than one method's whole series.
+    for b in budgets:
+        for m in methods:
+            if m in unavailable:
+                continue
             tag = f"{m}_{budget_tag(kind, b)}"
             exr = os.path.join(out_dir, "images", tag + ".exr")
             stats = os.path.join(out_dir, "images", tag + ".json")
@@ -670,7 +674,7 @@ def run(argv):
             if p.returncode == 2 and "--method" in p.stderr:
                 unavailable[m] = last_error_line(p.stderr)
                 log(args, f"method '{m}' is unavailable, skipped: {unavailable[m]}")
-                break
+                continue
             if p.returncode != 0:
                 msg = f"{m} at {fmt_budget(kind, b)}: rfpt render failed (exit {p.returncode}): {last_error_line(p.stderr)}"
                 raise (UsageError if p.returncode == 2 else DeviceFailure)(msg)
@@ -692,6 +696,8 @@ def run(argv):
             log(args, f"{m:>7} {fmt_budget(kind, b):>8}: {row['spp']:5d} spp, {row['seconds']:6.2f} s"
                       f"{f' (denoise {denoise_s:.2f} s)' if m == 'oidn' else ''}, relMSE {met['relmse']:.4g}, "
                       f"SMAPE {met['smape']:.4g}, FLIP {met['flip']:.4g}")
+    rows.sort(key=lambda r: (methods.index(r["method"]), r["budget"]))
+    ran_methods = [m for m in methods if m in ran_methods]
     if not rows:
         raise UsageError("no method could run: " + "; ".join(f"{k}: {v}" for k, v in unavailable.items()))
 
