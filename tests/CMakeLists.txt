@@ -10,7 +10,8 @@ endif()
 include(GoogleTest)
 
 file(GLOB RFPT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(rfpt_tests ${RFPT_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
+add_executable(rfpt_tests ${RFPT_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/subprocess.cpp)
 target_link_libraries(rfpt_tests PRIVATE rfpt_engine GTest::gtest_main)
 target_include_directories(rfpt_tests PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(rfpt_tests PRIVATE

@@ -30,6 +30,7 @@
 #include <stb_image.h>
 
 #include "io/image_io.h"
+#include "subprocess.h"
 #include "test_support.h"
 
 extern char** environ;
@@ -38,98 +39,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = rfpt::test::RunResult;
 
-std::ostream& operator<<(std::ostream& os, const Result& r) {
-  return os << "exit " << r.code << "\n--- stdout ---\n" << r.out << "\n--- stderr ---\n" << r.err;
-}
-
-// Runs RFPT_BINARY with args; env entries override the inherited environment. Killed after timeout_s.
-Result run(const std::vector<std::string>& args, const std::vector<std::pair<std::string, std::string>>& env = {},
-           double timeout_s = 300.0) {
-  std::vector<std::string> argv_s{RFPT_BINARY};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  std::vector<std::string> env_s;
-  for (char** e = environ; *e; ++e) {
-    std::string kv = *e;
-    bool over = false;
-    for (auto& [k, v] : env) over |= kv.rfind(k + "=", 0) == 0;
-    if (!over) env_s.push_back(kv);
-  }
-  for (auto& [k, v] : env) env_s.push_back(k + "=" + v);
-  std::vector<char*> envp;
-  for (auto& e : env_s) envp.push_back(const_cast<char*>(e.c_str()));
-  envp.push_back(nullptr);
-
-  Result r;
-  int po[2], pe[2];
-  if (pipe(po) != 0 || pipe(pe) != 0) {
-    ADD_FAILURE() << "pipe: " << std::strerror(errno);
-    return r;
-  }
-  pid_t pid = fork();
-  if (pid < 0) {
-    ADD_FAILURE() << "fork: " << std::strerror(errno);
-    return r;
-  }
-  if (pid == 0) {
-    int devnull = open("/dev/null", O_RDONLY);
-    if (devnull >= 0) dup2(devnull, STDIN_FILENO);
-    dup2(po[1], STDOUT_FILENO);
-    dup2(pe[1], STDERR_FILENO);
-    close(po[0]);
-    close(po[1]);
-    close(pe[0]);
-    close(pe[1]);
-    execve(argv[0], argv.data(), envp.data());
-    _exit(127);
-  }
-  close(po[1]);
-  close(pe[1]);
-  auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  pollfd fds[2] = {{po[0], POLLIN, 0}, {pe[0], POLLIN, 0}};
-  std::string* sinks[2] = {&r.out, &r.err};
-  int open_fds = 2;
-  bool killed = false;
-  while (open_fds > 0) {
-    int ms = (int)std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
-    if (ms <= 0) {
-      kill(pid, SIGKILL);
-      killed = true;
-      break;
-    }
-    int n = poll(fds, 2, ms);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      break;
-    }
-    for (int i = 0; i < 2; ++i) {
-      if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-      char buf[4096];
-      ssize_t got = read(fds[i].fd, buf, sizeof buf);
-      if (got > 0) {
-        sinks[i]->append(buf, size_t(got));
-      } else if (got == 0 || errno != EINTR) {
-        close(fds[i].fd);
-        fds[i].fd = -1;
-        --open_fds;
-      }
-    }
-  }
-  for (auto& f : fds)
-    if (f.fd >= 0) close(f.fd);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-  if (killed) ADD_FAILURE() << "rfpt did not finish within " << timeout_s << " s and was killed";
-  return r;
+// RFPT_BINARY with args; env entries override the inherited environment. Killed after timeout_s.
+Result run(const std::vector<std::string>& args, const rfpt::test::Env& env = {}, double timeout_s = 300.0) {
+  return rfpt::test::run_rfpt(args, env, timeout_s);
 }
 
 std::string slurp(const std::string& path) {
@@ -210,7 +124,7 @@ TEST(Compare, TinyRunWritesEveryFileWellFormed) {
   std::string out = fresh_dir("compare_tiny"), cache = fresh_dir("compare_tiny_cache");
   Result r = run({"compare", "builtin:cornell", "--methods", "pt,rf,oidn", "--spp", "1,2", "--size", "32x32", "--reference-spp", "64",
                   "--out", out, "--cache-dir", cache});
-  ASSERT_EQ(r.code, 0) << r;
+  ASSERT_EQ(r.exit_code, 0) << r;
 
   // metrics.csv: the header, then one row per method and budget.
   std::vector<std::string> lines = split(slurp(out + "/metrics.csv"), '\n');
@@ -244,7 +158,7 @@ TEST(Compare, TinyRunWritesEveryFileWellFormed) {
     EXPECT_EQ(exr.height, 32);
     // The CSV's numbers are `rfpt diff`'s (one code path).
     Result d = run({"diff", img, out + "/reference.exr", "--metric", "relmse"});
-    ASSERT_EQ(d.code, 0) << d;
+    ASSERT_EQ(d.exit_code, 0) << d;
     double relmse = parse_double(split(split(d.out, '\n')[1], '=')[1]);
     EXPECT_NEAR(parse_double(f[5]), relmse, 1e-5 * relmse + 1e-12);
   }
@@ -297,7 +211,7 @@ TEST(Compare, TinyRunWritesEveryFileWellFormed) {
   std::string out2 = fresh_dir("compare_tiny_again");
   Result r2 = run({"compare", "builtin:cornell", "--methods", "pt", "--spp", "1", "--size", "32x32", "--reference-spp", "64",
                    "--out", out2, "--cache-dir", cache});
-  ASSERT_EQ(r2.code, 0) << r2;
+  ASSERT_EQ(r2.exit_code, 0) << r2;
   EXPECT_NE(r2.err.find("reference from the cache"), std::string::npos) << r2;
   EXPECT_EQ(slurp(out2 + "/reference.exr"), slurp(out + "/reference.exr"));
 }
@@ -313,7 +227,7 @@ TEST(Compare, BadReferenceGetsAClearError) {
     return run(a, {}, 120.0);
   };
   auto expect_error = [&](const Result& r, const std::string& ref, const std::string& what) {
-    EXPECT_EQ(r.code, 2) << r;
+    EXPECT_EQ(r.exit_code, 2) << r;
     EXPECT_NE(r.err.find(what), std::string::npos) << "expected '" << what << "' in:\n" << r;
     EXPECT_NE(r.err.find(ref), std::string::npos) << "the message names the file:\n" << r;
     EXPECT_EQ(count_lines(r.err, "error"), 1u) << "one line:\n" << r;
@@ -347,7 +261,7 @@ TEST(Compare, UnavailableMethodIsReportedAndSkipped) {
   // A wall-time budget this time.
   Result r = run({"compare", "builtin:cornell", "--methods", "pt,nosuchmethod", "--seconds", "0.05", "--size", "16x16",
                   "--reference-spp", "8", "--out", out, "--cache-dir", cache});
-  ASSERT_EQ(r.code, 0) << r;
+  ASSERT_EQ(r.exit_code, 0) << r;
   EXPECT_NE(r.err.find("method 'nosuchmethod' is unavailable"), std::string::npos) << r;
   std::vector<std::string> lines = split(slurp(out + "/metrics.csv"), '\n');
   ASSERT_EQ(lines.size(), 2u) << "the header and the one pt row";
@@ -362,35 +276,35 @@ TEST(Compare, UnavailableMethodIsReportedAndSkipped) {
   // Nothing runs at all: an error.
   Result none = run({"compare", "builtin:cornell", "--methods", "nosuchmethod", "--spp", "1", "--size", "16x16", "--reference-spp", "8",
                      "--out", out + "/none", "--cache-dir", cache});
-  EXPECT_EQ(none.code, 2) << none;
+  EXPECT_EQ(none.exit_code, 2) << none;
   EXPECT_NE(none.err.find("no method could run"), std::string::npos) << none;
 }
 
 TEST(Compare, UsageAndMissingPython) {
   std::string dir = fresh_dir("compare_usage");
   Result r = run({"compare", "builtin:cornell", "--out", dir});
-  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_NE(r.err.find("--seconds"), std::string::npos) << r;
   r = run({"compare", "builtin:cornell", "--out", dir, "--spp", "1", "--seconds", "1"});
-  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_EQ(r.exit_code, 2) << r;
   r = run({"compare", "builtin:cornell", "--out", dir, "--spp", "0,1"});
-  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_NE(r.err.find("must be positive"), std::string::npos) << r;
   r = run({"compare", dir + "/nope.gltf", "--out", dir, "--spp", "1"});
-  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_NE(r.err.find("no such file"), std::string::npos) << r;
   r = run({"compare", "--help"});
-  EXPECT_EQ(r.code, 0) << r;
+  EXPECT_EQ(r.exit_code, 0) << r;
   EXPECT_NE(r.out.find("--reference-spp"), std::string::npos) << r;
   // No interpreter: one line, exit 2.
   r = run({"compare", "builtin:cornell", "--out", dir, "--spp", "1"}, {{"RFPT_PYTHON", dir + "/no/python3"}});
-  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_NE(r.err.find("needs Python 3"), std::string::npos) << r;
   // A required module missing (a stub that fails to import shadows pyoidn): named, with the fix.
   fs::create_directories(dir + "/stub");
   std::ofstream(dir + "/stub/pyoidn.py") << "raise ImportError('simulated: no pyoidn')\n";
   r = run({"compare", "builtin:cornell", "--methods", "pt,oidn", "--out", dir, "--spp", "1"}, {{"PYTHONPATH", dir + "/stub"}});
-  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_NE(r.err.find("Python module 'pyoidn' is missing"), std::string::npos) << r;
   EXPECT_NE(r.err.find("requirements.txt"), std::string::npos) << r;
 }
@@ -401,7 +315,7 @@ TEST(Diff, FlipMetric) {
   std::string data = rfpt::test::source_path("tests/data/flip/");
   std::string map = fresh_dir("diff_flip") + "/map.exr";
   Result r = run({"diff", data + "noise_test.exr", data + "noise_ref.exr", "--metric", "flip", "--flip-map", map}, {}, 60.0);
-  ASSERT_EQ(r.code, 0) << r;
+  ASSERT_EQ(r.exit_code, 0) << r;
   std::vector<std::string> lines = split(r.out, '\n');
   ASSERT_GE(lines.size(), 2u) << r;
   EXPECT_NE(lines[0].find(" flip="), std::string::npos) << r;
@@ -413,14 +327,14 @@ TEST(Diff, FlipMetric) {
   EXPECT_EQ(h, 32);
   for (float v : m) EXPECT_TRUE(v >= 0.0f && v <= 1.0f);
   // Threshold on FLIP.
-  EXPECT_EQ(run({"diff", data + "noise_test.exr", data + "noise_ref.exr", "--metric", "flip", "--threshold", "0.2"}).code, 1);
-  EXPECT_EQ(run({"diff", data + "noise_test.exr", data + "noise_ref.exr", "--metric", "flip", "--threshold", "0.3"}).code, 0);
+  EXPECT_EQ(run({"diff", data + "noise_test.exr", data + "noise_ref.exr", "--metric", "flip", "--threshold", "0.2"}).exit_code, 1);
+  EXPECT_EQ(run({"diff", data + "noise_test.exr", data + "noise_ref.exr", "--metric", "flip", "--threshold", "0.3"}).exit_code, 0);
   // Bad metric, mismatched size.
   r = run({"diff", data + "noise_test.exr", data + "noise_ref.exr", "--metric", "ssim"});
-  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_NE(r.err.find("flip"), std::string::npos) << "lists the metrics: " << r;
   r = run({"diff", data + "rect_test.exr", data + "noise_ref.exr", "--metric", "flip"});
-  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_NE(r.err.find("differs"), std::string::npos) << r;
 }
 
