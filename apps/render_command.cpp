@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "apps/args.h"
+#include "apps/command_guard.h"
 #include "apps/commands.h"
 #include "io/image_io.h"
 #include "render/renderer.h"
@@ -298,19 +299,6 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int render_command(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "rfpt: error: %s\n", e.what());
-    return kExitBadInput;
-  } catch (const DeviceError& e) {
-    std::fprintf(stderr, "rfpt: device error: %s\n", e.what());
-    return kExitDevice;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "rfpt: error: %s\n", e.what());
-    return kExitDevice;
-  }
-}
+int render_command(int argc, char** argv) { return run_guarded([&] { return run(argc, argv); }); }
 
 }  // namespace rfpt

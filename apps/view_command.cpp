@@ -17,6 +17,7 @@
 #include <memory>
 
 #include "apps/args.h"
+#include "apps/command_guard.h"
 #include "apps/commands.h"
 #include "display/camera_controller.h"
 #include "display/camera_path.h"
@@ -543,19 +544,6 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int view_command(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "rfpt: error: %s\n", e.what());
-    return kExitBadInput;
-  } catch (const DeviceError& e) {
-    std::fprintf(stderr, "rfpt: device error: %s\n", e.what());
-    return kExitDevice;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "rfpt: error: %s\n", e.what());
-    return kExitDevice;
-  }
-}
+int view_command(int argc, char** argv) { return run_guarded([&] { return run(argc, argv); }); }
 
 }  // namespace rfpt
