@@ -163,6 +163,10 @@ TEST(Compare, TinyRunWritesEveryFileWellFormed) {
     EXPECT_NEAR(parse_double(f[5]), relmse, 1e-5 * relmse + 1e-12);
   }
   EXPECT_EQ(rows, 6u) << "3 methods x 2 budgets";
+  // The rendered reference has a variance layer: its noise floor is reported.
+  ASSERT_LT(col("ref_relmse_floor"), head.size());
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_GT(parse_double(split(lines[1], ',')[col("ref_relmse_floor")]), 0.0);
   // Denoising adds time to oidn: its seconds are its render's wall time plus the denoiser's.
   for (size_t i = 1; i < lines.size(); ++i) {
     std::vector<std::string> f = split(lines[i], ',');

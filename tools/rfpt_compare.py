@@ -47,7 +47,7 @@ EXR_MAGIC = b"\x76\x2f\x31\x01"
 REPO = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 METRICS = ("relmse", "mse", "smape", "flip")
 METRIC_LABELS = {"relmse": "relMSE (eps 0.01)", "mse": "MSE", "smape": "SMAPE", "flip": "FLIP (HDR)"}
-CACHE_VERSION = "rfpt-compare-reference-v1"
+CACHE_VERSION = "rfpt-compare-reference-v2"  # v2: with the variance AOV
 
 
 class UsageError(Exception):
@@ -342,7 +342,7 @@ def get_reference(args, mods, rfpt, size, out_dir):
             shutil.copyfile(args.reference, dst)
         return dst, f"given: {args.reference}"
     key_text = f"{CACHE_VERSION} scene={scene_digest(args.scene)} size={size[0]}x{size[1]} spp={args.reference_spp} " \
-               f"seed={args.reference_seed} method=pt"
+               f"seed={args.reference_seed} method=pt aov=variance"
     key = hashlib.sha256(key_text.encode()).hexdigest()[:32]
     cdir = cache_dir(args)
     os.makedirs(cdir, exist_ok=True)
@@ -362,7 +362,8 @@ def get_reference(args, mods, rfpt, size, out_dir):
     tmp = cached + f".tmp.{os.getpid()}.exr"
     stats = os.path.join(out_dir, "reference_stats.json")
     try:
-        p, wall, st = render(args, rfpt, args.scene, size, tmp, stats, "pt", "spp", args.reference_spp, args.reference_seed)
+        p, wall, st = render(args, rfpt, args.scene, size, tmp, stats, "pt", "spp", args.reference_spp, args.reference_seed,
+                             aov="variance")
         if p.returncode != 0:
             raise (UsageError if p.returncode == 2 else DeviceFailure)(f"reference render: {last_error_line(p.stderr)}")
         os.replace(tmp, cached)
@@ -512,14 +513,15 @@ def plot(mods, rows, methods, path, title):
 
 def write_csv(rows, path):
     cols = ["scene", "method", "budget", "spp", "seconds", "relmse", "mse", "smape", "flip",
-            "budget_kind", "render_seconds", "denoise_seconds", "nonfinite", "load1", "image"]
+            "budget_kind", "render_seconds", "denoise_seconds", "nonfinite", "load1", "ref_relmse_floor", "image"]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(cols)
     for r in rows:
         w.writerow([r["scene"], r["method"], f"{r['budget']:g}", r["spp"], f"{r['seconds']:.4f}"]
                    + [f"{r[m]:.6g}" for m in METRICS]
-                   + [r["budget_kind"], f"{r['render_seconds']:.4f}", f"{r['denoise_seconds']:.4f}", r["nonfinite"], f"{r['load1']:.2f}", r["image"]])
+                   + [r["budget_kind"], f"{r['render_seconds']:.4f}", f"{r['denoise_seconds']:.4f}", r["nonfinite"], f"{r['load1']:.2f}",
+                      "" if r.get("ref_relmse_floor") is None else f"{r['ref_relmse_floor']:.4g}", r["image"]])
     write_atomically(path, buf.getvalue(), "w")
 
 
@@ -545,7 +547,9 @@ def write_html(path, ctx):
          "<ul>",
          f"<li>size {ctx['size'][0]}x{ctx['size'][1]}, budgets {e(', '.join(fmt_budget(kind, b) for b in budgets))}, "
          f"seed {ctx['seed']}</li>",
-         f"<li>reference: <a href=\"reference.exr\">reference.exr</a> ({e(ctx['reference_desc'])})</li>",
+         f"<li>reference: <a href=\"reference.exr\">reference.exr</a> ({e(ctx['reference_desc'])}); "
+         + (f"its own noise (from its variance AOV) adds about {ctx['floor']:.3g} to every relMSE</li>" if ctx["floor"] is not None
+            else "its noise is unknown (no variance layer)</li>"),
          f"<li>device: {e(ctx['device'])}; rfpt: {e(ctx['rfpt'])}; {e(ctx['date'])}</li>",
          "<li>seconds = wall time of the whole run from a cold start (process start, scene load, render, EXR write; "
          "oidn adds the denoiser's time); metrics from <code>rfpt diff</code></li>",
@@ -650,7 +654,18 @@ def run(argv):
         os.makedirs(os.path.join(out_dir, sub), exist_ok=True)
 
     ref_path, ref_desc = get_reference(args, mods, rfpt, size, out_dir)
-    ref = rgb_of(mods, read_exr(mods, ref_path, "reference"), "", ref_path)
+    ref_channels = read_exr(mods, ref_path, "reference")
+    ref = rgb_of(mods, ref_channels, "", ref_path)
+    # The reference's own noise: its variance of the mean, where it has one (a rendered reference
+    # does), adds about mean(var / (ref^2 + 0.01)) to every relMSE.
+    floor = None
+    if all(f"variance.{c}" in ref_channels for c in "RGB"):
+        var = rgb_of(mods, ref_channels, "variance.", ref_path)
+        q = var / (ref.astype(np.float64) ** 2 + 0.01)
+        q = q[np.isfinite(q)]
+        floor = float(q.mean()) if q.size else None
+    if floor is not None:
+        log(args, f"the reference's noise adds about {floor:.3g} to every relMSE")
     write_atomically(os.path.join(out_dir, "reference.png"), png_bytes(tonemap(np, ref, args.exposure)))
 
     rows, unavailable, device = [], {}, "?"
@@ -701,6 +716,8 @@ def run(argv):
     if not rows:
         raise UsageError("no method could run: " + "; ".join(f"{k}: {v}" for k, v in unavailable.items()))
 
+    for r in rows:
+        r["ref_relmse_floor"] = floor
     write_csv(rows, os.path.join(out_dir, "metrics.csv"))
     plot(mods, rows, ran_methods, os.path.join(out_dir, "error_vs_time.png"),
          f"{args.scene}, {size[0]}x{size[1]}: error against wall time")
@@ -733,7 +750,8 @@ def run(argv):
         "scene": args.scene, "size": size, "budgets": budgets, "budget_kind": kind, "seed": args.seed, "rows": rows,
         "methods": methods, "ran_methods": ran_methods, "unavailable": unavailable, "reference_desc": ref_desc,
         "device": device, "rfpt": rfpt, "date": time.strftime("%Y-%m-%d %H:%M:%S"), "regions": regions,
-        "crop_size": crop_size, "magnify": args.magnify, "crop_methods": [m for m, _ in tiles_src], "flip_maps": flip_maps})
+        "crop_size": crop_size, "magnify": args.magnify, "crop_methods": [m for m, _ in tiles_src], "flip_maps": flip_maps,
+        "floor": floor})
 
     # Summary on stdout: relMSE per method and budget, and the winner of each budget.
     print(f"scene {args.scene} {size[0]}x{size[1]}, relMSE (eps 0.01); seconds = measured wall time")
@@ -746,6 +764,8 @@ def run(argv):
         print(f"{m:<8}" + "".join(f"{c:>18}" for c in cells))
     win = winners(rows, budgets)
     print("lowest  " + "".join(f"{win.get(b, '-'):>18}" for b in budgets))
+    if floor is not None:
+        print(f"(the reference's own noise adds about {floor:.3g} to every relMSE)")
     for m, why in unavailable.items():
         print(f"unavailable: {m}: {why}")
     print(f"wrote {out_dir}/index.html")
