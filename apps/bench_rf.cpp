@@ -1,10 +1,16 @@
 // rfpt_bench_rf: a benchmark, not a test. Error against time for radiance filtering and path
 // tracing: for each size, a path-traced reference at high spp (cached under the build folder),
-// then RF and PT from cold starts at 1, 2, 4, ... spp, with wall time, relMSE against the
+// then RF and PT from cold starts at 1, 2, 4, ... spp, with GPU time, relMSE against the
 // reference (minus the reference's own noise term) and the filter pass's share of frame time.
-// Usage: rfpt_bench_rf [--scene S] [--sizes 256,512] [--max-spp 256] [--ref-spp 1024] [--rf-taps R]
-//                     [--rf-threshold T] [--rf-mode copy|mis]
+// "PT time x" is the equal-error time ratio: the GPU time PT needs to reach RF's error (log-log
+// interpolation of PT's own error curve, extrapolated along its last segment) over RF's time.
+// The reference uses i.i.d. samples so that its variance layer, and the noise term removed, are
+// unbiased.
+// Usage: rfpt_bench_rf [--scene S] [--sizes 256,512] [--max-spp 256] [--ref-spp 1024] [--rf-taps N]
+//                     [--rf-threshold T] [--rf-alpha A] [--rf-mode copy|mis]
 #include <chrono>
+#include <cmath>
+#include <vector>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -21,8 +27,22 @@ using namespace rfpt;
 namespace {
 
 struct Run {
-  double seconds = 0, relmse = 0, trace_ms = 0, filter_ms = 0;
+  double seconds = 0, gpu_seconds = 0, relmse = 0, trace_ms = 0, filter_ms = 0;
 };
+
+// GPU seconds PT needs for error e, from its measured (seconds, relMSE) curve.
+double pt_time_for(const std::vector<Run>& pt, double e) {
+  size_t n = pt.size();
+  if (n < 2 || !(e > 0)) return 0;
+  // Segment whose error range holds e, else the last (or first) segment, extended.
+  size_t k = n - 2;
+  for (size_t i = 0; i + 1 < n; ++i)
+    if (pt[i + 1].relmse <= e) { k = i; break; }
+  double x0 = std::log(pt[k].gpu_seconds), x1 = std::log(pt[k + 1].gpu_seconds);
+  double y0 = std::log(pt[k].relmse), y1 = std::log(pt[k + 1].relmse);
+  if (!(y1 < y0)) return 0;
+  return std::exp(x0 + (std::log(e) - y0) * (x1 - x0) / (y1 - y0));
+}
 
 FrameImage render(const vk::Context& ctx, const Scene& scene, const RenderSettings& s, uint32_t spp, Run* run) {
   auto t0 = std::chrono::steady_clock::now();
@@ -38,6 +58,7 @@ FrameImage render(const vk::Context& ctx, const Scene& scene, const RenderSettin
     auto& ms = r.stats().gpu_ms;
     run->trace_ms = ms.count("path_trace") ? ms.at("path_trace") / spp : 0;
     run->filter_ms = ms.count("filter") ? ms.at("filter") / spp : 0;
+    run->gpu_seconds = (run->trace_ms + run->filter_ms) * spp * 1e-3;
   }
   return img;
 }
@@ -46,7 +67,7 @@ FrameImage render(const vk::Context& ctx, const Scene& scene, const RenderSettin
 
 int main(int argc, char** argv) {
   try {
-    Args args(argc, argv, 1, {"scene", "sizes", "max-spp", "ref-spp", "rf-taps", "rf-threshold", "rf-mode"}, {});
+    Args args(argc, argv, 1, {"scene", "sizes", "max-spp", "ref-spp", "rf-taps", "rf-threshold", "rf-alpha", "rf-mode"}, {});
     std::string scene_name = args.get("scene", "builtin:cornell");
     uint32_t max_spp = (uint32_t)args.count("max-spp", 256, 1, 1 << 16);
     uint32_t ref_spp = (uint32_t)args.count("ref-spp", 1024, 16, 1 << 20);
@@ -78,6 +99,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "rendering reference %s ...\n", ref_path.c_str());
         RenderSettings rs = base;
         rs.seed = 77;
+        rs.sampler = Sampler::Independent;
         FrameImage img = render(ctx, scene, rs, ref_spp, nullptr);
         write_exr(ref_path, size, size, {{"", {"R", "G", "B"}, img.mean.data()}, {"variance", {"R", "G", "B"}, img.variance.data()}});
         ref = img.mean;
@@ -88,22 +110,35 @@ int main(int argc, char** argv) {
       for (size_t i = 0; i < ref.size(); ++i) ref_noise += ref_var[i] / (double(ref[i]) * ref[i] + 0.01);
       ref_noise /= ref.size();
       std::printf("\n%ux%u (reference noise term %.2e)\n", size, size, ref_noise);
-      std::printf("%6s | %10s %10s | %10s %10s %8s %9s\n", "spp", "PT s", "PT relMSE", "RF s", "RF relMSE", "PT/RF", "filter %");
+      std::vector<Run> pts, rfs;
+      std::vector<uint32_t> spps;
       for (uint32_t spp = 1; spp <= max_spp; spp *= 2) {
         Run pt, rf;
         FrameImage a = render(ctx, scene, base, spp, &pt);
         RenderSettings r = base;
         r.method = Method::RadianceFiltering;
-        r.rf.tap_radius = (uint32_t)args.count("rf-taps", r.rf.tap_radius, 1, 3);
+        r.rf.max_taps = (uint32_t)args.count("rf-taps", r.rf.max_taps, 1, RFPT_RF_MAX_TAPS);
         r.rf.threshold = (float)args.number("rf-threshold", r.rf.threshold);
+        r.rf.alpha = (float)args.number("rf-alpha", r.rf.alpha);
         r.rf.mode = args.get("rf-mode", "copy") == "mis" ? RFPT_RF_MODE_MIS : RFPT_RF_MODE_COPY;
         FrameImage b = render(ctx, scene, r, spp, &rf);
         pt.relmse = compare_images(a.mean, ref).relmse - ref_noise;
         rf.relmse = compare_images(b.mean, ref).relmse - ref_noise;
-        std::printf("%6u | %10.3f %10.5f | %10.3f %10.5f %8.2f %8.1f%%\n", spp, pt.seconds, pt.relmse, rf.seconds, rf.relmse,
-                    pt.relmse / rf.relmse, 100.0 * rf.filter_ms / rf.trace_ms);
-        std::fflush(stdout);
+        pts.push_back(pt);
+        rfs.push_back(rf);
+        spps.push_back(spp);
+        std::fprintf(stderr, "  %u spp done\n", spp);
       }
+      std::printf("%6s | %9s %9s %10s | %9s %9s %10s | %8s %9s %10s\n", "spp", "PT gpu s", "PT wall s", "PT relMSE", "RF gpu s",
+                  "RF wall s", "RF relMSE", "PT/RF", "filter %", "PT time x");
+      for (size_t i = 0; i < spps.size(); ++i) {
+        const Run &pt = pts[i], &rf = rfs[i];
+        double t_pt = pt_time_for(pts, rf.relmse);
+        std::printf("%6u | %9.3f %9.3f %10.5f | %9.3f %9.3f %10.5f | %8.2f %8.1f%% %10.2f\n", spps[i], pt.gpu_seconds, pt.seconds, pt.relmse,
+                    rf.gpu_seconds, rf.seconds, rf.relmse, pt.relmse / rf.relmse, 100.0 * rf.filter_ms / rf.trace_ms,
+                    t_pt / rf.gpu_seconds);
+      }
+      std::fflush(stdout);
     }
     return 0;
   } catch (const std::exception& e) {

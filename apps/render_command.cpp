@@ -29,6 +29,8 @@ const char* render_usage() {
          "  --spp N              samples per pixel (default 64)\n"
          "  --seconds S          render for S seconds of wall time instead of a fixed spp\n"
          "  --seed N             random seed (default 0); the same seed gives the same image\n"
+         "  --sampler sobol|independent  pixel jitter and primary light sample: Owen-scrambled Sobol points\n"
+         "                       per pixel (default), or i.i.d. (the variance layer is then unbiased)\n"
          "  --method pt|rf|atrous  pt: path tracing; rf: radiance filtering of the first indirect bounce;\n"
          "                       atrous: path tracing + an SVGF-style edge-avoiding a-trous filter of the\n"
          "                       albedo-demodulated indirect light (5 iterations, sigma_l 4, sigma_n 128)\n"
@@ -37,7 +39,7 @@ const char* render_usage() {
          "  --rf-mode copy|mis   rf: reuse neighbours' samples as they are (copy, default) or combine\n"
          "                       them by the balance heuristic over the gathered pdfs (mis)\n"
          "  --rf-roughness R     rf: non-Lambertian surfaces smoother than R pass through unfiltered (default 0.1)\n"
-         "  --rf-taps R          rf: (2R+1)^2 taps per pixel and frame, R in 1..3 (default 3)\n"
+         "  --rf-taps N          rf: at most N taps per pixel and frame, the nearest pixels (1..197, default 49)\n"
          "  --atrous-iterations N, --atrous-phi-color S, --atrous-phi-normal E, --atrous-phi-depth D\n"
          "                       atrous: iterations (default 5), luminance stop in std devs (4), normal\n"
          "                       exponent (128), relative depth stop per pixel of spacing (0.05)\n"
@@ -104,7 +106,7 @@ void check_writable(const std::string& path, const char* what) {
 int run(int argc, char** argv) {
   Args args(argc, argv, 2,
             {"out", "png", "size", "spp", "seconds", "seed", "method", "stats", "exposure", "camera", "scale", "max-depth", "aov", "device",
-             "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps", "atrous-iterations", "atrous-phi-color",
+             "sampler", "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps", "atrous-iterations", "atrous-phi-color",
              "atrous-phi-normal", "atrous-phi-depth"},
             {"quiet", "validate", "help"});
   if (args.flag("help")) {
@@ -128,6 +130,9 @@ int run(int argc, char** argv) {
   if (args.has("seconds") && !(seconds > 0.0)) throw InputError("--seconds must be positive");
   settings.seed = (uint32_t)args.count("seed", 0, 0, 0xffffffffull);
   settings.max_depth = (uint32_t)args.count("max-depth", 64, 32, 1024);
+  std::string sampler = args.get("sampler", "sobol");
+  if (sampler != "sobol" && sampler != "independent") throw InputError("--sampler must be sobol or independent, got '" + sampler + "'");
+  settings.sampler = sampler == "sobol" ? Sampler::Sobol : Sampler::Independent;
   std::string method = args.get("method", "pt");
   if (method != "pt" && method != "rf" && method != "atrous") throw InputError("--method must be pt, rf or atrous, got '" + method + "'");
   settings.method = method == "rf" ? Method::RadianceFiltering : method == "atrous" ? Method::Atrous : Method::PathTracing;
@@ -142,7 +147,7 @@ int run(int argc, char** argv) {
   settings.rf.roughness_threshold = (float)args.number("rf-roughness", settings.rf.roughness_threshold);
   if (!(settings.rf.roughness_threshold >= 0.0f) || settings.rf.roughness_threshold > 1.0f)
     throw InputError("--rf-roughness must be in [0, 1]");
-  settings.rf.tap_radius = (uint32_t)args.count("rf-taps", settings.rf.tap_radius, 1, RFPT_RF_MAX_TAP_RADIUS);
+  settings.rf.max_taps = (uint32_t)args.count("rf-taps", settings.rf.max_taps, 1, RFPT_RF_MAX_TAPS);
   settings.atrous.iterations = (uint32_t)args.count("atrous-iterations", settings.atrous.iterations, 1, 8);
   settings.atrous.phi_color = (float)args.number("atrous-phi-color", settings.atrous.phi_color);
   settings.atrous.phi_normal = (float)args.number("atrous-phi-normal", settings.atrous.phi_normal);
@@ -240,6 +245,7 @@ int run(int argc, char** argv) {
     js << "{\n";
     js << "  \"scene\": \"" << json_escape(scene_path) << "\",\n";
     js << "  \"method\": \"" << method << "\",\n";
+    js << "  \"sampler\": \"" << sampler << "\",\n";
     js << "  \"width\": " << settings.width << ",\n  \"height\": " << settings.height << ",\n";
     js << "  \"spp\": " << st.frames << ",\n";
     js << "  \"seed\": " << settings.seed << ",\n";

@@ -10,6 +10,7 @@
 #include "common/random.glsl"
 #include "common/bsdf.glsl"
 #include "common/accumulate.glsl"
+#include "common/tap_disk.glsl"
 
 layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FilterConstants pc; };
@@ -20,9 +21,9 @@ layout(std430, binding = RFPT_FILTER_BINDING_STATS) readonly buffer StatsBuffer 
 layout(std430, binding = RFPT_FILTER_BINDING_ACCUM) buffer AccumBuffer { AccumPixel accum[]; };
 layout(std430, binding = RFPT_FILTER_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 layout(std430, binding = RFPT_FILTER_BINDING_AOV) writeonly buffer AovBuffer { FilterAov aov[]; };
+layout(std430, binding = RFPT_FILTER_BINDING_GATHER) readonly buffer GatherBuffer { GatherRecord records[]; };
 
-// Taps lie on a (2 pc.tap_radius + 1)^2 lattice: every pixel of a small window, jittered beyond.
-const int MAX_TAPS = (2 * int(RFPT_RF_MAX_TAP_RADIUS) + 1) * (2 * int(RFPT_RF_MAX_TAP_RADIUS) + 1);
+const int MIS_MAX_TAPS = 64;  // MIS costs taps^2 pdf evaluations
 const float PLANE_EPS = 0.1;  // thin walls: |n . (x_j - x)| must stay below this fraction of the radius
 const float NORMAL_COS = 0.9; // ~25 degrees, as ReSTIR GI
 
@@ -75,13 +76,13 @@ void main() {
     if (kind == RFPT_GBUFFER_FILTER) {
       // Spatially stabilised moments while few frames exist: pool the 3x3 neighbourhood.
       vec4 m = st.moments;
+      // Only filtered hits have moments (the trace pass keeps them so), hence no test of kind.
       if (m.w < 16.0) {
         m = vec4(0.0);
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             ivec2 q = clamp(pix + ivec2(dx, dy), ivec2(0), ivec2(pc.width - 1u, pc.height - 1u));
-            uint qi = uint(q.y) * pc.width + uint(q.x);
-            if (uint(gbuffer[qi].specular.w + 0.5) == RFPT_GBUFFER_FILTER) m += stats[qi].moments;
+            m += stats[uint(q.y) * pc.width + uint(q.x)].moments;
           }
       }
       float n = max(m.w, 1.0);
@@ -101,57 +102,57 @@ void main() {
       float radius = 2.0 * sigma;  // support of the kernel
       radius_world = radius;
       radius_px = radius / footprint;
-      int window = int(min(ceil(radius_px), pc.max_window));
-      if (radius >= footprint && window >= 1) {
-        // Tap lattice: every pixel of the window while it fits, else a lattice jittered per frame.
-        uint rng = rng_seed(index, pc.frame, pc.seed ^ 0x5f3759dfu);
-        int tap_radius = int(clamp(pc.tap_radius, 1u, RFPT_RF_MAX_TAP_RADIUS));
-        float stride = window <= tap_radius ? 1.0 : float(window) / float(tap_radius);
-        vec2 jitter = window <= tap_radius ? vec2(0.0) : (rng_next2(rng) - 0.5) * stride;
-        int half_taps = min(window, tap_radius);
+      // Taps: the nearest pixels first, within the kernel's support, the window cap and the tap
+      // budget. A budget smaller than the support only truncates the Gaussian (flatter weights):
+      // every tap is a distinct pixel, so none is wasted on a sparse lattice's larger bias.
+      int max_taps = int(clamp(pc.max_taps, 1u, uint(TAP_DISK_SIZE)));
+      float reach = min(min(radius_px, pc.max_window), length(vec2(TAP_DISK[max_taps - 1])));
+      if (radius >= footprint && reach >= 1.0) {
+        radius_px = reach;
+        float reach2 = reach * reach + 1e-3;
         vec3 x = g.position.xyz, ng = g.normal.xyz;
         float inv2s2 = 1.0 / (2.0 * sigma * sigma);
         vec3 sum = vec3(0.0);
         float wsum = 0.0;
         float cnt = 0.0;
         // MIS mode keeps what it gathered to evaluate every neighbour's pdf at every direction.
-        uint tap_index[MAX_TAPS];
-        float tap_weight[MAX_TAPS];
+        uint tap_index[MIS_MAX_TAPS];
+        float tap_weight[MIS_MAX_TAPS];
         int taps = 0;
         bool mis = pc.mode == RFPT_RF_MODE_MIS;
-        for (int ty = -half_taps; ty <= half_taps; ++ty)
-          for (int tx = -half_taps; tx <= half_taps; ++tx) {
-            ivec2 off = (tx == 0 && ty == 0) ? ivec2(0) : ivec2(round(vec2(tx, ty) * stride + jitter));
+        for (int i = 0; i < max_taps; ++i) {
+            ivec2 off = TAP_DISK[i];
+            if (float(dot(off, off)) > reach2) break;
             ivec2 q = pix + off;
             if (q.x < 0 || q.y < 0 || q.x >= int(pc.width) || q.y >= int(pc.height)) continue;
             uint qi = uint(q.y) * pc.width + uint(q.x);
-            // Cheap rejections first, and only the members each test needs: on a CPU device every
-            // load is a gather, and the loads dominate the cost of a tap.
-            if (uint(gbuffer[qi].specular.w + 0.5) != RFPT_GBUFFER_FILTER) continue;
-            vec3 d = gbuffer[qi].position.xyz - x;
+            // Two 16-byte loads per tap, the second only for taps that pass the tests on the
+            // first: on a CPU device every load is a gather, and the loads dominate a tap's cost.
+            uvec4 pn = records[qi].position_normal;
+            if (pn.w == RFPT_GATHER_NONE) continue;
+            vec3 d = uintBitsToFloat(pn.xyz) - x;
             float w = exp(-dot(d, d) * inv2s2);
             if (qi != index) {
               if (w < 1e-3) continue;
               if ((pc.flags & RFPT_RF_FLAG_NO_SURFACE_TESTS) == 0u) {
                 if (abs(dot(ng, d)) > PLANE_EPS * radius) continue;
-                if (dot(ng, gbuffer[qi].normal.xyz) < NORMAL_COS) continue;
+                if (dot(ng, oct_unpack(pn.w)) < NORMAL_COS) continue;
               }
             }
-            vec4 dir_pdf = samples[qi].direction_pdf;
+            uvec4 td = records[qi].throughput_direction;
+            vec3 wj = oct_unpack(td.w);
             // Directions below this pixel's geometric hemisphere cannot light it.
-            if (qi != index && dir_pdf.w > 0.0 && dot(dir_pdf.xyz, ng) <= 0.0) continue;
-            vec4 rad = samples[qi].radiance;
-            if (rad.w < 0.5) continue;
+            if (qi != index && dot(wj, ng) <= 0.0) continue;
             cnt += 1.0;
             wsum += w;
             if (!mis) {
-              if (dir_pdf.w > 0.0) sum += w * bsdf_eval(s.bsdf, s.wo_l, to_local(s, dir_pdf.xyz)) * (rad.rgb / dir_pdf.w);
-            } else if (taps < MAX_TAPS) {
+              sum += w * bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj)) * uintBitsToFloat(td.xyz);
+            } else if (taps < MIS_MAX_TAPS) {
               tap_index[taps] = qi;
               tap_weight[taps] = w;
               ++taps;
             }
-          }
+        }
         if (mis) {
           // Balance heuristic over the gathered pdfs: sum_j c_j f L / sum_k c_k p_k(w_j); the
           // normalisation of the c cancels.

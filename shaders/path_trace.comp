@@ -7,6 +7,7 @@
 #include "shared.h"
 #include "common/path.glsl"
 #include "common/accumulate.glsl"
+#include "common/sobol.glsl"
 
 layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FrameConstants fc; };
@@ -18,6 +19,7 @@ layout(std430, set = 0, binding = RFPT_BINDING_DIRECT) writeonly buffer DirectBu
 layout(std430, set = 0, binding = RFPT_BINDING_AUX) buffer AuxBuffer { AuxPixel aux[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_DIRECT_ACCUM) buffer DirectAccumBuffer { AccumPixel direct_accum[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_STATS) buffer StatsBuffer { PixelStats stats[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_GATHER) writeonly buffer GatherBuffer { GatherRecord records[]; };
 
 void accumulate_aux(uint index, PathResult r) {
   vec4 albedo = aux[index].albedo;
@@ -71,11 +73,23 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
   samples[index].radiance = rs.radiance;
   vec3 direct_total = r.direct + r.weight0 * r.emitted1;
   direct[index] = vec4(direct_total, 0.0);
+  bool gatherable = r.hit && !r.invalid && g.specular.w == float(RFPT_GBUFFER_FILTER);
+  uvec4 pn = uvec4(RFPT_GATHER_NONE), td = uvec4(0u);
+  if (gatherable) {
+    // A path that ended at the primary hit is a zero sample; its direction only has to pass the
+    // hemisphere tests of pixels that pass the normal test, so the normal itself serves.
+    bool traced = r.pdf0 > 0.0;
+    pn = uvec4(floatBitsToUint(g.position.xyz), oct_pack(g.normal.xyz));
+    td = uvec4(floatBitsToUint(traced ? r.incident / r.pdf0 : vec3(0.0)), oct_pack(traced ? r.wi0 : g.normal.xyz));
+  }
+  records[index].position_normal = pn;
+  records[index].throughput_direction = td;
   // Running moments of the unfiltered indirect estimate (f cos / p * L) and of the direct part,
   // updated here so the filter pass only reads them: its neighbourhood pooling then sees every
-  // pixel's moments after this frame, whatever order the invocations run in.
+  // pixel's moments after this frame, whatever order the invocations run in. Only filtered hits
+  // count, so the pooling needs no test of the neighbour's kind.
   vec3 y = r.weight0 * r.incident;
-  if (r.hit && !r.invalid && is_finite(y) && is_finite(direct_total))
+  if (gatherable && is_finite(y) && is_finite(direct_total))
     stats[index].moments += vec4(luminance(y), luminance(y) * luminance(y), luminance(direct_total), 1.0);
 }
 
@@ -85,11 +99,21 @@ void main() {
   uint index = pix.y * fc.width + pix.x;
   uint rng = rng_seed(index, fc.frame_index, fc.seed);
 
-  vec2 jitter = rng_next2(rng);
+  // The per-pixel dimensions (pixel jitter, the primary hit's light sample) are stratified across
+  // frames unless a test needs independent samples for its variance estimates.
+  vec2 jitter, u_light;
+  if ((fc.flags & RFPT_FLAG_INDEPENDENT_SAMPLES) != 0u) {
+    jitter = rng_next2(rng);
+    u_light = rng_next2(rng);
+  } else {
+    uint pixel_seed = pcg_hash(index ^ pcg_hash(fc.seed ^ 0x68bc21ebu));
+    jitter = sobol_owen_2d(fc.frame_index, pixel_seed);
+    u_light = sobol_owen_2d(fc.frame_index, pcg_hash(pixel_seed ^ 0x02e5be93u));
+  }
   vec2 ndc = (vec2(pix) + jitter) / vec2(fc.width, fc.height) * 2.0 - 1.0;
   vec3 dir = normalize(fc.camera_forward.xyz + ndc.x * fc.camera_right.xyz - ndc.y * fc.camera_up.xyz);
 
-  PathResult r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, rng);
+  PathResult r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, u_light, rng);
   accumulate_aux(index, r);
   if ((fc.flags & RFPT_FLAG_RF_SAMPLES) != 0u) {
     atomicAdd(counters.rays, r.rays);

@@ -34,6 +34,7 @@ using uint = uint32_t;
 #define RFPT_BINDING_AUX 12        // first-hit albedo / normal / position sums (AOVs, denoisers, a-trous)
 #define RFPT_BINDING_DIRECT_ACCUM 13  // a-trous: running sum of the direct part alone
 #define RFPT_BINDING_STATS 14         // radiance filtering: per-pixel running moments (PixelStats)
+#define RFPT_BINDING_GATHER 15        // radiance filtering: the compact record neighbours gather (GatherRecord)
 
 // Descriptor set 0 of the a-trous image filter (atrous.comp).
 #define RFPT_ATROUS_BINDING_ACCUM 0
@@ -55,6 +56,7 @@ using uint = uint32_t;
 #define RFPT_FILTER_BINDING_ACCUM 4
 #define RFPT_FILTER_BINDING_COUNTERS 5
 #define RFPT_FILTER_BINDING_AOV 6
+#define RFPT_FILTER_BINDING_GATHER 7
 
 #define RFPT_NO_TEXTURE (-1)
 #define RFPT_NO_EMITTER 0xffffffffu
@@ -63,6 +65,7 @@ using uint = uint32_t;
 #define RFPT_FLAG_INJECT_NAN 1u    // tests: pixel 0 produces a NaN sample every frame
 #define RFPT_FLAG_RF_SAMPLES 2u    // write G-buffer, direct light and radiance samples instead of accumulating
 #define RFPT_FLAG_SPLIT_ACCUM 4u   // also accumulate the direct part alone (a-trous filters the rest)
+#define RFPT_FLAG_INDEPENDENT_SAMPLES 8u  // tests: i.i.d. pixel jitter and light samples (no Sobol), for variance estimates
 
 // GBufferTexel::specular.w
 #define RFPT_GBUFFER_BACKGROUND 0u   // no surface: nothing to filter or gather
@@ -72,7 +75,7 @@ using uint = uint32_t;
 // FilterConstants::mode
 #define RFPT_RF_MODE_COPY 0u
 #define RFPT_RF_MODE_MIS 1u
-#define RFPT_RF_MAX_TAP_RADIUS 3u
+#define RFPT_RF_MAX_TAPS 197u         // the pixels within 8 px (shaders/common/tap_disk.glsl)
 #define RFPT_RF_FLAG_NO_SURFACE_TESTS 1u  // measurement only: drop the plane-distance and normal tests
 
 #define RFPT_ALPHA_OPAQUE 0u
@@ -147,7 +150,7 @@ struct RadianceSample {
 
 // Per-pixel running statistics for the adaptive kernel (luminance of the unfiltered estimates).
 struct PixelStats {
-  vec4 moments;  // x: sum of indirect Y, y: sum of Y^2, z: sum of direct, w: frames
+  vec4 moments;  // x: sum of indirect Y, y: sum of Y^2, z: sum of direct, w: frames (only frames whose hit is filtered)
 };
 
 // Debug outputs of the filter (last frame): kernel radius in pixels, samples gathered, variance.
@@ -165,7 +168,7 @@ struct FilterConstants {
   float max_window;      // window half-size cap in pixels
   float alpha;           // SPPM shrink exponent
   uint seed;
-  uint tap_radius;       // taps per frame: a (2 tap_radius + 1)^2 lattice over the window, at most 3
+  uint max_taps;         // tap budget per pixel and frame: the nearest pixels within the kernel
   uint flags;            // RFPT_RF_FLAG_*
   uint pad1;
   uint pad2;
@@ -265,4 +268,5 @@ static_assert(sizeof(BsdfTestConstants) <= 128, "push constant limit");
 static_assert(sizeof(BsdfTestRecord) == 48);
 }  // namespace rfpt::gpu
 #endif
+#include "gather_record.h"
 #endif

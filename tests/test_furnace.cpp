@@ -37,6 +37,7 @@ TEST_F(Furnace, SphereIsHalfAndEnclosureIsOne) {
   RenderSettings s;
   s.width = s.height = 32;
   s.seed = 7;
+  s.sampler = Sampler::Independent;  // its tolerances come from the per-pixel variances
   RenderStats stats;
   FrameImage img = render_scene(ctx(), "builtin:furnace", s, 1024, {}, &stats);
   EXPECT_EQ(stats.dropped_samples, 0u);

@@ -72,6 +72,7 @@ TEST_P(NumericsScale, CornellIsScaleInvariant) {
   RenderSettings s;
   s.width = s.height = 32;
   s.seed = 3;
+  s.sampler = Sampler::Independent;  // the z-test needs unbiased per-pixel variances
   FrameImage ref = render_scene(ctx(), "builtin:cornell", s, 64);
   LoadOptions lo;
   lo.scale = GetParam();

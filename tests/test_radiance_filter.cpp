@@ -67,8 +67,11 @@ TEST_F(RadianceFilter, BeatsPathTracingAtEqualSppWithoutEnergyLoss) {
     pt.seed = 21;
     FrameImage pt_img = render_scene(ctx(), "builtin:cornell", pt, spp);
     Errors ept = errors(pt_img, ref);
-    double pt_mean, pt_se;
-    image_mean(pt_img, &pt_mean, &pt_se);
+    // Standard error of the image mean from PT's own per-pixel deviations from the reference:
+    // unlike the variance layer it exists at 1 spp, and it holds for stratified samples too.
+    double pt_mean = ept.mean, dev2 = 0.0;
+    for (size_t i = 0; i < ref.rgb.size(); ++i) dev2 += double(pt_img.mean[i] - ref.rgb[i]) * (pt_img.mean[i] - ref.rgb[i]);
+    double pt_se = std::sqrt(dev2) / ref.rgb.size();
     Errors erf = errors(render_scene(ctx(), "builtin:cornell", rf_settings(64, 21), spp), ref);
     std::printf("[ rf vs pt ] %2u spp: relMSE pt %.4f rf %.4f (x%.1f); mean pt %.4f rf %.4f ref %.4f\n", spp, ept.relmse, erf.relmse,
                 ept.relmse / erf.relmse, ept.mean, erf.mean, erf.ref_mean);
@@ -135,6 +138,7 @@ TEST_P(FlatFurnace, FilteredEstimateIsUnbiased) {
   vk::Buffer accum(ctx(), n * sizeof(gpu::AccumPixel), sb, true);
   vk::Buffer counters(ctx(), sizeof(gpu::Counters), sb, true);
   vk::Buffer aov(ctx(), n * sizeof(gpu::FilterAov), sb, true);
+  vk::Buffer records(ctx(), n * sizeof(gpu::GatherRecord), sb, true);
   std::memset(stats.mapped(), 0, n * sizeof(gpu::PixelStats));
   std::memset(accum.mapped(), 0, n * sizeof(gpu::AccumPixel));
   std::memset(counters.mapped(), 0, sizeof(gpu::Counters));
@@ -152,11 +156,12 @@ TEST_P(FlatFurnace, FilteredEstimateIsUnbiased) {
       t.specular = glm::vec4(1, 1, 1, float(RFPT_GBUFFER_FILTER));
       t.wo = glm::vec4(glm::normalize(cam - p), 0.0f);
     }
-  FilterPass pass(ctx(), FilterBuffers{gbuffer, samples, direct, stats, accum, counters, aov});
+  FilterPass pass(ctx(), FilterBuffers{gbuffer, samples, direct, stats, accum, counters, aov, records});
   std::mt19937 rng(1234);
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);
   auto* rs = static_cast<gpu::RadianceSample*>(samples.mapped());
   auto* st = static_cast<gpu::PixelStats*>(stats.mapped());
+  auto* rec = static_cast<gpu::GatherRecord*>(records.mapped());
   for (uint32_t f = 0; f < frames; ++f) {
     for (size_t i = 0; i < n; ++i) {
       float u = u01(rng), phi = 6.2831853f * u01(rng);
@@ -166,6 +171,10 @@ TEST_P(FlatFurnace, FilteredEstimateIsUnbiased) {
       rs[i].direction_pdf = glm::vec4(r * std::cos(phi), z, r * std::sin(phi), pdf);
       float L = c.uniform ? 1.0f : 2.0f * u01(rng);
       rs[i].radiance = glm::vec4(L, L, L, 1);
+      // ... and the compact record the taps read, packed by the shaders' own code.
+      glm::vec3 wj(rs[i].direction_pdf), pos(g[i].position), lp(L / pdf);
+      rec[i].position_normal = glm::uvec4(glm::floatBitsToUint(pos), gpu::oct_pack(glm::vec3(g[i].normal)));
+      rec[i].throughput_direction = glm::uvec4(glm::floatBitsToUint(lp), gpu::oct_pack(wj));
       // The trace pass keeps these moments (f cos / p * L, its square, direct, frames).
       float y = albedo / 3.14159265f * z / pdf * L;
       st[i].moments += glm::vec4(y, y * y, 0.0f, 1.0f);
@@ -179,6 +188,7 @@ TEST_P(FlatFurnace, FilteredEstimateIsUnbiased) {
     pc.max_window = 6.0f;
     pc.alpha = 2.0f / 3.0f;
     pc.seed = 3;
+    pc.max_taps = 49;
     vk::submit_now(ctx(), [&](VkCommandBuffer cmd) {
       pass.record(cmd, pc);
       vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
@@ -194,9 +204,10 @@ TEST_P(FlatFurnace, FilteredEstimateIsUnbiased) {
   }
   double mean = sum / n;
   gathered /= n;
-  // Filtering correlates neighbours, so count one independent value per kernel window: the
-  // standard error is that of frames * n / window-area independent samples of variance a^2/3.
-  double window_area = std::pow(2.0 * 6.0 + 1.0, 2.0);
+  // Filtering correlates neighbours, so count one independent value per kernel window (the tap
+  // budget's disk of 49 pixels): the standard error is that of frames * n / 49 independent
+  // samples of variance a^2/3.
+  double window_area = 49.0;
   double se = albedo / std::sqrt(3.0) / std::sqrt(frames * n / window_area);  // both cases: variance a^2/3 per sample
   std::printf("[ flat furnace %s ] mean %.6f (expected %.5f, se %.5f), %.1f samples gathered per pixel\n", c.name, mean, albedo, se,
               gathered);

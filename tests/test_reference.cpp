@@ -31,6 +31,7 @@ TEST_F(MitsubaReference, CornellAgreesWithMitsuba) {
   Reference ref = load_reference("tests/reference/cornell_64");
   ASSERT_EQ(ref.mean.width, 64);
   RenderSettings s;
+  s.sampler = Sampler::Independent;  // the z-test needs unbiased per-pixel variances
   s.width = s.height = 64;
   s.seed = 11;
   RenderStats st;

@@ -11,7 +11,8 @@ FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
                                    {RFPT_FILTER_BINDING_STATS, SB},
                                    {RFPT_FILTER_BINDING_ACCUM, SB},
                                    {RFPT_FILTER_BINDING_COUNTERS, SB},
-                                   {RFPT_FILTER_BINDING_AOV, SB}},
+                                   {RFPT_FILTER_BINDING_AOV, SB},
+                                   {RFPT_FILTER_BINDING_GATHER, SB}},
                                   sizeof(gpu::FilterConstants));
   set_ = vk::DescriptorSet(ctx, pipeline_);
   set_.buffer(RFPT_FILTER_BINDING_GBUFFER, b.gbuffer);
@@ -21,6 +22,7 @@ FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
   set_.buffer(RFPT_FILTER_BINDING_ACCUM, b.accum);
   set_.buffer(RFPT_FILTER_BINDING_COUNTERS, b.counters);
   set_.buffer(RFPT_FILTER_BINDING_AOV, b.aov);
+  set_.buffer(RFPT_FILTER_BINDING_GATHER, b.gather);
 }
 
 void FilterPass::record(VkCommandBuffer cmd, const gpu::FilterConstants& pc) const {

@@ -14,6 +14,7 @@ struct FilterBuffers {
   const vk::Buffer& accum;
   const vk::Buffer& counters;
   const vk::Buffer& aov;
+  const vk::Buffer& gather;  // GatherRecord per pixel, written by the trace pass
 };
 
 class FilterPass {

@@ -19,6 +19,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
                                    {RFPT_BINDING_AUX, SB},
                                    {RFPT_BINDING_DIRECT_ACCUM, SB},
                                    {RFPT_BINDING_STATS, SB},
+                                   {RFPT_BINDING_GATHER, SB},
                                    {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
                                     (uint32_t)scene.texture_descriptors().size()}},
                                   sizeof(gpu::FrameConstants));
@@ -37,6 +38,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
   set_.buffer(RFPT_BINDING_AUX, out.aux);
   set_.buffer(RFPT_BINDING_DIRECT_ACCUM, out.direct_accum);
   set_.buffer(RFPT_BINDING_STATS, out.stats);
+  set_.buffer(RFPT_BINDING_GATHER, out.gather);
   set_.images(RFPT_BINDING_TEXTURES, scene.texture_descriptors());
 }
 

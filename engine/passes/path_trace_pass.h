@@ -17,6 +17,7 @@ class PathTracePass {
     const vk::Buffer& aux;
     const vk::Buffer& direct_accum;  // a-trous: the direct part accumulated alone
     const vk::Buffer& stats;         // radiance filtering: per-pixel running moments
+    const vk::Buffer& gather;        // radiance filtering: the compact records neighbours gather
   };
   PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader = "path_trace");
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;

@@ -41,6 +41,7 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   direct_ = vk::Buffer(ctx, rf_pixels * sizeof(glm::vec4), sb, false);
   stats_buf_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::PixelStats), sb, false);
   aov_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::FilterAov), sb, false);
+  gather_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::GatherRecord), sb, false);
   bool atrous = settings.method == Method::Atrous;
   VkDeviceSize at_pixels = atrous ? pixels : 1;
   direct_accum_ = vk::Buffer(ctx, at_pixels * sizeof(gpu::AccumPixel), sb, false);
@@ -48,9 +49,9 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   pong_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
   atrous_out_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
   path_trace_ = std::make_unique<PathTracePass>(
-      ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_, samples_, direct_, aux_, direct_accum_, stats_buf_}, settings.trace_shader);
+      ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_, samples_, direct_, aux_, direct_accum_, stats_buf_, gather_}, settings.trace_shader);
   if (atrous) atrous_ = std::make_unique<AtrousPass>(ctx, AtrousPass::Buffers{accum_, direct_accum_, aux_, ping_, pong_, atrous_out_});
-  if (rf) filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_, samples_, direct_, stats_buf_, accum_, counters_, aov_});
+  if (rf) filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_, samples_, direct_, stats_buf_, accum_, counters_, aov_, gather_});
 
   VkDevice dev = ctx.device();
   VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
@@ -104,7 +105,8 @@ void Renderer::render(uint32_t frames) {
   fc.emitter_count = scene_->emitter_count();
   fc.max_depth = settings_.max_depth;
   fc.rr_start_depth = settings_.rr_start_depth;
-  fc.flags = settings_.debug_flags | (filter_ ? RFPT_FLAG_RF_SAMPLES : 0u) | (atrous_ ? RFPT_FLAG_SPLIT_ACCUM : 0u);
+  fc.flags = settings_.debug_flags | (filter_ ? RFPT_FLAG_RF_SAMPLES : 0u) | (atrous_ ? RFPT_FLAG_SPLIT_ACCUM : 0u) |
+             (settings_.sampler == Sampler::Independent ? RFPT_FLAG_INDEPENDENT_SAMPLES : 0u);
   fc.rf_roughness_threshold = settings_.rf.roughness_threshold;
   gpu::FilterConstants pc{};
   pc.camera_position = fc.camera_position;
@@ -115,7 +117,7 @@ void Renderer::render(uint32_t frames) {
   pc.max_window = settings_.rf.max_window;
   pc.alpha = settings_.rf.alpha;
   pc.seed = settings_.seed;
-  pc.tap_radius = settings_.rf.tap_radius;
+  pc.max_taps = settings_.rf.max_taps;
   pc.flags = settings_.rf.surface_tests ? 0u : RFPT_RF_FLAG_NO_SURFACE_TESTS;
   auto barrier = [&]() {
     vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,

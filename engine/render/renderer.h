@@ -14,6 +14,10 @@
 namespace rfpt {
 
 enum class Method { PathTracing, RadianceFiltering, Atrous };
+// Sobol: the pixel jitter and the primary hit's light sample are Owen-scrambled Sobol points, so
+// the per-pixel noise falls faster than 1/N. Independent: i.i.d. samples, for statistical tests
+// whose per-pixel variance estimates assume them.
+enum class Sampler { Sobol, Independent };
 
 // Radiance filtering settings; defaults chosen by measurement (see README).
 struct RfSettings {
@@ -22,7 +26,7 @@ struct RfSettings {
   uint32_t mode = RFPT_RF_MODE_COPY; // or RFPT_RF_MODE_MIS
   float roughness_threshold = 0.1f;  // smoother non-Lambertian surfaces pass through unfiltered
   float alpha = 2.0f / 3.0f;         // SPPM shrink exponent of the radius bound
-  uint32_t tap_radius = 3;           // (2r+1)^2 taps per pixel and frame, r in [1, 3]
+  uint32_t max_taps = 49;            // tap budget per pixel and frame: the nearest pixels, 1..RFPT_RF_MAX_TAPS
   bool surface_tests = true;         // plane-distance and normal tests against thin-wall leaks
 };
 
@@ -34,6 +38,7 @@ struct RenderSettings {
   uint32_t seed = 0;
   uint32_t max_depth = 64;     // a guard only: Russian roulette ends paths long before
   uint32_t rr_start_depth = 3;
+  Sampler sampler = Sampler::Sobol;
   uint32_t debug_flags = 0;    // RFPT_FLAG_* (tests)
   const char* trace_shader = "path_trace";  // bench_bare_rays in the benchmark
 };
@@ -87,7 +92,7 @@ class Renderer {
   Camera camera_;
   std::unique_ptr<GpuScene> scene_;
   vk::Buffer accum_, counters_, aux_;
-  vk::Buffer gbuffer_, samples_, direct_, stats_buf_, aov_;  // radiance filtering (1 element otherwise)
+  vk::Buffer gbuffer_, samples_, direct_, stats_buf_, aov_, gather_;  // radiance filtering (1 element otherwise)
   vk::Buffer direct_accum_, ping_, pong_, atrous_out_;       // a-trous (1 element otherwise)
   std::unique_ptr<PathTracePass> path_trace_;
   std::unique_ptr<FilterPass> filter_;

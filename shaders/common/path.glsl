@@ -36,17 +36,20 @@ float light_pdf(uint emitter, vec3 from, vec3 to, vec3 light_ng) {
 }
 
 // NEE at a surface point: one emissive triangle by power, a uniform point on it, MIS-weighted.
-vec3 sample_direct(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, uint emitter_count, inout uint rng, inout uint rays) {
+// u is one 2D point: u.x picks the triangle and, rescaled within the triangle's share of the
+// CDF, places the point together with u.y, so a stratified u stays stratified on the lights.
+vec3 sample_direct(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, uint emitter_count, vec2 u, inout uint rays) {
   if (emitter_count == 0u) return vec3(0.0);
-  float u = rng_next(rng);
   uint lo = 0u, hi = emitter_count - 1u;
   while (lo < hi) {
     uint mid = (lo + hi) >> 1u;
-    if (emitters[mid].p2.w <= u) lo = mid + 1u; else hi = mid;
+    if (emitters[mid].p2.w <= u.x) lo = mid + 1u; else hi = mid;
   }
   EmissiveTriangle e = emitters[lo];
   if (!(e.p1.w > 0.0) || !(e.p0.w > 0.0)) return vec3(0.0);
-  vec2 bb = sample_triangle(rng_next2(rng));
+  float cdf_hi = e.p2.w, cdf_lo = cdf_hi - e.p1.w;
+  float ux = clamp((u.x - cdf_lo) / e.p1.w, 0.0, 0.99999994);
+  vec2 bb = sample_triangle(vec2(ux, u.y));
   vec3 lp = e.p0.xyz * (1.0 - bb.x - bb.y) + e.p1.xyz * bb.x + e.p2.xyz * bb.y;
   vec3 ln = cross(e.p1.xyz - e.p0.xyz, e.p2.xyz - e.p0.xyz) * e.uv2.w;
   float ll = length(ln);
@@ -75,7 +78,9 @@ vec3 sample_direct(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, uint 
   return f * le * (w / pdf_l);
 }
 
-PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth, uint rr_start, inout uint rng) {
+// primary_light_u: the 2D point of the primary hit's light sample (stratified across frames by
+// the caller); deeper vertices draw theirs from rng.
+PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth, uint rr_start, vec2 primary_light_u, inout uint rng) {
   PathResult r;
   r.direct = vec3(0.0);
   r.incident = vec3(0.0);
@@ -120,7 +125,8 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
     vec4 spec = materials[h.material].specular;
     BsdfParams bp = make_bsdf(h.base_color, h.metallic, h.roughness, spec.rgb, spec.w);
 
-    vec3 ld = sample_direct(h, wo_l, bp, t, b, emitter_count, rng, r.rays);
+    vec2 u_light = depth == 0u ? primary_light_u : rng_next2(rng);
+    vec3 ld = sample_direct(h, wo_l, bp, t, b, emitter_count, u_light, r.rays);
     if (depth == 0u) r.direct += ld; else r.incident += beta * ld;
 
     BsdfSample s = bsdf_sample(bp, wo_l, vec3(rng_next2(rng), rng_next(rng)));

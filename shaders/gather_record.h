@@ -1,0 +1,60 @@
+// The radiance filter's compact view of a pixel, written by the trace pass, read by every
+// neighbour's filter taps. Shared by C++ (GLM) and GLSL: the octahedral packing below compiles in
+// both, so the host (tests) and the shaders pack identically.
+//
+// Why a second copy of the G-buffer and the radiance sample: each of the (2R+1)^2 taps of every
+// pixel reads it, and on a CPU device (lavapipe) every member a tap reads is a gather across the
+// SIMD lanes. Two 16-byte words (position + normal, L/p + direction) halve the loads of reading
+// the 96-byte GBufferTexel and the 32-byte RadianceSample; the float32 RadianceSample stays the
+// record of what was traced (and what MIS mode and the pixel's own estimate use).
+#ifndef RFPT_GATHER_RECORD_H
+#define RFPT_GATHER_RECORD_H
+
+#ifdef __cplusplus
+#include <glm/gtc/packing.hpp>
+namespace rfpt::gpu {
+using glm::abs;
+using glm::dot;
+using glm::normalize;
+using glm::packSnorm2x16;
+using glm::unpackSnorm2x16;
+using vec3 = glm::vec3;
+#define RFPT_INLINE inline
+#else
+#define RFPT_INLINE
+#endif
+
+// A record no neighbour may gather (background, pass-through, invalid sample): packSnorm2x16
+// never writes -32768, so this normal word cannot come from a real normal.
+#define RFPT_GATHER_NONE 0x80008000u
+
+struct GatherRecord {
+  uvec4 position_normal;      // xyz: float bits of the world position; w: octahedral geometric normal
+  uvec4 throughput_direction; // xyz: float bits of L_j / p_j (0 if the path ended); w: octahedral w_j
+};
+
+// Octahedral unit-vector encoding (Cigolle et al. 2014) in two snorm16: ~3e-5 rad worst error.
+RFPT_INLINE uint oct_pack(vec3 n) {
+  float s = abs(n.x) + abs(n.y) + abs(n.z);
+  vec2 p = vec2(n.x / s, n.y / s);
+  if (n.z < 0.0f) {
+    vec2 q = vec2(1.0f - abs(p.y), 1.0f - abs(p.x));
+    p = vec2(p.x >= 0.0f ? q.x : -q.x, p.y >= 0.0f ? q.y : -q.y);
+  }
+  return packSnorm2x16(p);
+}
+RFPT_INLINE vec3 oct_unpack(uint bits) {
+  vec2 p = unpackSnorm2x16(bits);
+  vec3 n = vec3(p.x, p.y, 1.0f - abs(p.x) - abs(p.y));
+  float t = n.z < 0.0f ? -n.z : 0.0f;
+  n.x += n.x >= 0.0f ? -t : t;
+  n.y += n.y >= 0.0f ? -t : t;
+  return normalize(n);
+}
+
+#ifdef __cplusplus
+static_assert(sizeof(GatherRecord) == 32);
+}  // namespace rfpt::gpu
+#endif
+#undef RFPT_INLINE
+#endif
