@@ -136,7 +136,7 @@ void main() {
               if (w < 1e-3) continue;
               if ((pc.flags & RFPT_RF_FLAG_NO_SURFACE_TESTS) == 0u) {
                 if (abs(dot(ng, d)) > PLANE_EPS * radius) continue;
-                if (dot(ng, oct_unpack(pn.w)) < NORMAL_COS) continue;
+                if (dot(ng, normal_unpack10(pn.w)) < NORMAL_COS * 511.0) continue;
               }
             }
             uvec4 td = records[qi].throughput_direction;

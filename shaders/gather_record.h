@@ -12,7 +12,12 @@
 
 #ifdef __cplusplus
 #include <glm/gtc/packing.hpp>
+#include <glm/integer.hpp>
 namespace rfpt::gpu {
+using glm::bitfieldExtract;
+using glm::clamp;
+using glm::round;
+using ivec3 = glm::ivec3;
 using glm::abs;
 using glm::dot;
 using glm::normalize;
@@ -24,12 +29,12 @@ using vec3 = glm::vec3;
 #define RFPT_INLINE
 #endif
 
-// A record no neighbour may gather (background, pass-through, invalid sample): packSnorm2x16
-// never writes -32768, so this normal word cannot come from a real normal.
+// A record no neighbour may gather (background, pass-through, invalid sample): the normal word
+// of a real record (normal_pack10) never sets bit 31.
 #define RFPT_GATHER_NONE 0x80008000u
 
 struct GatherRecord {
-  uvec4 position_normal;      // xyz: float bits of the world position; w: octahedral geometric normal
+  uvec4 position_normal;      // xyz: float bits of the world position; w: geometric normal (normal_pack10)
   uvec4 throughput_direction; // xyz: float bits of L_j / p_j (0 if the path ended); w: octahedral w_j
 };
 
@@ -50,6 +55,17 @@ RFPT_INLINE vec3 oct_unpack(uint bits) {
   n.x += n.x >= 0.0f ? -t : t;
   n.y += n.y >= 0.0f ? -t : t;
   return normalize(n);
+}
+
+// The geometric normal only feeds the normal test (cos > 0.9), so three 10-bit snorms suffice
+// and the test needs no decode beyond a sign extension: dot(n, normal_unpack10(b)) ~ 511 cos.
+RFPT_INLINE uint normal_pack10(vec3 n) {
+  ivec3 q = ivec3(round(clamp(n, -1.0f, 1.0f) * 511.0f));
+  return (uint(q.x) & 0x3ffu) | ((uint(q.y) & 0x3ffu) << 10) | ((uint(q.z) & 0x3ffu) << 20);
+}
+RFPT_INLINE vec3 normal_unpack10(uint bits) {  // scaled by 511
+  int b = int(bits);
+  return vec3(float(bitfieldExtract(b, 0, 10)), float(bitfieldExtract(b, 10, 10)), float(bitfieldExtract(b, 20, 10)));
 }
 
 #ifdef __cplusplus

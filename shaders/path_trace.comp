@@ -79,7 +79,7 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
     // A path that ended at the primary hit is a zero sample; its direction only has to pass the
     // hemisphere tests of pixels that pass the normal test, so the normal itself serves.
     bool traced = r.pdf0 > 0.0;
-    pn = uvec4(floatBitsToUint(g.position.xyz), oct_pack(g.normal.xyz));
+    pn = uvec4(floatBitsToUint(g.position.xyz), normal_pack10(g.normal.xyz));
     td = uvec4(floatBitsToUint(traced ? r.incident / r.pdf0 : vec3(0.0)), oct_pack(traced ? r.wi0 : g.normal.xyz));
   }
   records[index].position_normal = pn;

@@ -173,7 +173,7 @@ TEST_P(FlatFurnace, FilteredEstimateIsUnbiased) {
       rs[i].radiance = glm::vec4(L, L, L, 1);
       // ... and the compact record the taps read, packed by the shaders' own code.
       glm::vec3 wj(rs[i].direction_pdf), pos(g[i].position), lp(L / pdf);
-      rec[i].position_normal = glm::uvec4(glm::floatBitsToUint(pos), gpu::oct_pack(glm::vec3(g[i].normal)));
+      rec[i].position_normal = glm::uvec4(glm::floatBitsToUint(pos), gpu::normal_pack10(glm::vec3(g[i].normal)));
       rec[i].throughput_direction = glm::uvec4(glm::floatBitsToUint(lp), gpu::oct_pack(wj));
       // The trace pass keeps these moments (f cos / p * L, its square, direct, frames).
       float y = albedo / 3.14159265f * z / pdf * L;
