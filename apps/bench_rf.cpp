@@ -129,6 +129,17 @@ int main(int argc, char** argv) {
         spps.push_back(spp);
         std::fprintf(stderr, "  %u spp done\n", spp);
       }
+      // Lavapipe's timings swing by tens of percent between runs on a shared machine: time each
+      // row by the method's mean GPU ms per frame over all rows, so the time ratio does not
+      // jump with the noise of one run.
+      auto per_frame = [&](std::vector<Run>& runs) {
+        double ms = 0, frames = 0;
+        for (size_t i = 0; i < runs.size(); ++i) ms += runs[i].gpu_seconds, frames += spps[i];
+        for (size_t i = 0; i < runs.size(); ++i) runs[i].gpu_seconds = ms / frames * spps[i];
+        return 1e3 * ms / frames;
+      };
+      double pt_frame_ms = per_frame(pts), rf_frame_ms = per_frame(rfs);
+      std::printf("GPU ms per frame: PT %.1f, RF %.1f (trace + filter)\n", pt_frame_ms, rf_frame_ms);
       std::printf("%6s | %9s %9s %10s | %9s %9s %10s | %8s %9s %10s\n", "spp", "PT gpu s", "PT wall s", "PT relMSE", "RF gpu s",
                   "RF wall s", "RF relMSE", "PT/RF", "filter %", "PT time x");
       for (size_t i = 0; i < spps.size(); ++i) {
