@@ -26,6 +26,7 @@ layout(std430, binding = RFPT_FILTER_BINDING_GATHER) readonly buffer GatherBuffe
 const int MIS_MAX_TAPS = 64;  // MIS costs taps^2 pdf evaluations
 const float PLANE_EPS = 0.1;  // thin walls: |n . (x_j - x)| must stay below this fraction of the radius
 const float NORMAL_COS = 0.9; // ~25 degrees, as ReSTIR GI
+const float BIAS_Z = 3.0;     // kernel bias test threshold, in standard errors
 
 struct Shading {
   BsdfParams bsdf;
@@ -59,6 +60,7 @@ void main() {
   uint index = uint(pix.y) * pc.width + uint(pix.x);
   GBufferTexel g = gbuffer[index];
   RadianceSample own = samples[index];
+  AccumPixel acc = accum[index];
   vec3 dir_light = direct[index].rgb;
   uint kind = kind_of(g);
   float t = float(pc.frame + 1u);
@@ -99,6 +101,19 @@ void main() {
       // SPPM-style monotone bound: sigma_t^2 <= sigma_0^2 t^(alpha - 1) keeps it shrinking.
       float sigma0 = 0.5 * pc.max_window * footprint;
       sigma = min(sigma, sigma0 * pow(t, 0.5 * (pc.alpha - 1.0)));
+      // Bias test: where the accumulated filtered indirect light has drifted from the pixel's own
+      // unfiltered mean by more than BIAS_Z standard errors of that mean, the kernel averages
+      // light this pixel does not get (contact shadows, occluders closer than the kernel): shrink
+      // it in proportion. Only pixels whose every frame was a filtered hit have comparable sums
+      // (the moments already hold this frame, the accumulator does not yet).
+      float nf = st.moments.w, na = acc.sum.w;
+      if ((pc.flags & RFPT_RF_FLAG_NO_BIAS_TEST) == 0u && na >= 16.0 && na + 1.0 == nf) {
+        float unfiltered = st.moments.x / nf;
+        float var_mean = max(st.moments.y / nf - unfiltered * unfiltered, 0.0) / (nf - 1.0);
+        float filtered = luminance((acc.sum.xyz - acc.comp.xyz) / na) - st.moments.z / nf;
+        float z = abs(filtered - unfiltered) * inversesqrt(max(var_mean, 1e-20));
+        if (z > BIAS_Z) sigma *= BIAS_Z / z;
+      }
       float radius = 2.0 * sigma;  // support of the kernel
       radius_world = radius;
       radius_px = radius / footprint;
@@ -182,7 +197,7 @@ void main() {
   if (!valid || !is_finite(L)) {
     atomicAdd(counters.dropped_samples, 1u);
   } else {
-    AccumPixel a = accum[index];
+    AccumPixel a = acc;
     accumulate_sample(a, L);
     accum[index].sum = a.sum;
     accum[index].comp = a.comp;

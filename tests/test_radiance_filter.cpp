@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <map>
+#include <memory>
 #include <random>
 
 #include "io/image_io.h"
@@ -125,53 +126,62 @@ struct FlatCase {
   const char* name;
 };
 class FlatFurnace : public GpuTest, public ::testing::WithParamInterface<FlatCase> {};
-TEST_P(FlatFurnace, FilteredEstimateIsUnbiased) {
-  const FlatCase c = GetParam();
-  const uint32_t W = 64, H = 64, frames = 64;
-  const float albedo = 0.5f, spacing = 0.01f;
+// A flat Lambertian plane seen from above, one pixel per spacing^2, fed with synthetic radiance
+// samples frame by frame straight into the filter pass: incident radiance L(pixel) * 2u (or 1),
+// directions uniform or cosine. The trace pass's moments and gather records are written as the
+// trace pass would (the records by the shaders' own packing code).
+struct FlatPlane {
+  static constexpr uint32_t W = 64, H = 64;
+  static constexpr float albedo = 0.5f, spacing = 0.01f;
   size_t n = size_t(W) * H;
-  const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  vk::Buffer gbuffer(ctx(), n * sizeof(gpu::GBufferTexel), sb, true);
-  vk::Buffer samples(ctx(), n * sizeof(gpu::RadianceSample), sb, true);
-  vk::Buffer direct(ctx(), n * sizeof(glm::vec4), sb, true);
-  vk::Buffer stats(ctx(), n * sizeof(gpu::PixelStats), sb, true);
-  vk::Buffer accum(ctx(), n * sizeof(gpu::AccumPixel), sb, true);
-  vk::Buffer counters(ctx(), sizeof(gpu::Counters), sb, true);
-  vk::Buffer aov(ctx(), n * sizeof(gpu::FilterAov), sb, true);
-  vk::Buffer records(ctx(), n * sizeof(gpu::GatherRecord), sb, true);
-  std::memset(stats.mapped(), 0, n * sizeof(gpu::PixelStats));
-  std::memset(accum.mapped(), 0, n * sizeof(gpu::AccumPixel));
-  std::memset(counters.mapped(), 0, sizeof(gpu::Counters));
-  std::memset(direct.mapped(), 0, n * sizeof(glm::vec4));
-  auto* g = static_cast<gpu::GBufferTexel*>(gbuffer.mapped());
-  glm::vec3 cam(0.32f, 1.0f, 0.32f);
-  for (uint32_t y = 0; y < H; ++y)
-    for (uint32_t x = 0; x < W; ++x) {
-      glm::vec3 p(x * spacing, 0.0f, y * spacing);
-      gpu::GBufferTexel& t = g[y * W + x];
-      t.position = glm::vec4(p, spacing * spacing);
-      t.normal = glm::vec4(0, 1, 0, 0.0f);
-      t.shading = glm::vec4(0, 1, 0, 1.0f);
-      t.base_color = glm::vec4(albedo, albedo, albedo, 0.0f);
-      t.specular = glm::vec4(1, 1, 1, float(RFPT_GBUFFER_FILTER));
-      t.wo = glm::vec4(glm::normalize(cam - p), 0.0f);
-    }
-  FilterPass pass(ctx(), FilterBuffers{gbuffer, samples, direct, stats, accum, counters, aov, records});
-  std::mt19937 rng(1234);
-  std::uniform_real_distribution<float> u01(0.0f, 1.0f);
-  auto* rs = static_cast<gpu::RadianceSample*>(samples.mapped());
-  auto* st = static_cast<gpu::PixelStats*>(stats.mapped());
-  auto* rec = static_cast<gpu::GatherRecord*>(records.mapped());
-  for (uint32_t f = 0; f < frames; ++f) {
+  vk::Buffer gbuffer, samples, direct, stats, accum, counters, aov, records;
+  std::unique_ptr<FilterPass> pass;
+  std::mt19937 rng{1234};
+  FlatPlane(const vk::Context& ctx) {
+    const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    gbuffer = vk::Buffer(ctx, n * sizeof(gpu::GBufferTexel), sb, true);
+    samples = vk::Buffer(ctx, n * sizeof(gpu::RadianceSample), sb, true);
+    direct = vk::Buffer(ctx, n * sizeof(glm::vec4), sb, true);
+    stats = vk::Buffer(ctx, n * sizeof(gpu::PixelStats), sb, true);
+    accum = vk::Buffer(ctx, n * sizeof(gpu::AccumPixel), sb, true);
+    counters = vk::Buffer(ctx, sizeof(gpu::Counters), sb, true);
+    aov = vk::Buffer(ctx, n * sizeof(gpu::FilterAov), sb, true);
+    records = vk::Buffer(ctx, n * sizeof(gpu::GatherRecord), sb, true);
+    std::memset(stats.mapped(), 0, n * sizeof(gpu::PixelStats));
+    std::memset(accum.mapped(), 0, n * sizeof(gpu::AccumPixel));
+    std::memset(counters.mapped(), 0, sizeof(gpu::Counters));
+    std::memset(direct.mapped(), 0, n * sizeof(glm::vec4));
+    auto* g = static_cast<gpu::GBufferTexel*>(gbuffer.mapped());
+    glm::vec3 cam(0.32f, 1.0f, 0.32f);
+    for (uint32_t y = 0; y < H; ++y)
+      for (uint32_t x = 0; x < W; ++x) {
+        glm::vec3 p(x * spacing, 0.0f, y * spacing);
+        gpu::GBufferTexel& t = g[y * W + x];
+        t.position = glm::vec4(p, spacing * spacing);
+        t.normal = glm::vec4(0, 1, 0, 0.0f);
+        t.shading = glm::vec4(0, 1, 0, 1.0f);
+        t.base_color = glm::vec4(albedo, albedo, albedo, 0.0f);
+        t.specular = glm::vec4(1, 1, 1, float(RFPT_GBUFFER_FILTER));
+        t.wo = glm::vec4(glm::normalize(cam - p), 0.0f);
+      }
+    pass = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer, samples, direct, stats, accum, counters, aov, records});
+  }
+  // One frame: radiance scale(i) per pixel, then the filter pass with these constants.
+  template <class Scale>
+  void frame(const vk::Context& ctx, gpu::FilterConstants pc, bool uniform, Scale scale) {
+    std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+    auto* g = static_cast<gpu::GBufferTexel*>(gbuffer.mapped());
+    auto* rs = static_cast<gpu::RadianceSample*>(samples.mapped());
+    auto* st = static_cast<gpu::PixelStats*>(stats.mapped());
+    auto* rec = static_cast<gpu::GatherRecord*>(records.mapped());
     for (size_t i = 0; i < n; ++i) {
       float u = u01(rng), phi = 6.2831853f * u01(rng);
-      float z = c.uniform ? u : std::sqrt(u), r = std::sqrt(std::max(0.0f, 1 - z * z));
-      float pdf = c.uniform ? 1.0f / 6.2831853f : z / 3.14159265f;
+      float z = uniform ? u : std::sqrt(u), r = std::sqrt(std::max(0.0f, 1 - z * z));
+      float pdf = uniform ? 1.0f / 6.2831853f : z / 3.14159265f;
       if (!(pdf > 0.0f)) z = 1.0f, r = 0.0f, pdf = 1.0f / 3.14159265f;
       rs[i].direction_pdf = glm::vec4(r * std::cos(phi), z, r * std::sin(phi), pdf);
-      float L = c.uniform ? 1.0f : 2.0f * u01(rng);
+      float L = scale(i) * (uniform ? 1.0f : 2.0f * u01(rng));
       rs[i].radiance = glm::vec4(L, L, L, 1);
-      // ... and the compact record the taps read, packed by the shaders' own code.
       glm::vec3 wj(rs[i].direction_pdf), pos(g[i].position), lp(L / pdf);
       rec[i].position_normal = glm::uvec4(glm::floatBitsToUint(pos), gpu::normal_pack10(glm::vec3(g[i].normal)));
       rec[i].throughput_direction = glm::uvec4(glm::floatBitsToUint(lp), gpu::oct_pack(wj));
@@ -179,41 +189,96 @@ TEST_P(FlatFurnace, FilteredEstimateIsUnbiased) {
       float y = albedo / 3.14159265f * z / pdf * L;
       st[i].moments += glm::vec4(y, y * y, 0.0f, 1.0f);
     }
-    gpu::FilterConstants pc{};
     pc.width = W;
     pc.height = H;
-    pc.frame = f;
-    pc.mode = c.mode;
-    pc.threshold = 0.002f;  // demands many samples: the kernel stays wide
-    pc.max_window = 6.0f;
-    pc.alpha = 2.0f / 3.0f;
-    pc.seed = 3;
-    pc.max_taps = 49;
-    vk::submit_now(ctx(), [&](VkCommandBuffer cmd) {
-      pass.record(cmd, pc);
+    vk::submit_now(ctx, [&](VkCommandBuffer cmd) {
+      pass->record(cmd, pc);
       vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                          VK_ACCESS_HOST_READ_BIT);
     });
   }
-  auto* a = static_cast<gpu::AccumPixel*>(accum.mapped());
-  auto* av = static_cast<gpu::FilterAov*>(aov.mapped());
+  double mean_of(size_t i) const {
+    auto* a = static_cast<const gpu::AccumPixel*>(const_cast<vk::Buffer&>(accum).mapped());
+    return (double(a[i].sum.x) - a[i].comp.x) / a[i].sum.w;
+  }
+};
+
+gpu::FilterConstants wide_kernel(uint32_t frame, uint32_t mode) {
+  gpu::FilterConstants pc{};
+  pc.frame = frame;
+  pc.mode = mode;
+  pc.threshold = 0.002f;  // demands many samples: the kernel stays wide
+  pc.max_window = 6.0f;
+  pc.alpha = 2.0f / 3.0f;
+  pc.seed = 3;
+  pc.max_taps = 49;
+  return pc;
+}
+
+TEST_P(FlatFurnace, FilteredEstimateIsUnbiased) {
+  const FlatCase c = GetParam();
+  const uint32_t frames = 64;
+  FlatPlane plane(ctx());
+  for (uint32_t f = 0; f < frames; ++f) plane.frame(ctx(), wide_kernel(f, c.mode), c.uniform, [](size_t) { return 1.0f; });
+  auto* av = static_cast<gpu::FilterAov*>(plane.aov.mapped());
   double sum = 0.0, gathered = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    sum += (double(a[i].sum.x) - a[i].comp.x) / a[i].sum.w;
+  for (size_t i = 0; i < plane.n; ++i) {
+    sum += plane.mean_of(i);
     gathered += av[i].values.y;
   }
-  double mean = sum / n;
-  gathered /= n;
+  const double albedo = FlatPlane::albedo;
+  double mean = sum / plane.n;
+  gathered /= plane.n;
   // Filtering correlates neighbours, so count one independent value per kernel window (the tap
   // budget's disk of 49 pixels): the standard error is that of frames * n / 49 independent
   // samples of variance a^2/3.
-  double window_area = 49.0;
-  double se = albedo / std::sqrt(3.0) / std::sqrt(frames * n / window_area);  // both cases: variance a^2/3 per sample
+  double se = albedo / std::sqrt(3.0) / std::sqrt(frames * plane.n / 49.0);  // both cases: variance a^2/3 per sample
   std::printf("[ flat furnace %s ] mean %.6f (expected %.5f, se %.5f), %.1f samples gathered per pixel\n", c.name, mean, albedo, se,
               gathered);
   EXPECT_GT(gathered, 4.0) << "the kernel did not gather neighbours";
   EXPECT_LT(std::fabs(mean - albedo), 4.0 * se);
 }
+
+// A shadowed strip (a tenth of the light) across the lit plane: the world-space kernel averages
+// the lit neighbours into it, the bias no kernel of a few pixels avoids at a shadow edge. The bias
+// test (the filtered mean drifting from the pixel's own unfiltered mean by more than 3 standard
+// errors) must shrink the kernel there and remove most of that bias, while the open plane keeps
+// its wide kernel.
+TEST_F(RadianceFilter, BiasTestShrinksKernelsAtShadowEdges) {
+  const uint32_t frames = 96;
+  auto shade = [](size_t i) { uint32_t y = uint32_t(i / FlatPlane::W); return (y >= 30 && y < 34) ? 0.1f : 1.0f; };
+  double strip_bias[2], open_radius[2], strip_radius[2];
+  for (int with = 0; with < 2; ++with) {
+    FlatPlane plane(ctx());
+    for (uint32_t f = 0; f < frames; ++f) {
+      gpu::FilterConstants pc = wide_kernel(f, RFPT_RF_MODE_COPY);
+      pc.flags = with ? 0u : RFPT_RF_FLAG_NO_BIAS_TEST;
+      plane.frame(ctx(), pc, false, shade);
+    }
+    auto* av = static_cast<gpu::FilterAov*>(plane.aov.mapped());
+    double bias = 0, r_open = 0, r_strip = 0;
+    size_t n_strip = 0, n_open = 0;
+    for (uint32_t y = 8; y < FlatPlane::H - 8; ++y)
+      for (uint32_t x = 8; x < FlatPlane::W - 8; ++x) {
+        size_t i = size_t(y) * FlatPlane::W + x;
+        if (shade(i) < 1.0f) bias += plane.mean_of(i) - FlatPlane::albedo * 0.1, r_strip += av[i].values.x, ++n_strip;
+        else if (y < 20 || y >= 44) r_open += av[i].values.x, ++n_open;
+      }
+    strip_bias[with] = bias / n_strip;
+    strip_radius[with] = r_strip / n_strip;
+    open_radius[with] = r_open / n_open;
+  }
+  std::printf("[ bias test ] strip bias %.5f without, %.5f with; kernel radius strip %.2f -> %.2f px, open plane %.2f -> %.2f px\n",
+              strip_bias[0], strip_bias[1], strip_radius[0], strip_radius[1], open_radius[0], open_radius[1]);
+  // Noise of the strip's mean bias: per-sample variance (0.05)^2/3 over frames x 128 pixels, each
+  // correlated over a 49-pixel kernel at worst.
+  double se = 0.05 / std::sqrt(3.0) / std::sqrt(frames * 128.0 / 49.0);
+  EXPECT_GT(strip_bias[0], 10.0 * se) << "the kernel should leak light into the strip without the test";
+  EXPECT_LT(std::fabs(strip_bias[1]), 0.25 * strip_bias[0]) << "the bias test left most of the leak";
+  EXPECT_LT(strip_radius[1], 0.75 * strip_radius[0]);
+  EXPECT_GT(open_radius[1], 0.9 * open_radius[0]) << "the test must not shrink kernels on the open plane";
+}
+
 INSTANTIATE_TEST_SUITE_P(Modes, FlatFurnace,
                          ::testing::Values(FlatCase{RFPT_RF_MODE_COPY, true, "copy_uniform"}, FlatCase{RFPT_RF_MODE_COPY, false, "copy_cosine"},
                                            FlatCase{RFPT_RF_MODE_MIS, false, "mis_cosine"}),

@@ -118,7 +118,7 @@ void Renderer::render(uint32_t frames) {
   pc.alpha = settings_.rf.alpha;
   pc.seed = settings_.seed;
   pc.max_taps = settings_.rf.max_taps;
-  pc.flags = settings_.rf.surface_tests ? 0u : RFPT_RF_FLAG_NO_SURFACE_TESTS;
+  pc.flags = (settings_.rf.surface_tests ? 0u : RFPT_RF_FLAG_NO_SURFACE_TESTS) | (settings_.rf.bias_test ? 0u : RFPT_RF_FLAG_NO_BIAS_TEST);
   auto barrier = [&]() {
     vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);

@@ -28,6 +28,7 @@ struct RfSettings {
   float alpha = 2.0f / 3.0f;         // SPPM shrink exponent of the radius bound
   uint32_t max_taps = 49;            // tap budget per pixel and frame: the nearest pixels, 1..RFPT_RF_MAX_TAPS
   bool surface_tests = true;         // plane-distance and normal tests against thin-wall leaks
+  bool bias_test = true;             // shrink kernels whose filtered mean drifts from the pixel's own
 };
 
 struct RenderSettings {
