@@ -135,38 +135,39 @@ void main() {
         float tap_weight[MIS_MAX_TAPS];
         int taps = 0;
         bool mis = pc.mode == RFPT_RF_MODE_MIS;
-        for (int i = 0; i < max_taps; ++i) {
-            ivec2 off = TAP_DISK[i];
-            if (float(dot(off, off)) > reach2) break;
-            ivec2 q = pix + off;
-            if (q.x < 0 || q.y < 0 || q.x >= int(pc.width) || q.y >= int(pc.height)) continue;
-            uint qi = uint(q.y) * pc.width + uint(q.x);
-            // Two 16-byte loads per tap, the second only for taps that pass the tests on the
-            // first: on a CPU device every load is a gather, and the loads dominate a tap's cost.
-            uvec4 pn = records[qi].position_normal;
-            if (pn.w == RFPT_GATHER_NONE) continue;
-            vec3 d = uintBitsToFloat(pn.xyz) - x;
-            float w = exp(-dot(d, d) * inv2s2);
-            if (qi != index) {
-              if (w < 1e-3) continue;
-              if ((pc.flags & RFPT_RF_FLAG_NO_SURFACE_TESTS) == 0u) {
-                if (abs(dot(ng, d)) > PLANE_EPS * radius) continue;
-                if (dot(ng, normal_unpack10(pn.w)) < NORMAL_COS * 511.0) continue;
-              }
-            }
-            uvec4 td = records[qi].throughput_direction;
-            vec3 wj = oct_unpack(td.w);
-            // Directions below this pixel's geometric hemisphere cannot light it.
-            if (qi != index && dot(wj, ng) <= 0.0) continue;
-            cnt += 1.0;
-            wsum += w;
-            if (!mis) {
-              sum += w * bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj)) * uintBitsToFloat(td.xyz);
-            } else if (taps < MIS_MAX_TAPS) {
-              tap_index[taps] = qi;
-              tap_weight[taps] = w;
-              ++taps;
-            }
+        // No early exits in the loop: on a SIMD device every lane runs every tap anyway, so the
+        // tests fold into one mask and each tap is straight-line code. Tap 0 is the pixel itself.
+        int reach_taps = TAP_DISK_COUNT_WITHIN[min(int(reach2), TAP_DISK_MAX_RADIUS * TAP_DISK_MAX_RADIUS)];
+        int taps_here = min(max_taps, reach_taps);
+        bool surface_tests = (pc.flags & RFPT_RF_FLAG_NO_SURFACE_TESTS) == 0u;
+        ivec2 last = ivec2(pc.width - 1u, pc.height - 1u);
+        for (int i = 0; i < taps_here; ++i) {
+          ivec2 q = pix + TAP_DISK[i];
+          bool ok = q.x >= 0 && q.y >= 0 && q.x <= last.x && q.y <= last.y;
+          q = clamp(q, ivec2(0), last);
+          uint qi = uint(q.y) * pc.width + uint(q.x);
+          // Two 16-byte loads per tap: on a CPU device every load is a gather.
+          uvec4 pn = records[qi].position_normal;
+          uvec4 td = records[qi].throughput_direction;
+          vec3 d = uintBitsToFloat(pn.xyz) - x;
+          float w = exp(-dot(d, d) * inv2s2);
+          vec3 wj = oct_unpack(td.w);
+          ok = ok && pn.w != RFPT_GATHER_NONE;
+          // Directions below this pixel's geometric hemisphere cannot light it; the plane and
+          // normal tests keep the kernel on this pixel's surface.
+          bool same_surface = !surface_tests || (abs(dot(ng, d)) <= PLANE_EPS * radius && dot(ng, normal_unpack10(pn.w)) >= NORMAL_COS * 511.0);
+          ok = ok && (i == 0 || (w >= 1e-3 && dot(wj, ng) > 0.0 && same_surface));
+          cnt += ok ? 1.0 : 0.0;
+          wsum += ok ? w : 0.0;
+          if (!mis) {
+            // A select, not a product with 0: a rejected record's L/p may be huge.
+            vec3 c = w * bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj)) * uintBitsToFloat(td.xyz);
+            sum += ok ? c : vec3(0.0);
+          } else if (ok && taps < MIS_MAX_TAPS) {
+            tap_index[taps] = qi;
+            tap_weight[taps] = w;
+            ++taps;
+          }
         }
         if (mis) {
           // Balance heuristic over the gathered pdfs: sum_j c_j f L / sum_k c_k p_k(w_j); the

@@ -23,6 +23,13 @@ for i, (x, y) in enumerate(offsets):
     if len(row) == 8 or i == len(offsets) - 1:
         lines.append("    " + ", ".join(row) + ("," if i < len(offsets) - 1 else ""))
         row = []
+lines += [");"]
+# counts[r2] = number of offsets with |offset|^2 <= r2: a kernel of reach R reads the first
+# counts[floor(R^2)] taps, so a loop over them needs no test of distance.
+counts = [sum(1 for (x, y) in offsets if x * x + y * y <= r2) for r2 in range(MAX_RADIUS * MAX_RADIUS + 1)]
+lines.append("const int TAP_DISK_COUNT_WITHIN[%d] = int[](" % len(counts))
+for i in range(0, len(counts), 16):
+    lines.append("    " + ", ".join(str(c) for c in counts[i:i + 16]) + ("," if i + 16 < len(counts) else ""))
 lines += [");", "#endif", ""]
 open("shaders/common/tap_disk.glsl", "w").write("\n".join(lines))
 print(len(offsets), "offsets")
