@@ -34,7 +34,7 @@ const char* render_usage() {
          "  --method pt|rf|atrous  pt: path tracing; rf: radiance filtering of the first indirect bounce;\n"
          "                       atrous: path tracing + an SVGF-style edge-avoiding a-trous filter of the\n"
          "                       albedo-demodulated indirect light (5 iterations, sigma_l 4, sigma_n 128)\n"
-         "  --rf-threshold T     rf: relative standard error wanted of the accumulated pixel (default 0.02)\n"
+         "  --rf-threshold T     rf: relative standard error wanted of the accumulated pixel (default 0.005)\n"
          "  --rf-max-window W    rf: cap of the kernel window half-size in pixels (default 8)\n"
          "  --rf-mode copy|mis   rf: reuse neighbours' samples as they are (copy, default) or combine\n"
          "                       them by the balance heuristic over the gathered pdfs (mis)\n"

@@ -41,7 +41,7 @@ const char* view_usage() {
          "\n"
          "  --size WxH           initial window and render size (default 256x256)\n"
          "  --method pt|rf|atrous  path tracing, radiance filtering, or path tracing + a-trous filter\n"
-         "  --rf-threshold T     rf: relative standard error wanted of the accumulated pixel (default 0.02)\n"
+         "  --rf-threshold T     rf: relative standard error wanted of the accumulated pixel (default 0.005)\n"
          "  --seed N             random seed (default 0): frames equal `rfpt render --seed N` ones\n"
          "  --exposure E         display exposure multiplier (default 1)\n"
          "  --view V             color (default), radius (RF kernel radius, heat map 0..window cap),\n"

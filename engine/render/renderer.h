@@ -21,7 +21,7 @@ enum class Sampler { Sobol, Independent };
 
 // Radiance filtering settings; defaults chosen by measurement (see README).
 struct RfSettings {
-  float threshold = 0.02f;           // relative standard error wanted of the accumulated pixel
+  float threshold = 0.005f;          // relative standard error wanted of the accumulated pixel
   float max_window = 8.0f;           // kernel window half-size cap, pixels
   uint32_t mode = RFPT_RF_MODE_COPY; // or RFPT_RF_MODE_MIS
   float roughness_threshold = 0.1f;  // smoother non-Lambertian surfaces pass through unfiltered
