@@ -15,21 +15,7 @@ Swapchain::Swapchain(const vk::Context& ctx, VkSurfaceKHR surface) : ctx_(ctx), 
   VkSemaphore s;
   vk::check(vkCreateSemaphore(dev, &sci, nullptr, &s), "vkCreateSemaphore");
   acquired_ = vk::Unique<VkSemaphore>(s, [dev](VkSemaphore x) { vkDestroySemaphore(dev, x, nullptr); });
-  VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  pci.queueFamilyIndex = ctx.queue_family();
-  VkCommandPool pool;
-  vk::check(vkCreateCommandPool(dev, &pci, nullptr, &pool), "vkCreateCommandPool");
-  pool_ = vk::Unique<VkCommandPool>(pool, [dev](VkCommandPool p) { vkDestroyCommandPool(dev, p, nullptr); });
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = pool;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  vk::check(vkAllocateCommandBuffers(dev, &ai, &cmd_), "vkAllocateCommandBuffers");
-  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence f;
-  vk::check(vkCreateFence(dev, &fci, nullptr, &f), "vkCreateFence");
-  fence_ = vk::Unique<VkFence>(f, [dev](VkFence x) { vkDestroyFence(dev, x, nullptr); });
+  cmd_ = vk::CommandBuffer(ctx);
 }
 
 Swapchain::~Swapchain() { destroy_swapchain(); }
@@ -144,10 +130,7 @@ bool Swapchain::present(const std::function<void(VkCommandBuffer, VkImage, VkExt
   else vk::check(r, "vkAcquireNextImageKHR");
 
   VkImage image = images_[index];
-  vk::check(vkResetCommandBuffer(cmd_, 0), "vkResetCommandBuffer");
-  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  vk::check(vkBeginCommandBuffer(cmd_, &bi), "vkBeginCommandBuffer");
+  VkCommandBuffer cmd = cmd_.begin();
   VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
   b.srcAccessMask = 0;
   b.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
@@ -157,14 +140,14 @@ bool Swapchain::present(const std::function<void(VkCommandBuffer, VkImage, VkExt
   b.image = image;
   b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
   // Source stage = the stage the acquire semaphore is waited at, so the transition follows the wait.
-  vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 1, &b);
-  record(cmd_, image, extent_);
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 1, &b);
+  record(cmd, image, extent_);
   b.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
   b.dstAccessMask = 0;
   b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
   b.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-  vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0, nullptr, 1, &b);
-  vk::check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer");
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0, nullptr, 1, &b);
+  cmd_.end();
 
   VkSemaphore wait = acquired_.get(), signal = rendered_[index].get();
   VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
@@ -173,10 +156,10 @@ bool Swapchain::present(const std::function<void(VkCommandBuffer, VkImage, VkExt
   si.pWaitSemaphores = &wait;
   si.pWaitDstStageMask = &wait_stage;
   si.commandBufferCount = 1;
-  si.pCommandBuffers = &cmd_;
+  si.pCommandBuffers = &cmd;
   si.signalSemaphoreCount = 1;
   si.pSignalSemaphores = &signal;
-  VkFence f = fence_.get();
+  VkFence f = cmd_.fence();
   vk::check(vkQueueSubmit(ctx_.queue(), 1, &si, f), "vkQueueSubmit");
 
   VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "vk/context.h"
+#include "vk/resources.h"
 
 namespace rfpt {
 
@@ -45,9 +46,7 @@ class Swapchain {
   // the next frame signals, so they cannot be shared across images.
   std::vector<vk::Unique<VkSemaphore>> rendered_;
   vk::Unique<VkSemaphore> acquired_;
-  vk::Unique<VkCommandPool> pool_;
-  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
-  vk::Unique<VkFence> fence_;
+  vk::CommandBuffer cmd_;
   VkExtent2D extent_{0, 0};
   VkFormat format_ = VK_FORMAT_UNDEFINED;
   bool srgb_ = false;

@@ -53,22 +53,7 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   if (atrous) atrous_ = std::make_unique<AtrousPass>(ctx, AtrousPass::Buffers{accum_, direct_accum_, aux_, ping_, pong_, atrous_out_});
   if (rf) filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_, samples_, direct_, stats_buf_, accum_, counters_, aov_, gather_});
 
-  VkDevice dev = ctx.device();
-  VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  pci.queueFamilyIndex = ctx.queue_family();
-  VkCommandPool pool;
-  vk::check(vkCreateCommandPool(dev, &pci, nullptr, &pool), "vkCreateCommandPool");
-  pool_ = vk::Unique<VkCommandPool>(pool, [dev](VkCommandPool p) { vkDestroyCommandPool(dev, p, nullptr); });
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = pool;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  vk::check(vkAllocateCommandBuffers(dev, &ai, &cmd_), "vkAllocateCommandBuffers");
-  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence fence;
-  vk::check(vkCreateFence(dev, &fci, nullptr, &fence), "vkCreateFence");
-  fence_ = vk::Unique<VkFence>(fence, [dev](VkFence f) { vkDestroyFence(dev, f, nullptr); });
+  cmd_ = vk::CommandBuffer(ctx);
 }
 
 Renderer::~Renderer() { vkDeviceWaitIdle(ctx_.device()); }
@@ -86,17 +71,14 @@ void Renderer::reset() {
 
 void Renderer::render(uint32_t frames) {
   if (frames == 0) return;
-  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  vk::check(vkResetCommandBuffer(cmd_, 0), "vkResetCommandBuffer");
-  vk::check(vkBeginCommandBuffer(cmd_, &bi), "vkBeginCommandBuffer");
-  timer_.reset(cmd_);
+  VkCommandBuffer cmd = cmd_.begin();
+  timer_.reset(cmd);
   if (needs_clear_) {
-    vkCmdFillBuffer(cmd_, accum_.get(), 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(cmd_, stats_buf_.get(), 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(cmd_, aux_.get(), 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(cmd_, direct_accum_.get(), 0, VK_WHOLE_SIZE, 0);
-    vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+    vkCmdFillBuffer(cmd, accum_.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, stats_buf_.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, aux_.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, direct_accum_.get(), 0, VK_WHOLE_SIZE, 0);
+    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     needs_clear_ = false;
   }
@@ -120,34 +102,28 @@ void Renderer::render(uint32_t frames) {
   pc.max_taps = settings_.rf.max_taps;
   pc.flags = (settings_.rf.surface_tests ? 0u : RFPT_RF_FLAG_NO_SURFACE_TESTS) | (settings_.rf.bias_test ? 0u : RFPT_RF_FLAG_NO_BIAS_TEST);
   auto barrier = [&]() {
-    vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   };
   // Timestamps bracket every pass of every frame (a batch holds at most 256 frames).
   for (uint32_t i = 0; i < frames; ++i) {
     fc.frame_index = stats_.frames + i;
     pc.frame = fc.frame_index;
-    timer_.begin(cmd_, "path_trace");
-    path_trace_->record(cmd_, fc);
+    timer_.begin(cmd, "path_trace");
+    path_trace_->record(cmd, fc);
     barrier();
-    timer_.end(cmd_, "path_trace");
+    timer_.end(cmd, "path_trace");
     if (filter_) {
-      timer_.begin(cmd_, "filter");
-      filter_->record(cmd_, pc);
+      timer_.begin(cmd, "filter");
+      filter_->record(cmd, pc);
       barrier();
-      timer_.end(cmd_, "filter");
+      timer_.end(cmd, "filter");
     }
   }
-  vk::buffer_barrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+  vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                      VK_ACCESS_HOST_READ_BIT);
-  vk::check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer");
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &cmd_;
-  VkFence f = fence_.get();
-  vk::check(vkResetFences(ctx_.device(), 1, &f), "vkResetFences");
-  vk::check(vkQueueSubmit(ctx_.queue(), 1, &si, f), "vkQueueSubmit");
-  vk::check(vkWaitForFences(ctx_.device(), 1, &f, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  cmd_.end();
+  cmd_.submit_and_wait(ctx_);
   timer_.collect(stats_.gpu_ms);
   // Counters are read and zeroed every batch so 32-bit GPU counters never wrap.
   auto* c = static_cast<gpu::Counters*>(counters_.mapped());

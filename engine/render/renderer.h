@@ -99,9 +99,7 @@ class Renderer {
   std::unique_ptr<FilterPass> filter_;
   std::unique_ptr<AtrousPass> atrous_;
   vk::GpuTimer timer_;
-  vk::Unique<VkCommandPool> pool_;
-  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
-  vk::Unique<VkFence> fence_;
+  vk::CommandBuffer cmd_;
   RenderStats stats_;
   bool needs_clear_ = true;
   uint32_t filtered_frames_ = ~0u;  // frames the image filter's output reflects

@@ -34,36 +34,50 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, 
   }
 }
 
-void submit_now(const Context& ctx, const std::function<void(VkCommandBuffer)>& record) {
+CommandBuffer::CommandBuffer(const Context& ctx) {
   VkDevice dev = ctx.device();
   VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  pci.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
+  pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
   pci.queueFamilyIndex = ctx.queue_family();
-  VkCommandPool pool_raw;
-  check(vkCreateCommandPool(dev, &pci, nullptr, &pool_raw), "vkCreateCommandPool");
-  Unique<VkCommandPool> pool(pool_raw, [dev](VkCommandPool p) { vkDestroyCommandPool(dev, p, nullptr); });
-
+  VkCommandPool pool;
+  check(vkCreateCommandPool(dev, &pci, nullptr, &pool), "vkCreateCommandPool");
+  pool_ = Unique<VkCommandPool>(pool, [dev](VkCommandPool p) { vkDestroyCommandPool(dev, p, nullptr); });
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
   ai.commandPool = pool;
   ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   ai.commandBufferCount = 1;
-  VkCommandBuffer cmd;
-  check(vkAllocateCommandBuffers(dev, &ai, &cmd), "vkAllocateCommandBuffers");
+  check(vkAllocateCommandBuffers(dev, &ai, &cmd_), "vkAllocateCommandBuffers");
+  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkFence fence;
+  check(vkCreateFence(dev, &fci, nullptr, &fence), "vkCreateFence");
+  fence_ = Unique<VkFence>(fence, [dev](VkFence f) { vkDestroyFence(dev, f, nullptr); });
+}
+
+VkCommandBuffer CommandBuffer::begin() {
+  check(vkResetCommandBuffer(cmd_, 0), "vkResetCommandBuffer");
   VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  check(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
-  record(cmd);
-  check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
+  check(vkBeginCommandBuffer(cmd_, &bi), "vkBeginCommandBuffer");
+  return cmd_;
+}
 
-  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence fence_raw;
-  check(vkCreateFence(dev, &fci, nullptr, &fence_raw), "vkCreateFence");
-  Unique<VkFence> fence(fence_raw, [dev](VkFence f) { vkDestroyFence(dev, f, nullptr); });
+void CommandBuffer::end() { check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer"); }
+
+void CommandBuffer::submit_and_wait(const Context& ctx) {
+  VkFence f = fence_.get();
+  check(vkResetFences(ctx.device(), 1, &f), "vkResetFences");
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.commandBufferCount = 1;
-  si.pCommandBuffers = &cmd;
-  check(vkQueueSubmit(ctx.queue(), 1, &si, fence), "vkQueueSubmit");
-  check(vkWaitForFences(dev, 1, &fence_raw, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  si.pCommandBuffers = &cmd_;
+  check(vkQueueSubmit(ctx.queue(), 1, &si, f), "vkQueueSubmit");
+  check(vkWaitForFences(ctx.device(), 1, &f, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+}
+
+void submit_now(const Context& ctx, const std::function<void(VkCommandBuffer)>& record) {
+  CommandBuffer cmd(ctx);
+  record(cmd.begin());
+  cmd.end();
+  cmd.submit_and_wait(ctx);
 }
 
 void buffer_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access,

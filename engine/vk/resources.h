@@ -27,6 +27,24 @@ class Buffer {
   void* mapped_ = nullptr;
 };
 
+// One resettable primary command buffer with its own pool and fence: the renderer's per-batch
+// buffer, the swapchain's per-frame buffer and submit_now() all take this shape.
+class CommandBuffer {
+ public:
+  CommandBuffer() = default;
+  explicit CommandBuffer(const Context& ctx);
+  VkCommandBuffer get() const { return cmd_; }
+  VkFence fence() const { return fence_.get(); }
+  VkCommandBuffer begin();                        // reset, then begin a one-time submit
+  void end();
+  void submit_and_wait(const Context& ctx);       // no semaphores; resets the fence first
+
+ private:
+  Unique<VkCommandPool> pool_;
+  VkCommandBuffer cmd_ = VK_NULL_HANDLE;          // freed with the pool
+  Unique<VkFence> fence_;
+};
+
 // Records into a fresh command buffer, submits, waits.
 void submit_now(const Context& ctx, const std::function<void(VkCommandBuffer)>& record);
 
