@@ -48,37 +48,7 @@ DisplayPass::DisplayPass(const vk::Context& ctx, const DisplaySources& src)
   overlay_ = vk::Buffer(ctx, kOverlayMaxWidth * kOverlayMaxHeight, sb, true);
   std::memset(overlay_.mapped(), 0, kOverlayMaxWidth * kOverlayMaxHeight);
 
-  VkDevice dev = ctx.device();
-  VkImageCreateInfo ci{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-  ci.imageType = VK_IMAGE_TYPE_2D;
-  ci.format = kFormat;
-  ci.extent = {width_, height_, 1};
-  ci.mipLevels = 1;
-  ci.arrayLayers = 1;
-  ci.samples = VK_SAMPLE_COUNT_1_BIT;
-  ci.tiling = VK_IMAGE_TILING_OPTIMAL;
-  ci.usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-  ci.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  VkImage img;
-  vk::check(vkCreateImage(dev, &ci, nullptr, &img), "vkCreateImage");
-  image_ = vk::Unique<VkImage>(img, [dev](VkImage x) { vkDestroyImage(dev, x, nullptr); });
-  VkMemoryRequirements req;
-  vkGetImageMemoryRequirements(dev, img, &req);
-  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-  ai.allocationSize = req.size;
-  ai.memoryTypeIndex = ctx.find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-  VkDeviceMemory m;
-  vk::check(vkAllocateMemory(dev, &ai, nullptr, &m), "vkAllocateMemory");
-  memory_ = vk::Unique<VkDeviceMemory>(m, [dev](VkDeviceMemory x) { vkFreeMemory(dev, x, nullptr); });
-  vk::check(vkBindImageMemory(dev, img, m, 0), "vkBindImageMemory");
-  VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-  vi.image = img;
-  vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
-  vi.format = kFormat;
-  vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-  VkImageView v;
-  vk::check(vkCreateImageView(dev, &vi, nullptr, &v), "vkCreateImageView");
-  view_ = vk::Unique<VkImageView>(v, [dev](VkImageView x) { vkDestroyImageView(dev, x, nullptr); });
+  image_ = vk::Image(ctx, width_, height_, kFormat, VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
 
   const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   pipeline_ = vk::ComputePipeline(ctx, "display",
@@ -95,7 +65,7 @@ DisplayPass::DisplayPass(const vk::Context& ctx, const DisplaySources& src)
   set_.buffer(RFPT_DISPLAY_BINDING_AOV, *src.rf_aov);
   set_.buffer(RFPT_DISPLAY_BINDING_FILTERED, src.filtered ? *src.filtered : dummy_);
   set_.buffer(RFPT_DISPLAY_BINDING_HUD, overlay_);
-  set_.storage_image(RFPT_DISPLAY_BINDING_OUT, view_);
+  set_.storage_image(RFPT_DISPLAY_BINDING_OUT, image_.view());
 }
 
 void DisplayPass::set_overlay(const std::vector<uint8_t>& coverage, uint32_t w, uint32_t h, uint32_t x, uint32_t y) {
@@ -118,7 +88,7 @@ void DisplayPass::record(VkCommandBuffer cmd, const DisplaySettings& s, bool ove
   b.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
   b.newLayout = VK_IMAGE_LAYOUT_GENERAL;
   b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = image_;
+  b.image = image_.get();
   b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
   // The renderer's writes to the accumulation were made visible by its own submission's fence
   // wait only to the host, so the device-side dependency is stated here as well.
@@ -163,7 +133,7 @@ std::vector<uint8_t> DisplayPass::capture(const DisplaySettings& s) const {
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {width_, height_, 1};
-    vkCmdCopyImageToBuffer(cmd, image_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.get(), 1, &region);
+    vkCmdCopyImageToBuffer(cmd, image_.get(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.get(), 1, &region);
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
   });
   std::vector<uint8_t> rgb(size_t(width_) * height_ * 3);

@@ -47,7 +47,7 @@ class DisplayPass {
   DisplayPass(const vk::Context& ctx, const DisplaySources& sources);
   uint32_t width() const { return width_; }
   uint32_t height() const { return height_; }
-  VkImage image() const { return image_; }
+  VkImage image() const { return image_.get(); }
 
   // Coverage bytes (row-major, w*h, at most kOverlayMax*) drawn at (x, y), clipped to the image.
   // The buffer is host-visible: call only while no recorded display pass is pending.
@@ -67,9 +67,7 @@ class DisplayPass {
   DisplaySources sources_;
   vk::Buffer dummy_, overlay_;
   uint32_t overlay_w_ = 0, overlay_h_ = 0, overlay_x_ = 0, overlay_y_ = 0;
-  vk::Unique<VkImage> image_;
-  vk::Unique<VkDeviceMemory> memory_;
-  vk::Unique<VkImageView> view_;
+  vk::Image image_;
   vk::ComputePipeline pipeline_;
   vk::DescriptorSet set_;
 };

@@ -114,9 +114,8 @@ void download_buffer(const Context& ctx, const Buffer& src, void* dst, VkDeviceS
   std::memcpy(dst, staging.mapped(), bytes);
 }
 
-Texture::Texture(const Context& ctx, uint32_t width, uint32_t height, const uint8_t* rgba8, bool srgb) {
+Image::Image(const Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage) {
   VkDevice dev = ctx.device();
-  VkFormat format = srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM;
   VkImageCreateInfo ci{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
   ci.imageType = VK_IMAGE_TYPE_2D;
   ci.format = format;
@@ -125,7 +124,7 @@ Texture::Texture(const Context& ctx, uint32_t width, uint32_t height, const uint
   ci.arrayLayers = 1;
   ci.samples = VK_SAMPLE_COUNT_1_BIT;
   ci.tiling = VK_IMAGE_TILING_OPTIMAL;
-  ci.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+  ci.usage = usage;
   ci.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
   VkImage img;
   check(vkCreateImage(dev, &ci, nullptr, &img), "vkCreateImage");
@@ -139,7 +138,20 @@ Texture::Texture(const Context& ctx, uint32_t width, uint32_t height, const uint
   check(vkAllocateMemory(dev, &ai, nullptr, &m), "vkAllocateMemory");
   memory_ = Unique<VkDeviceMemory>(m, [dev](VkDeviceMemory x) { vkFreeMemory(dev, x, nullptr); });
   check(vkBindImageMemory(dev, img, m, 0), "vkBindImageMemory");
+  VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  vi.image = img;
+  vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  vi.format = format;
+  vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  VkImageView v;
+  check(vkCreateImageView(dev, &vi, nullptr, &v), "vkCreateImageView");
+  view_ = Unique<VkImageView>(v, [dev](VkImageView x) { vkDestroyImageView(dev, x, nullptr); });
+}
 
+Texture::Texture(const Context& ctx, uint32_t width, uint32_t height, const uint8_t* rgba8, bool srgb)
+    : image_(ctx, width, height, srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM,
+             VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT) {
+  VkImage img = image_.get();
   VkDeviceSize bytes = VkDeviceSize(width) * height * 4;
   Buffer staging(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
   std::memcpy(staging.mapped(), rgba8, bytes);
@@ -163,15 +175,6 @@ Texture::Texture(const Context& ctx, uint32_t width, uint32_t height, const uint
     b.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0, nullptr, 0, nullptr, 1, &b);
   });
-
-  VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-  vi.image = img;
-  vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
-  vi.format = format;
-  vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-  VkImageView v;
-  check(vkCreateImageView(dev, &vi, nullptr, &v), "vkCreateImageView");
-  view_ = Unique<VkImageView>(v, [dev](VkImageView x) { vkDestroyImageView(dev, x, nullptr); });
 }
 
 Unique<VkSampler> make_sampler(const Context& ctx, bool repeat_u, bool repeat_v, bool nearest) {

@@ -59,17 +59,29 @@ Buffer upload_vector(const Context& ctx, const std::vector<T>& v, VkBufferUsageF
 
 void download_buffer(const Context& ctx, const Buffer& src, void* dst, VkDeviceSize bytes);
 
-class Texture {
+// A device-local 2D image (one mip, one layer, optimal tiling) with its memory and a view.
+class Image {
  public:
-  Texture() = default;
-  // RGBA8 texels; srgb selects an sRGB view so sampling returns linear values.
-  Texture(const Context& ctx, uint32_t width, uint32_t height, const uint8_t* rgba8, bool srgb);
+  Image() = default;
+  Image(const Context& ctx, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage);
+  VkImage get() const { return image_; }
   VkImageView view() const { return view_; }
 
  private:
   Unique<VkImage> image_;
   Unique<VkDeviceMemory> memory_;
   Unique<VkImageView> view_;
+};
+
+class Texture {
+ public:
+  Texture() = default;
+  // RGBA8 texels; srgb selects an sRGB view so sampling returns linear values.
+  Texture(const Context& ctx, uint32_t width, uint32_t height, const uint8_t* rgba8, bool srgb);
+  VkImageView view() const { return image_.view(); }
+
+ private:
+  Image image_;
 };
 
 Unique<VkSampler> make_sampler(const Context& ctx, bool repeat_u, bool repeat_v, bool nearest = false);
