@@ -127,6 +127,10 @@ void main() {
         float reach2 = reach * reach + 1e-3;
         vec3 x = g.position.xyz, ng = g.normal.xyz;
         float inv2s2 = 1.0 / (2.0 * sigma * sigma);
+        float gauss2 = -inv2s2 * 1.4426950408889634;  // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
+        // Lambertian receivers need only the cosine: f cos = albedo / pi * (n_s . w_j).
+        bool lambert = bsdf_is_lambertian(s.bsdf) && s.wo_l.z > 0.0;
+        vec3 albedo_pi = s.bsdf.base_color * INV_PI;
         vec3 sum = vec3(0.0);
         float wsum = 0.0;
         float cnt = 0.0;
@@ -150,7 +154,7 @@ void main() {
           uvec4 pn = records[qi].position_normal;
           uvec4 td = records[qi].throughput_direction;
           vec3 d = uintBitsToFloat(pn.xyz) - x;
-          float w = exp(-dot(d, d) * inv2s2);
+          float w = exp2(dot(d, d) * gauss2);
           vec3 wj = oct_unpack(td.w);
           ok = ok && pn.w != RFPT_GATHER_NONE;
           // Directions below this pixel's geometric hemisphere cannot light it; the plane and
@@ -161,7 +165,8 @@ void main() {
           wsum += ok ? w : 0.0;
           if (!mis) {
             // A select, not a product with 0: a rejected record's L/p may be huge.
-            vec3 c = w * bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj)) * uintBitsToFloat(td.xyz);
+            vec3 f = lambert ? albedo_pi * max(dot(s.n, wj), 0.0) : bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj));
+            vec3 c = w * f * uintBitsToFloat(td.xyz);
             sum += ok ? c : vec3(0.0);
           } else if (ok && taps < MIS_MAX_TAPS) {
             tap_index[taps] = qi;
