@@ -2,6 +2,9 @@
 // 10^6 samples, and NaN/Inf samples dropped and counted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <set>
+
 #include <cmath>
 
 #include "shader_runner.h"
@@ -50,6 +53,37 @@ TEST_F(Numerics, RunningMeanStaysAccuratePastAMillionSamples) {
   }
   std::printf("[ accumulate ] worst relative error of the mean after %u samples: %.3g\n", kValues, worst);
   EXPECT_LT(worst, 1e-5);
+}
+
+// The path tracer's per-pixel sample points (shaders/common/sobol.glsl, run on the device): every
+// power-of-two prefix of every pixel's sequence must be a (0,k,2)-net, one point in each cell of
+// every 2^a x 2^(k-a) grid, which Owen scrambling preserves; and the scrambles must differ
+// between pixels (else all pixels would share one pattern).
+TEST_F(Numerics, SobolPointsAreStratifiedPerPixel) {
+  const uint32_t kPoints = 256, kSequences = 16;
+  gpu::AccumTestConstants pc{kPoints, 7u, kPoints * kSequences, 0};
+  auto pts = run_test_shader<gpu::AccumTestConstants, glm::vec4, glm::vec4>(ctx(), "test_sobol", pc, kPoints * kSequences,
+                                                                            std::vector<glm::vec4>{}, 1);
+  size_t bad_nets = 0, nets = 0;
+  for (uint32_t s = 0; s < kSequences; ++s)
+    for (uint32_t k = 0; (1u << k) <= kPoints; ++k)
+      for (uint32_t a = 0; a <= k; ++a) {
+        uint32_t nx = 1u << a, ny = 1u << (k - a);
+        std::vector<int> cells(size_t(nx) * ny, 0);
+        for (uint32_t i = 0; i < (1u << k); ++i) {
+          glm::vec4 p = pts[s * kPoints + i];
+          ASSERT_TRUE(p.x >= 0.0f && p.x < 1.0f && p.y >= 0.0f && p.y < 1.0f) << p.x << " " << p.y;
+          ++cells[size_t(std::min(uint32_t(p.y * ny), ny - 1)) * nx + std::min(uint32_t(p.x * nx), nx - 1)];
+        }
+        ++nets;
+        bad_nets += std::any_of(cells.begin(), cells.end(), [](int c) { return c != 1; });
+      }
+  std::set<float> first;
+  for (uint32_t s = 0; s < kSequences; ++s) first.insert(pts[s * kPoints].x);
+  std::printf("[ sobol ] %zu of %zu prefix nets stratified; %zu distinct first points over %u pixels\n", nets - bad_nets, nets,
+              first.size(), kSequences);
+  EXPECT_EQ(bad_nets, 0u);
+  EXPECT_EQ(first.size(), size_t(kSequences));
 }
 
 double relative_difference_z2(const FrameImage& a, const FrameImage& b) {
