@@ -11,7 +11,8 @@
 namespace rfpt::test {
 namespace {
 
-std::string write_nan_scene() {
+// One file per method: ctest runs the instances as parallel processes.
+std::string write_nan_scene(const std::string& tag) {
   GltfWriter g;
   // Floor: a big quad plus a collinear (degenerate) and a zero-area (repeated index) triangle.
   std::vector<glm::vec3> pos = {{-5, 0, -5}, {5, 0, -5}, {5, 0, 5}, {-5, 0, 5}, {0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
@@ -45,13 +46,13 @@ std::string write_nan_scene() {
   g.root(n_floor);
   g.root(n_light);
   g.root(n_cam);
-  return g.write_embedded("nan_scene.gltf");
+  return g.write_embedded("nan_scene_" + tag);
 }
 
 class NanScene : public GpuTest, public ::testing::WithParamInterface<Method> {};
 
 TEST_P(NanScene, NoNanOrInfReachesTheImage) {
-  std::string path = write_nan_scene();
+  std::string path = write_nan_scene(std::to_string(int(GetParam())));
   RenderSettings s;
   s.width = s.height = 32;
   s.method = GetParam();
