@@ -138,8 +138,11 @@ int main(int argc, char** argv) {
         for (size_t i = 0; i < runs.size(); ++i) runs[i].gpu_seconds = ms / frames * spps[i];
         return 1e3 * ms / frames;
       };
+      double filter_ms = 0, trace_ms = 0;
+      for (size_t i = 0; i < rfs.size(); ++i) filter_ms += rfs[i].filter_ms * spps[i], trace_ms += rfs[i].trace_ms * spps[i];
       double pt_frame_ms = per_frame(pts), rf_frame_ms = per_frame(rfs);
-      std::printf("GPU ms per frame: PT %.1f, RF %.1f (trace + filter)\n", pt_frame_ms, rf_frame_ms);
+      std::printf("GPU ms per frame: PT %.1f, RF %.1f (trace + filter); filter pass %.1f %% of the trace pass over all RF frames\n",
+                  pt_frame_ms, rf_frame_ms, 100.0 * filter_ms / trace_ms);
       std::printf("%6s | %9s %9s %10s | %9s %9s %10s | %8s %9s %10s\n", "spp", "PT gpu s", "PT wall s", "PT relMSE", "RF gpu s",
                   "RF wall s", "RF relMSE", "PT/RF", "filter %", "PT time x");
       for (size_t i = 0; i < spps.size(); ++i) {

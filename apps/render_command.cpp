@@ -39,7 +39,7 @@ const char* render_usage() {
          "  --rf-mode copy|mis   rf: reuse neighbours' samples as they are (copy, default) or combine\n"
          "                       them by the balance heuristic over the gathered pdfs (mis)\n"
          "  --rf-roughness R     rf: non-Lambertian surfaces smoother than R pass through unfiltered (default 0.1)\n"
-         "  --rf-taps N          rf: at most N taps per pixel and frame, the nearest pixels (1..197, default 49)\n"
+         "  --rf-taps N          rf: at most N taps per pixel and frame, the nearest pixels (1..49, default 49)\n"
          "  --atrous-iterations N, --atrous-phi-color S, --atrous-phi-normal E, --atrous-phi-depth D\n"
          "                       atrous: iterations (default 5), luminance stop in std devs (4), normal\n"
          "                       exponent (128), relative depth stop per pixel of spacing (0.05)\n"

@@ -531,7 +531,7 @@ const std::vector<ErrorCase>& error_cases() {
       {"RfFractionalWindow", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-max-window", "2.5", "--validate"}, "--rf-max-window"},
       {"RfUnknownMode", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-mode", "blur", "--validate"}, "--rf-mode"},
       {"RfZeroTaps", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-taps", "0", "--validate"}, "--rf-taps"},
-      {"RfTooManyTaps", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-taps", "198", "--validate"}, "--rf-taps"},
+      {"RfTooManyTaps", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-taps", "50", "--validate"}, "--rf-taps"},
       {"UnknownSampler", {"builtin:cornell", "--out", "OUT", "--sampler", "halton", "--validate"}, "--sampler"},
       {"RfOptionWithoutRf", {"builtin:cornell", "--out", "OUT", "--rf-threshold", "0.1", "--validate"}, "--method rf"},
       {"RfAovWithoutRf", {"builtin:cornell", "--out", "OUT", "--aov", "radius", "--validate"}, "--method rf"},

@@ -4,7 +4,10 @@ distance from the centre (ties by angle), so that the first n taps are the n nea
 kernel of radius R reads exactly the pixels with |offset| <= R. Run from the repository root."""
 import math
 
-MAX_RADIUS = 8  # --rf-max-window's default; larger windows use the widest disk there is
+# 4 px: 49 taps. A larger table costs every invocation its initialisation on lavapipe (a 197-entry
+# table for 8 px cost ~9 ms per 512^2 frame, 40 % of the filter's per-pixel base), and tap budgets
+# above 49 did not pay for themselves. (Packing each offset into one int was slower still.)
+MAX_RADIUS = 4
 offsets = [(x, y) for y in range(-MAX_RADIUS, MAX_RADIUS + 1) for x in range(-MAX_RADIUS, MAX_RADIUS + 1)
            if x * x + y * y <= MAX_RADIUS * MAX_RADIUS]
 offsets.sort(key=lambda o: (o[0] * o[0] + o[1] * o[1], math.atan2(o[1], o[0])))
