@@ -7,7 +7,6 @@
 #extension GL_GOOGLE_include_directive : require
 
 #include "shared.h"
-#include "common/random.glsl"
 #include "common/bsdf.glsl"
 #include "common/accumulate.glsl"
 #include "common/tap_disk.glsl"

@@ -168,7 +168,7 @@ struct FilterConstants {
   float threshold;       // relative standard error wanted of the accumulated pixel
   float max_window;      // window half-size cap in pixels
   float alpha;           // SPPM shrink exponent
-  uint seed;
+  uint pad0;
   uint max_taps;         // tap budget per pixel and frame: the nearest pixels within the kernel
   uint flags;            // RFPT_RF_FLAG_*
   uint pad1;

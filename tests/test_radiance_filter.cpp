@@ -198,7 +198,7 @@ struct FlatPlane {
     });
   }
   double mean_of(size_t i) const {
-    auto* a = static_cast<const gpu::AccumPixel*>(const_cast<vk::Buffer&>(accum).mapped());
+    auto* a = static_cast<const gpu::AccumPixel*>(accum.mapped());
     return (double(a[i].sum.x) - a[i].comp.x) / a[i].sum.w;
   }
 };
@@ -210,7 +210,6 @@ gpu::FilterConstants wide_kernel(uint32_t frame, uint32_t mode) {
   pc.threshold = 0.002f;  // demands many samples: the kernel stays wide
   pc.max_window = 6.0f;
   pc.alpha = 2.0f / 3.0f;
-  pc.seed = 3;
   pc.max_taps = 49;
   return pc;
 }

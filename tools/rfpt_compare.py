@@ -145,17 +145,26 @@ def make_parser():
 # ---------------------------------------------------------------------------------------------
 # Files
 
-def write_atomically(path, data, mode="wb"):
+def replace_atomically(path, write_tmp, suffix=""):
+    """Calls write_tmp(tmp_path) on a temporary file beside path, then renames it over path: a
+    failed or interrupted write never leaves a half-written output."""
     d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".tmp.", dir=d)
+    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".tmp.", suffix=suffix, dir=d)
+    os.close(fd)
     try:
-        with os.fdopen(fd, mode) as f:
-            f.write(data)
+        write_tmp(tmp)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def write_atomically(path, data, mode="wb"):
+    def write(tmp):
+        with open(tmp, mode) as f:
+            f.write(data)
+    replace_atomically(path, write)
 
 
 def png_bytes(rgb8):
@@ -217,17 +226,10 @@ def rgb_of(mods, channels, prefix, path, names=("R", "G", "B")):
 def write_exr_rgb(mods, path, rgb):
     exr = mods["OpenEXR"]
     ch = {c: mods["numpy"].ascontiguousarray(rgb[..., i].astype("float32")) for i, c in enumerate("RGB")}
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".tmp.", suffix=".exr", dir=d)
-    os.close(fd)
-    try:
+    def write(tmp):
         with exr.File({"compression": exr.ZIP_COMPRESSION, "type": exr.scanlineimage}, ch) as f:
             f.write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    replace_atomically(path, write, suffix=".exr")
 
 
 # ---------------------------------------------------------------------------------------------

@@ -98,7 +98,6 @@ void Renderer::render(uint32_t frames) {
   pc.threshold = settings_.rf.threshold;
   pc.max_window = settings_.rf.max_window;
   pc.alpha = settings_.rf.alpha;
-  pc.seed = settings_.seed;
   pc.max_taps = settings_.rf.max_taps;
   pc.flags = (settings_.rf.surface_tests ? 0u : RFPT_RF_FLAG_NO_SURFACE_TESTS) | (settings_.rf.bias_test ? 0u : RFPT_RF_FLAG_NO_BIAS_TEST);
   auto barrier = [&]() {

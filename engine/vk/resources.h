@@ -88,5 +88,8 @@ Unique<VkSampler> make_sampler(const Context& ctx, bool repeat_u, bool repeat_v,
 
 void buffer_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access,
                     VkPipelineStageFlags dst, VkAccessFlags dst_access);
+// Layout transition of a whole single-mip, single-layer colour image.
+void image_barrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to, VkPipelineStageFlags src,
+                   VkAccessFlags src_access, VkPipelineStageFlags dst, VkAccessFlags dst_access);
 
 }  // namespace rfpt::vk
