@@ -45,6 +45,8 @@ add_executable(rfpt_bench apps/bench.cpp)
 target_link_libraries(rfpt_bench PRIVATE rfpt_engine)
 add_executable(rfpt_bench_rf apps/bench_rf.cpp)
 target_link_libraries(rfpt_bench_rf PRIVATE rfpt_engine)
+add_executable(rfpt_bench_passes apps/bench_passes.cpp)
+target_link_libraries(rfpt_bench_passes PRIVATE rfpt_engine)
 
 option(RFPT_BUILD_TESTS "Build tests" ON)
 if(RFPT_BUILD_TESTS)

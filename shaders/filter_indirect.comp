@@ -5,11 +5,11 @@
 // the variance the user's threshold allows and shrinks as frames accumulate (SPPM-style bound);
 // below one pixel footprint it gathers only the pixel's own sample, i.e. plain path tracing.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_samplerless_texture_functions : require
 
 #include "shared.h"
 #include "common/bsdf.glsl"
 #include "common/accumulate.glsl"
-#include "common/tap_disk.glsl"
 
 layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FilterConstants pc; };
@@ -20,7 +20,9 @@ layout(std430, binding = RFPT_FILTER_BINDING_STATS) readonly buffer StatsBuffer 
 layout(std430, binding = RFPT_FILTER_BINDING_ACCUM) buffer AccumBuffer { AccumPixel accum[]; };
 layout(std430, binding = RFPT_FILTER_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 layout(std430, binding = RFPT_FILTER_BINDING_AOV) writeonly buffer AovBuffer { FilterAov aov[]; };
-layout(std430, binding = RFPT_FILTER_BINDING_GATHER) readonly buffer GatherBuffer { GatherRecord records[]; };
+// A uniform texel buffer, not a storage buffer: on lavapipe a texel fetch costs half what a
+// storage-buffer load of the same 16 bytes does (those are gathered word by word, bounds-checked).
+layout(binding = RFPT_FILTER_BINDING_GATHER) uniform utextureBuffer records;  // GatherRecord = 2 texels
 
 const int MIS_MAX_TAPS = 64;  // MIS costs taps^2 pdf evaluations
 const float PLANE_EPS = 0.1;  // thin walls: |n . (x_j - x)| must stay below this fraction of the radius
@@ -116,14 +118,13 @@ void main() {
       float radius = 2.0 * sigma;  // support of the kernel
       radius_world = radius;
       radius_px = radius / footprint;
-      // Taps: the nearest pixels first, within the kernel's support, the window cap and the tap
-      // budget. A budget smaller than the support only truncates the Gaussian (flatter weights):
-      // every tap is a distinct pixel, so none is wasted on a sparse lattice's larger bias.
-      int max_taps = int(clamp(pc.max_taps, 1u, uint(TAP_DISK_SIZE)));
-      float reach = min(min(radius_px, pc.max_window), length(vec2(TAP_DISK[max_taps - 1])));
-      if (radius >= footprint && reach >= 1.0) {
-        radius_px = reach;
-        float reach2 = reach * reach + 1e-3;
+      // Taps: every pixel within the kernel's support, the window cap and the tap budget (whole
+      // rings of pixels, so the disk stays isotropic). A budget smaller than the support only
+      // truncates the Gaussian (flatter weights): every tap is a distinct pixel, so none is wasted
+      // on a sparse lattice's larger bias.
+      float reach2 = min(min(radius_px * radius_px, pc.max_window * pc.max_window), float(pc.tap_radius2)) + 1e-3;
+      if (radius >= footprint && reach2 >= 1.0) {
+        radius_px = sqrt(reach2 - 1e-3);
         vec3 x = g.position.xyz, ng = g.normal.xyz;
         float inv2s2 = 1.0 / (2.0 * sigma * sigma);
         float gauss2 = -inv2s2 * 1.4426950408889634;  // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
@@ -138,39 +139,57 @@ void main() {
         float tap_weight[MIS_MAX_TAPS];
         int taps = 0;
         bool mis = pc.mode == RFPT_RF_MODE_MIS;
-        // No early exits in the loop: on a SIMD device every lane runs every tap anyway, so the
-        // tests fold into one mask and each tap is straight-line code. Tap 0 is the pixel itself.
-        int reach_taps = TAP_DISK_COUNT_WITHIN[min(int(reach2), TAP_DISK_MAX_RADIUS * TAP_DISK_MAX_RADIUS)];
-        int taps_here = min(max_taps, reach_taps);
         bool surface_tests = (pc.flags & RFPT_RF_FLAG_NO_SURFACE_TESTS) == 0u;
-        ivec2 last = ivec2(pc.width - 1u, pc.height - 1u);
-        for (int i = 0; i < taps_here; ++i) {
-          ivec2 q = pix + TAP_DISK[i];
-          bool ok = q.x >= 0 && q.y >= 0 && q.x <= last.x && q.y <= last.y;
-          q = clamp(q, ivec2(0), last);
-          uint qi = uint(q.y) * pc.width + uint(q.x);
-          // Two 16-byte loads per tap: on a CPU device every load is a gather.
-          uvec4 pn = records[qi].position_normal;
-          uvec4 td = records[qi].throughput_direction;
-          vec3 d = uintBitsToFloat(pn.xyz) - x;
-          float w = exp2(dot(d, d) * gauss2);
-          vec3 wj = oct_unpack(td.w);
-          ok = ok && pn.w != RFPT_GATHER_NONE;
-          // Directions below this pixel's geometric hemisphere cannot light it; the plane and
-          // normal tests keep the kernel on this pixel's surface.
-          bool same_surface = !surface_tests || (abs(dot(ng, d)) <= PLANE_EPS * radius && dot(ng, normal_unpack10(pn.w)) >= NORMAL_COS * 511.0);
-          ok = ok && (i == 0 || (w >= 1e-3 && dot(wj, ng) > 0.0 && same_surface));
-          cnt += ok ? 1.0 : 0.0;
-          wsum += ok ? w : 0.0;
-          if (!mis) {
-            // A select, not a product with 0: a rejected record's L/p may be huge.
-            vec3 f = lambert ? albedo_pi * max(dot(s.n, wj), 0.0) : bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj));
-            vec3 c = w * f * uintBitsToFloat(td.xyz);
-            sum += ok ? c : vec3(0.0);
-          } else if (ok && taps < MIS_MAX_TAPS) {
-            tap_index[taps] = qi;
-            tap_weight[taps] = w;
-            ++taps;
+        // The loops run to a bound every pixel shares, from push constants alone (the SPPM bound
+        // caps every reach at max_window * t^((alpha-1)/2)), and each pixel masks the taps beyond
+        // its own reach: a SIMD device runs every lane to the longest loop anyway, and uniform
+        // loop counters keep the tap offsets scalar. No early exits either: the tests fold into
+        // one mask and each tap is straight-line code.
+        float bound = pc.max_window * min(1.0, pow(t, 0.5 * (pc.alpha - 1.0)));
+        int r2_all = int(min(bound * bound, float(pc.tap_radius2)) + 1e-3);
+        int r_all = int(sqrt(float(r2_all)) + 1e-3);
+        // The records carry an apron of RFPT_GATHER_APRON empty records around the image: a tap
+        // needs no bounds test, the empty record fails the normal test.
+        int stride = int(pc.width) + 2 * RFPT_GATHER_APRON;
+        int base = int(gather_index(uint(pix.x), uint(pix.y), pc.width));
+        for (int dy = -r_all; dy <= r_all; ++dy) {
+          int half_row = int(sqrt(float(r2_all - dy * dy)) + 1e-3);
+          for (int dx = -half_row; dx <= half_row; ++dx) {
+            int ri = base + dy * stride + dx;
+            // Two 16-byte texel fetches per tap.
+            uvec4 pn = texelFetch(records, 2 * ri);
+            uvec4 td = texelFetch(records, 2 * ri + 1);
+            vec3 d = uintBitsToFloat(pn.xyz) - x;
+            float w = exp2(dot(d, d) * gauss2);
+            // The octahedral direction unnormalised (its length lies in [1/sqrt(3), 1]): the
+            // hemisphere test needs only its sign, the cosine one inverse square root.
+            vec3 wj_raw = oct_unpack_unnormalized(td.w);
+            // The tests as plain bools combined without short circuits: on a SIMD device each
+            // && would otherwise become a branch on the lanes' mask.
+            bool self = dx == 0 && dy == 0;
+            bool in_reach = float(dx * dx + dy * dy) <= reach2;
+            bool real = pn.w != RFPT_GATHER_NONE;
+            bool above = dot(wj_raw, ng) > 0.0;
+            bool weighty = w >= 1e-3;
+            // Directions below this pixel's geometric hemisphere cannot light it; the plane and
+            // normal tests keep the kernel on this pixel's surface.
+            bool on_plane = abs(dot(ng, d)) <= PLANE_EPS * radius;
+            bool aligned = dot(ng, normal_unpack10(pn.w)) >= NORMAL_COS * 511.0;
+            bool same_surface = any(bvec2(!surface_tests, all(bvec2(on_plane, aligned))));
+            bool ok = all(bvec3(in_reach, real, any(bvec2(self, all(bvec3(weighty, above, same_surface))))));
+            cnt += ok ? 1.0 : 0.0;
+            wsum += ok ? w : 0.0;
+            if (!mis) {
+              vec3 wj = wj_raw * inversesqrt(dot(wj_raw, wj_raw));
+              // A select, not a product with 0: a rejected record's L/p may be huge.
+              vec3 f = lambert ? albedo_pi * max(dot(s.n, wj), 0.0) : bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj));
+              vec3 c = w * f * uintBitsToFloat(td.xyz);
+              sum += ok ? c : vec3(0.0);
+            } else if (ok && taps < MIS_MAX_TAPS) {
+              tap_index[taps] = index + uint(dy * int(pc.width) + dx);
+              tap_weight[taps] = w;
+              ++taps;
+            }
           }
         }
         if (mis) {

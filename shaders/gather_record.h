@@ -29,9 +29,20 @@ using vec3 = glm::vec3;
 #define RFPT_INLINE
 #endif
 
-// A record no neighbour may gather (background, pass-through, invalid sample): the normal word
-// of a real record (normal_pack10) never sets bit 31.
-#define RFPT_GATHER_NONE 0x80008000u
+// A record no neighbour may gather (background, pass-through, invalid sample, the apron): the
+// normal word of a real record (normal_pack10 of a unit vector) is never 0, and 0 unpacks to the
+// zero vector, which fails the normal test. All-zero words, so a buffer fill clears the apron.
+#define RFPT_GATHER_NONE 0u
+
+// The records of a W x H image lie in a (W + 2A) x (H + 2A) grid whose border of A empty records
+// lets the filter's taps (within A pixels) run without bounds tests.
+#define RFPT_GATHER_APRON 4
+RFPT_INLINE uint gather_index(uint x, uint y, uint width) {
+  return (y + uint(RFPT_GATHER_APRON)) * (width + 2u * uint(RFPT_GATHER_APRON)) + x + uint(RFPT_GATHER_APRON);
+}
+RFPT_INLINE uint gather_record_count(uint width, uint height) {
+  return (width + 2u * uint(RFPT_GATHER_APRON)) * (height + 2u * uint(RFPT_GATHER_APRON));
+}
 
 struct GatherRecord {
   uvec4 position_normal;      // xyz: float bits of the world position; w: geometric normal (normal_pack10)
@@ -48,14 +59,17 @@ RFPT_INLINE uint oct_pack(vec3 n) {
   }
   return packSnorm2x16(p);
 }
-RFPT_INLINE vec3 oct_unpack(uint bits) {
-  vec2 p = unpackSnorm2x16(bits);
+// The decoded direction before normalisation: its length lies in [1/sqrt(3), 1]. The snorm
+// decode is written out as a product: unpackSnorm2x16 divides, which a CPU device pays per lane.
+RFPT_INLINE vec3 oct_unpack_unnormalized(uint bits) {
+  vec2 p = clamp(vec2(float(int(bits << 16) >> 16), float(int(bits) >> 16)) * (1.0f / 32767.0f), -1.0f, 1.0f);
   vec3 n = vec3(p.x, p.y, 1.0f - abs(p.x) - abs(p.y));
   float t = n.z < 0.0f ? -n.z : 0.0f;
   n.x += n.x >= 0.0f ? -t : t;
   n.y += n.y >= 0.0f ? -t : t;
-  return normalize(n);
+  return n;
 }
+RFPT_INLINE vec3 oct_unpack(uint bits) { return normalize(oct_unpack_unnormalized(bits)); }
 
 // The geometric normal only feeds the normal test (cos > 0.9), so three 10-bit snorms suffice
 // and the test needs no decode beyond a sign extension: dot(n, normal_unpack10(b)) ~ 511 cos.

@@ -82,8 +82,9 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
     pn = uvec4(floatBitsToUint(g.position.xyz), normal_pack10(g.normal.xyz));
     td = uvec4(floatBitsToUint(traced ? r.incident / r.pdf0 : vec3(0.0)), oct_pack(traced ? r.wi0 : g.normal.xyz));
   }
-  records[index].position_normal = pn;
-  records[index].throughput_direction = td;
+  uint ri = gather_index(index % fc.width, index / fc.width, fc.width);
+  records[ri].position_normal = pn;
+  records[ri].throughput_direction = td;
   // Running moments of the unfiltered indirect estimate (f cos / p * L) and of the direct part,
   // updated here so the filter pass only reads them: its neighbourhood pooling then sees every
   // pixel's moments after this frame, whatever order the invocations run in. Only filtered hits

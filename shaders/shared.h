@@ -75,7 +75,7 @@ using uint = uint32_t;
 // FilterConstants::mode
 #define RFPT_RF_MODE_COPY 0u
 #define RFPT_RF_MODE_MIS 1u
-#define RFPT_RF_MAX_TAPS 49u          // the pixels within 4 px (shaders/common/tap_disk.glsl)
+#define RFPT_RF_MAX_TAPS 49u          // the pixels within RFPT_GATHER_APRON = 4 px
 #define RFPT_RF_FLAG_NO_SURFACE_TESTS 1u  // measurement only: drop the plane-distance and normal tests
 #define RFPT_RF_FLAG_NO_BIAS_TEST 2u      // measurement only: drop the per-pixel kernel bias test
 
@@ -168,8 +168,8 @@ struct FilterConstants {
   float threshold;       // relative standard error wanted of the accumulated pixel
   float max_window;      // window half-size cap in pixels
   float alpha;           // SPPM shrink exponent
+  uint tap_radius2;      // tap budget as the largest squared pixel distance of a tap (whole rings)
   uint pad0;
-  uint max_taps;         // tap budget per pixel and frame: the nearest pixels within the kernel
   uint flags;            // RFPT_RF_FLAG_*
   uint pad1;
   uint pad2;

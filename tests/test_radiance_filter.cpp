@@ -26,6 +26,25 @@ RenderSettings rf_settings(uint32_t size, uint32_t seed) {
   return s;
 }
 
+// The tap budget is spent in whole rings of equal pixel distance (an isotropic disk): a budget
+// between two ring sizes rounds down, and the full budget is the disk of radius RFPT_GATHER_APRON.
+TEST(TapRings, BudgetRoundsDownToWholeRings) {
+  EXPECT_EQ(tap_count_within(0), 1u);
+  EXPECT_EQ(tap_count_within(1), 5u);
+  EXPECT_EQ(tap_count_within(2), 9u);
+  EXPECT_EQ(tap_count_within(16), RFPT_RF_MAX_TAPS);
+  EXPECT_EQ(tap_radius2_for_budget(RFPT_RF_MAX_TAPS), 16u);
+  EXPECT_EQ(tap_radius2_for_budget(48), 15u);  // 45 taps: the ring at d^2 = 16 would make 49
+  EXPECT_EQ(tap_radius2_for_budget(21), 7u);   // d^2 <= 5 holds 21, no pixel lies at 6 or 7
+  EXPECT_EQ(tap_radius2_for_budget(20), 4u);   // 13 taps
+  EXPECT_EQ(tap_radius2_for_budget(1), 0u);    // the pixel alone
+  for (uint32_t budget = 1; budget <= RFPT_RF_MAX_TAPS; ++budget) {
+    uint32_t r2 = tap_radius2_for_budget(budget);
+    EXPECT_LE(tap_count_within(r2), budget);
+    if (r2 < 16) EXPECT_GT(tap_count_within(r2 + 1), budget);
+  }
+}
+
 TEST_F(RadianceFilter, VanishingKernelEqualsPathTracing) {
   RenderSettings pt;
   pt.width = pt.height = 48;
@@ -146,7 +165,9 @@ struct FlatPlane {
     accum = vk::Buffer(ctx, n * sizeof(gpu::AccumPixel), sb, true);
     counters = vk::Buffer(ctx, sizeof(gpu::Counters), sb, true);
     aov = vk::Buffer(ctx, n * sizeof(gpu::FilterAov), sb, true);
-    records = vk::Buffer(ctx, n * sizeof(gpu::GatherRecord), sb, true);
+    size_t nr = gpu::gather_record_count(W, H);
+    records = vk::Buffer(ctx, nr * sizeof(gpu::GatherRecord), sb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, true);
+    std::memset(records.mapped(), 0, nr * sizeof(gpu::GatherRecord));  // the apron: empty records
     std::memset(stats.mapped(), 0, n * sizeof(gpu::PixelStats));
     std::memset(accum.mapped(), 0, n * sizeof(gpu::AccumPixel));
     std::memset(counters.mapped(), 0, sizeof(gpu::Counters));
@@ -183,8 +204,9 @@ struct FlatPlane {
       float L = scale(i) * (uniform ? 1.0f : 2.0f * u01(rng));
       rs[i].radiance = glm::vec4(L, L, L, 1);
       glm::vec3 wj(rs[i].direction_pdf), pos(g[i].position), lp(L / pdf);
-      rec[i].position_normal = glm::uvec4(glm::floatBitsToUint(pos), gpu::normal_pack10(glm::vec3(g[i].normal)));
-      rec[i].throughput_direction = glm::uvec4(glm::floatBitsToUint(lp), gpu::oct_pack(wj));
+      gpu::GatherRecord& record = rec[gpu::gather_index(uint32_t(i % W), uint32_t(i / W), W)];
+      record.position_normal = glm::uvec4(glm::floatBitsToUint(pos), gpu::normal_pack10(glm::vec3(g[i].normal)));
+      record.throughput_direction = glm::uvec4(glm::floatBitsToUint(lp), gpu::oct_pack(wj));
       // The trace pass keeps these moments (f cos / p * L, its square, direct, frames).
       float y = albedo / 3.14159265f * z / pdf * L;
       st[i].moments += glm::vec4(y, y * y, 0.0f, 1.0f);
@@ -210,7 +232,7 @@ gpu::FilterConstants wide_kernel(uint32_t frame, uint32_t mode) {
   pc.threshold = 0.002f;  // demands many samples: the kernel stays wide
   pc.max_window = 6.0f;
   pc.alpha = 2.0f / 3.0f;
-  pc.max_taps = 49;
+  pc.tap_radius2 = 16;  // all 49 taps
   return pc;
 }
 

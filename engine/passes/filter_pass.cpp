@@ -12,7 +12,7 @@ FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
                                    {RFPT_FILTER_BINDING_ACCUM, SB},
                                    {RFPT_FILTER_BINDING_COUNTERS, SB},
                                    {RFPT_FILTER_BINDING_AOV, SB},
-                                   {RFPT_FILTER_BINDING_GATHER, SB}},
+                                   {RFPT_FILTER_BINDING_GATHER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER}},
                                   sizeof(gpu::FilterConstants));
   set_ = vk::DescriptorSet(ctx, pipeline_);
   set_.buffer(RFPT_FILTER_BINDING_GBUFFER, b.gbuffer);
@@ -22,7 +22,15 @@ FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
   set_.buffer(RFPT_FILTER_BINDING_ACCUM, b.accum);
   set_.buffer(RFPT_FILTER_BINDING_COUNTERS, b.counters);
   set_.buffer(RFPT_FILTER_BINDING_AOV, b.aov);
-  set_.buffer(RFPT_FILTER_BINDING_GATHER, b.gather);
+  VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  vi.buffer = b.gather.get();
+  vi.format = VK_FORMAT_R32G32B32A32_UINT;
+  vi.range = VK_WHOLE_SIZE;
+  VkDevice dev = ctx.device();
+  VkBufferView view;
+  vk::check(vkCreateBufferView(dev, &vi, nullptr, &view), "vkCreateBufferView");
+  gather_view_ = vk::Unique<VkBufferView>(view, [dev](VkBufferView x) { vkDestroyBufferView(dev, x, nullptr); });
+  set_.uniform_texel_buffer(RFPT_FILTER_BINDING_GATHER, view);
 }
 
 void FilterPass::record(VkCommandBuffer cmd, const gpu::FilterConstants& pc) const {

@@ -24,6 +24,7 @@ class FilterPass {
 
  private:
   vk::ComputePipeline pipeline_;
+  vk::Unique<VkBufferView> gather_view_;  // the records as RGBA32UI texels
   vk::DescriptorSet set_;
 };
 

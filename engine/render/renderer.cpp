@@ -5,6 +5,21 @@
 
 namespace rfpt {
 
+uint32_t tap_count_within(uint32_t r2) {
+  uint32_t n = 0;
+  int r = RFPT_GATHER_APRON;
+  for (int y = -r; y <= r; ++y)
+    for (int x = -r; x <= r; ++x) n += uint32_t(x * x + y * y) <= r2;
+  return n;
+}
+
+uint32_t tap_radius2_for_budget(uint32_t max_taps) {
+  uint32_t r2 = 0;
+  for (uint32_t c = 1; c <= RFPT_GATHER_APRON * RFPT_GATHER_APRON; ++c)
+    if (tap_count_within(c) <= max_taps) r2 = c;
+  return r2;
+}
+
 gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint32_t height) {
   gpu::FrameConstants fc{};
   glm::vec3 f = glm::normalize(cam.forward);
@@ -41,7 +56,8 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   direct_ = vk::Buffer(ctx, rf_pixels * sizeof(glm::vec4), sb, false);
   stats_buf_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::PixelStats), sb, false);
   aov_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::FilterAov), sb, false);
-  gather_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::GatherRecord), sb, false);
+  VkDeviceSize rf_records = rf ? gpu::gather_record_count(settings.width, settings.height) : 1;
+  gather_ = vk::Buffer(ctx, rf_records * sizeof(gpu::GatherRecord), sb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
   bool atrous = settings.method == Method::Atrous;
   VkDeviceSize at_pixels = atrous ? pixels : 1;
   direct_accum_ = vk::Buffer(ctx, at_pixels * sizeof(gpu::AccumPixel), sb, false);
@@ -69,6 +85,71 @@ void Renderer::reset() {
   stats_ = RenderStats{};
 }
 
+gpu::FrameConstants Renderer::frame_constants() const {
+  gpu::FrameConstants fc = make_frame_constants(camera_, settings_.width, settings_.height);
+  fc.seed = settings_.seed;
+  fc.emitter_count = scene_->emitter_count();
+  fc.max_depth = settings_.max_depth;
+  fc.rr_start_depth = settings_.rr_start_depth;
+  fc.flags = settings_.debug_flags | (filter_ ? RFPT_FLAG_RF_SAMPLES : 0u) | (atrous_ ? RFPT_FLAG_SPLIT_ACCUM : 0u) |
+             (settings_.sampler == Sampler::Independent ? RFPT_FLAG_INDEPENDENT_SAMPLES : 0u);
+  fc.rf_roughness_threshold = settings_.rf.roughness_threshold;
+  fc.frame_index = stats_.frames;
+  return fc;
+}
+
+gpu::FilterConstants Renderer::filter_constants(const gpu::FrameConstants& fc) const {
+  gpu::FilterConstants pc{};
+  pc.camera_position = fc.camera_position;
+  pc.width = settings_.width;
+  pc.height = settings_.height;
+  pc.mode = settings_.rf.mode;
+  pc.threshold = settings_.rf.threshold;
+  pc.max_window = settings_.rf.max_window;
+  pc.alpha = settings_.rf.alpha;
+  pc.tap_radius2 = tap_radius2_for_budget(settings_.rf.max_taps);
+  pc.flags = (settings_.rf.surface_tests ? 0u : RFPT_RF_FLAG_NO_SURFACE_TESTS) | (settings_.rf.bias_test ? 0u : RFPT_RF_FLAG_NO_BIAS_TEST);
+  pc.frame = fc.frame_index;
+  return pc;
+}
+
+void Renderer::record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, const gpu::FilterConstants& pc) {
+  auto barrier = [&]() {
+    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  };
+  timer_.begin(cmd, "path_trace");
+  path_trace_->record(cmd, fc);
+  barrier();
+  timer_.end(cmd, "path_trace");
+  if (filter_) {
+    timer_.begin(cmd, "filter");
+    filter_->record(cmd, pc);
+    barrier();
+    timer_.end(cmd, "filter");
+  }
+}
+
+std::map<std::string, std::vector<double>> Renderer::time_passes(uint32_t reps) {
+  if (needs_clear_) render(1);
+  gpu::FrameConstants fc = frame_constants();
+  fc.frame_index = stats_.frames - 1;
+  gpu::FilterConstants pc = filter_constants(fc);
+  std::map<std::string, std::vector<double>> ms;
+  for (uint32_t i = 0; i < reps; ++i) {
+    VkCommandBuffer cmd = cmd_.begin();
+    timer_.reset(cmd);
+    record_frame(cmd, fc, pc);
+    cmd_.end();
+    cmd_.submit_and_wait(ctx_);
+    for (auto& [pass, t] : timer_.spans_ms()) ms[pass].push_back(t);
+  }
+  // The repeated frames added samples the counters and the accumulation do not account for.
+  std::memset(counters_.mapped(), 0, sizeof(gpu::Counters));
+  reset();
+  return ms;
+}
+
 void Renderer::render(uint32_t frames) {
   if (frames == 0) return;
   VkCommandBuffer cmd = cmd_.begin();
@@ -78,46 +159,18 @@ void Renderer::render(uint32_t frames) {
     vkCmdFillBuffer(cmd, stats_buf_.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, aux_.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, direct_accum_.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, gather_.get(), 0, VK_WHOLE_SIZE, RFPT_GATHER_NONE);  // the apron's empty records
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     needs_clear_ = false;
   }
-  gpu::FrameConstants fc = make_frame_constants(camera_, settings_.width, settings_.height);
-  fc.seed = settings_.seed;
-  fc.emitter_count = scene_->emitter_count();
-  fc.max_depth = settings_.max_depth;
-  fc.rr_start_depth = settings_.rr_start_depth;
-  fc.flags = settings_.debug_flags | (filter_ ? RFPT_FLAG_RF_SAMPLES : 0u) | (atrous_ ? RFPT_FLAG_SPLIT_ACCUM : 0u) |
-             (settings_.sampler == Sampler::Independent ? RFPT_FLAG_INDEPENDENT_SAMPLES : 0u);
-  fc.rf_roughness_threshold = settings_.rf.roughness_threshold;
-  gpu::FilterConstants pc{};
-  pc.camera_position = fc.camera_position;
-  pc.width = settings_.width;
-  pc.height = settings_.height;
-  pc.mode = settings_.rf.mode;
-  pc.threshold = settings_.rf.threshold;
-  pc.max_window = settings_.rf.max_window;
-  pc.alpha = settings_.rf.alpha;
-  pc.max_taps = settings_.rf.max_taps;
-  pc.flags = (settings_.rf.surface_tests ? 0u : RFPT_RF_FLAG_NO_SURFACE_TESTS) | (settings_.rf.bias_test ? 0u : RFPT_RF_FLAG_NO_BIAS_TEST);
-  auto barrier = [&]() {
-    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                       VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-  };
+  gpu::FrameConstants fc = frame_constants();
+  gpu::FilterConstants pc = filter_constants(fc);
   // Timestamps bracket every pass of every frame (a batch holds at most 256 frames).
   for (uint32_t i = 0; i < frames; ++i) {
     fc.frame_index = stats_.frames + i;
     pc.frame = fc.frame_index;
-    timer_.begin(cmd, "path_trace");
-    path_trace_->record(cmd, fc);
-    barrier();
-    timer_.end(cmd, "path_trace");
-    if (filter_) {
-      timer_.begin(cmd, "filter");
-      filter_->record(cmd, pc);
-      barrier();
-      timer_.end(cmd, "filter");
-    }
+    record_frame(cmd, fc, pc);
   }
   vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                      VK_ACCESS_HOST_READ_BIT);

@@ -26,7 +26,7 @@ struct RfSettings {
   uint32_t mode = RFPT_RF_MODE_COPY; // or RFPT_RF_MODE_MIS
   float roughness_threshold = 0.1f;  // smoother non-Lambertian surfaces pass through unfiltered
   float alpha = 2.0f / 3.0f;         // SPPM shrink exponent of the radius bound
-  uint32_t max_taps = 49;            // tap budget per pixel and frame: the nearest pixels, 1..RFPT_RF_MAX_TAPS
+  uint32_t max_taps = 49;            // tap budget per pixel and frame, 1..RFPT_RF_MAX_TAPS: the nearest whole rings of pixels
   bool surface_tests = true;         // plane-distance and normal tests against thin-wall leaks
   bool bias_test = true;             // shrink kernels whose filtered mean drifts from the pixel's own
 };
@@ -64,6 +64,11 @@ struct FrameImage {
   std::vector<float> rf_radius_px, rf_gathered, rf_variance;
 };
 
+// The radiance filter's taps are the pixels within a squared distance r2 of the pixel (whole
+// rings, up to RFPT_GATHER_APRON): how many that is, and the largest r2 a tap budget affords.
+uint32_t tap_count_within(uint32_t r2);
+uint32_t tap_radius2_for_budget(uint32_t max_taps);
+
 gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint32_t height);
 
 class Renderer {
@@ -73,6 +78,9 @@ class Renderer {
   void set_camera(const Camera& cam);
   void reset();
   void render(uint32_t frames);
+  // A benchmark's view: re-runs the last frame (one first if none) `reps` times, each in its own
+  // submit, and returns every pass's GPU milliseconds per run. The image restarts afterwards.
+  std::map<std::string, std::vector<double>> time_passes(uint32_t reps);
   // Image filters (a-trous) run on the accumulation when asked, not per frame: resolve() runs
   // them first; the viewer calls run_image_filter() for each displayed frame.
   void run_image_filter();
@@ -88,6 +96,10 @@ class Renderer {
   const vk::Buffer& atrous_output_buffer() const { return atrous_out_; }  // vec4 per pixel: the filtered image (1 element otherwise)
 
  private:
+  gpu::FrameConstants frame_constants() const;
+  gpu::FilterConstants filter_constants(const gpu::FrameConstants& fc) const;
+  void record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, const gpu::FilterConstants& pc);
+
   const vk::Context& ctx_;
   RenderSettings settings_;
   Camera camera_;

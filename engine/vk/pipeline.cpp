@@ -117,6 +117,16 @@ void DescriptorSet::storage_image(uint32_t binding, VkImageView view) {
   vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
 }
 
+void DescriptorSet::uniform_texel_buffer(uint32_t binding, VkBufferView view) {
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = set_;
+  w.dstBinding = binding;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+  w.pTexelBufferView = &view;
+  vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
+}
+
 void DescriptorSet::acceleration_structure(uint32_t binding, VkAccelerationStructureKHR as) {
   VkWriteDescriptorSetAccelerationStructureKHR asw{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
   asw.accelerationStructureCount = 1;

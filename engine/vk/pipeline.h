@@ -41,6 +41,7 @@ class DescriptorSet {
   void buffer(uint32_t binding, const Buffer& b);
   void images(uint32_t binding, const std::vector<VkDescriptorImageInfo>& infos);
   void storage_image(uint32_t binding, VkImageView view);
+  void uniform_texel_buffer(uint32_t binding, VkBufferView view);
   void acceleration_structure(uint32_t binding, VkAccelerationStructureKHR as);
 
  private:

@@ -36,13 +36,19 @@ void GpuTimer::end(VkCommandBuffer cmd, const std::string& pass) {
   it->second = -1;
 }
 
-void GpuTimer::collect(std::map<std::string, double>& totals_ms) {
-  if (!pool_ || used_ == 0) return;
+std::vector<std::pair<std::string, double>> GpuTimer::spans_ms() {
+  std::vector<std::pair<std::string, double>> out;
+  if (!pool_ || used_ == 0) return out;
   std::vector<uint64_t> t(used_);
   check(vkGetQueryPoolResults(ctx_.device(), pool_, 0, used_, t.size() * 8, t.data(), 8,
                               VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
         "vkGetQueryPoolResults");
-  for (auto& [pass, q] : spans_) totals_ms[pass] += double(t[q + 1] - t[q]) * ctx_.timestamp_period_ns() * 1e-6;
+  for (auto& [pass, q] : spans_) out.push_back({pass, double(t[q + 1] - t[q]) * ctx_.timestamp_period_ns() * 1e-6});
+  return out;
+}
+
+void GpuTimer::collect(std::map<std::string, double>& totals_ms) {
+  for (auto& [pass, ms] : spans_ms()) totals_ms[pass] += ms;
 }
 
 }  // namespace rfpt::vk

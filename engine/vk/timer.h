@@ -16,6 +16,8 @@ class GpuTimer {
   void end(VkCommandBuffer cmd, const std::string& pass);
   // After the command buffer completed: adds each pass's milliseconds into totals.
   void collect(std::map<std::string, double>& totals_ms);
+  // After the command buffer completed: every span's milliseconds, in recording order.
+  std::vector<std::pair<std::string, double>> spans_ms();
 
  private:
   const Context& ctx_;
