@@ -13,21 +13,41 @@
 
 layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FilterConstants pc; };
-layout(std430, binding = RFPT_FILTER_BINDING_GBUFFER) readonly buffer GBufferBuffer { GBufferTexel gbuffer[]; };
-layout(std430, binding = RFPT_FILTER_BINDING_SAMPLES) readonly buffer SampleBuffer { RadianceSample samples[]; };
-layout(std430, binding = RFPT_FILTER_BINDING_DIRECT) readonly buffer DirectBuffer { vec4 direct[]; };
-layout(std430, binding = RFPT_FILTER_BINDING_STATS) readonly buffer StatsBuffer { PixelStats stats[]; };  // written by the trace pass
+// The read-only inputs are uniform texel buffers, not storage buffers: on lavapipe a texel fetch
+// costs about half of a storage-buffer load of the same 16 bytes (those are gathered word by word,
+// bounds-checked).
+layout(binding = RFPT_FILTER_BINDING_GBUFFER) uniform textureBuffer gbuffer;   // GBufferTexel = 6 texels
+layout(binding = RFPT_FILTER_BINDING_SAMPLES) uniform textureBuffer samples;   // RadianceSample = 2 texels
+layout(binding = RFPT_FILTER_BINDING_DIRECT) uniform textureBuffer direct;     // vec4
+layout(binding = RFPT_FILTER_BINDING_STATS) uniform textureBuffer stats;       // PixelStats, written by the trace pass
 layout(std430, binding = RFPT_FILTER_BINDING_ACCUM) buffer AccumBuffer { AccumPixel accum[]; };
 layout(std430, binding = RFPT_FILTER_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 layout(std430, binding = RFPT_FILTER_BINDING_AOV) writeonly buffer AovBuffer { FilterAov aov[]; };
-// A uniform texel buffer, not a storage buffer: on lavapipe a texel fetch costs half what a
-// storage-buffer load of the same 16 bytes does (those are gathered word by word, bounds-checked).
 layout(binding = RFPT_FILTER_BINDING_GATHER) uniform utextureBuffer records;  // GatherRecord = 2 texels
 
 const int MIS_MAX_TAPS = 64;  // MIS costs taps^2 pdf evaluations
 const float PLANE_EPS = 0.1;  // thin walls: |n . (x_j - x)| must stay below this fraction of the radius
 const float NORMAL_COS = 0.9; // ~25 degrees, as ReSTIR GI
 const float BIAS_Z = 3.0;     // kernel bias test threshold, in standard errors
+
+GBufferTexel gbuffer_texel(uint i) {
+  GBufferTexel g;
+  int t = 6 * int(i);
+  g.position = texelFetch(gbuffer, t);
+  g.normal = texelFetch(gbuffer, t + 1);
+  g.shading = texelFetch(gbuffer, t + 2);
+  g.base_color = texelFetch(gbuffer, t + 3);
+  g.specular = texelFetch(gbuffer, t + 4);
+  g.wo = texelFetch(gbuffer, t + 5);
+  return g;
+}
+RadianceSample radiance_sample(uint i) {
+  RadianceSample r;
+  r.direction_pdf = texelFetch(samples, 2 * int(i));
+  r.radiance = texelFetch(samples, 2 * int(i) + 1);
+  return r;
+}
+vec4 moments_of(uint i) { return texelFetch(stats, int(i)); }
 
 struct Shading {
   BsdfParams bsdf;
@@ -59,10 +79,10 @@ void main() {
   ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
   if (pix.x >= int(pc.width) || pix.y >= int(pc.height)) return;
   uint index = uint(pix.y) * pc.width + uint(pix.x);
-  GBufferTexel g = gbuffer[index];
-  RadianceSample own = samples[index];
+  GBufferTexel g = gbuffer_texel(index);
+  RadianceSample own = radiance_sample(index);
   AccumPixel acc = accum[index];
-  vec3 dir_light = direct[index].rgb;
+  vec3 dir_light = texelFetch(direct, int(index)).rgb;
   uint kind = kind_of(g);
   float t = float(pc.frame + 1u);
 
@@ -73,7 +93,8 @@ void main() {
   if (kind != RFPT_GBUFFER_BACKGROUND) {
     Shading s = shading_of(g);
     vec3 y_self = reuse_copy(s, own);
-    PixelStats st = stats[index];
+    PixelStats st;
+    st.moments = moments_of(index);
     indirect = y_self;
 
     if (kind == RFPT_GBUFFER_FILTER) {
@@ -85,7 +106,7 @@ void main() {
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             ivec2 q = clamp(pix + ivec2(dx, dy), ivec2(0), ivec2(pc.width - 1u, pc.height - 1u));
-            m += stats[uint(q.y) * pc.width + uint(q.x)].moments;
+            m += moments_of(uint(q.y) * pc.width + uint(q.x));
           }
       }
       float n = max(m.w, 1.0);
@@ -196,15 +217,15 @@ void main() {
           // Balance heuristic over the gathered pdfs: sum_j c_j f L / sum_k c_k p_k(w_j); the
           // normalisation of the c cancels.
           for (int j = 0; j < taps; ++j) {
-            vec4 dir_pdf = samples[tap_index[j]].direction_pdf;
+            vec4 dir_pdf = texelFetch(samples, 2 * int(tap_index[j]));
             if (!(dir_pdf.w > 0.0)) continue;
             vec3 wj = dir_pdf.xyz;
             float denom = 0.0;
             for (int k2 = 0; k2 < taps; ++k2) {
-              Shading sk = shading_of(gbuffer[tap_index[k2]]);
+              Shading sk = shading_of(gbuffer_texel(tap_index[k2]));
               denom += tap_weight[k2] * bsdf_pdf(sk.bsdf, sk.wo_l, to_local(sk, wj));
             }
-            if (denom > 0.0) sum += tap_weight[j] * bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj)) * samples[tap_index[j]].radiance.rgb / denom;
+            if (denom > 0.0) sum += tap_weight[j] * bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj)) * texelFetch(samples, 2 * int(tap_index[j]) + 1).rgb / denom;
           }
           indirect = sum;
         } else {

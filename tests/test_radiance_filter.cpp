@@ -158,15 +158,16 @@ struct FlatPlane {
   std::mt19937 rng{1234};
   FlatPlane(const vk::Context& ctx) {
     const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-    gbuffer = vk::Buffer(ctx, n * sizeof(gpu::GBufferTexel), sb, true);
-    samples = vk::Buffer(ctx, n * sizeof(gpu::RadianceSample), sb, true);
-    direct = vk::Buffer(ctx, n * sizeof(glm::vec4), sb, true);
-    stats = vk::Buffer(ctx, n * sizeof(gpu::PixelStats), sb, true);
+    const VkBufferUsageFlags tb = sb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+    gbuffer = vk::Buffer(ctx, n * sizeof(gpu::GBufferTexel), tb, true);
+    samples = vk::Buffer(ctx, n * sizeof(gpu::RadianceSample), tb, true);
+    direct = vk::Buffer(ctx, n * sizeof(glm::vec4), tb, true);
+    stats = vk::Buffer(ctx, n * sizeof(gpu::PixelStats), tb, true);
     accum = vk::Buffer(ctx, n * sizeof(gpu::AccumPixel), sb, true);
     counters = vk::Buffer(ctx, sizeof(gpu::Counters), sb, true);
     aov = vk::Buffer(ctx, n * sizeof(gpu::FilterAov), sb, true);
     size_t nr = gpu::gather_record_count(W, H);
-    records = vk::Buffer(ctx, nr * sizeof(gpu::GatherRecord), sb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, true);
+    records = vk::Buffer(ctx, nr * sizeof(gpu::GatherRecord), tb, true);
     std::memset(records.mapped(), 0, nr * sizeof(gpu::GatherRecord));  // the apron: empty records
     std::memset(stats.mapped(), 0, n * sizeof(gpu::PixelStats));
     std::memset(accum.mapped(), 0, n * sizeof(gpu::AccumPixel));

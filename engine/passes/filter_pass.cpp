@@ -3,34 +3,32 @@
 namespace rfpt {
 
 FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
-  const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  // Read-only inputs are uniform texel buffers: on lavapipe a 16-byte texel fetch costs about half
+  // of a storage-buffer load of the same bytes, which it gathers word by word with bounds checks.
+  const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, TB = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
   pipeline_ = vk::ComputePipeline(ctx, "filter_indirect",
-                                  {{RFPT_FILTER_BINDING_GBUFFER, SB},
-                                   {RFPT_FILTER_BINDING_SAMPLES, SB},
-                                   {RFPT_FILTER_BINDING_DIRECT, SB},
-                                   {RFPT_FILTER_BINDING_STATS, SB},
+                                  {{RFPT_FILTER_BINDING_GBUFFER, TB},
+                                   {RFPT_FILTER_BINDING_SAMPLES, TB},
+                                   {RFPT_FILTER_BINDING_DIRECT, TB},
+                                   {RFPT_FILTER_BINDING_STATS, TB},
                                    {RFPT_FILTER_BINDING_ACCUM, SB},
                                    {RFPT_FILTER_BINDING_COUNTERS, SB},
                                    {RFPT_FILTER_BINDING_AOV, SB},
-                                   {RFPT_FILTER_BINDING_GATHER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER}},
+                                   {RFPT_FILTER_BINDING_GATHER, TB}},
                                   sizeof(gpu::FilterConstants));
   set_ = vk::DescriptorSet(ctx, pipeline_);
-  set_.buffer(RFPT_FILTER_BINDING_GBUFFER, b.gbuffer);
-  set_.buffer(RFPT_FILTER_BINDING_SAMPLES, b.samples);
-  set_.buffer(RFPT_FILTER_BINDING_DIRECT, b.direct);
-  set_.buffer(RFPT_FILTER_BINDING_STATS, b.stats);
+  auto texels = [&](uint32_t binding, const vk::Buffer& buffer, VkFormat format) {
+    views_.push_back(vk::make_buffer_view(ctx, buffer, format));
+    set_.uniform_texel_buffer(binding, views_.back().get());
+  };
+  texels(RFPT_FILTER_BINDING_GBUFFER, b.gbuffer, VK_FORMAT_R32G32B32A32_SFLOAT);
+  texels(RFPT_FILTER_BINDING_SAMPLES, b.samples, VK_FORMAT_R32G32B32A32_SFLOAT);
+  texels(RFPT_FILTER_BINDING_DIRECT, b.direct, VK_FORMAT_R32G32B32A32_SFLOAT);
+  texels(RFPT_FILTER_BINDING_STATS, b.stats, VK_FORMAT_R32G32B32A32_SFLOAT);
+  texels(RFPT_FILTER_BINDING_GATHER, b.gather, VK_FORMAT_R32G32B32A32_UINT);
   set_.buffer(RFPT_FILTER_BINDING_ACCUM, b.accum);
   set_.buffer(RFPT_FILTER_BINDING_COUNTERS, b.counters);
   set_.buffer(RFPT_FILTER_BINDING_AOV, b.aov);
-  VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
-  vi.buffer = b.gather.get();
-  vi.format = VK_FORMAT_R32G32B32A32_UINT;
-  vi.range = VK_WHOLE_SIZE;
-  VkDevice dev = ctx.device();
-  VkBufferView view;
-  vk::check(vkCreateBufferView(dev, &vi, nullptr, &view), "vkCreateBufferView");
-  gather_view_ = vk::Unique<VkBufferView>(view, [dev](VkBufferView x) { vkDestroyBufferView(dev, x, nullptr); });
-  set_.uniform_texel_buffer(RFPT_FILTER_BINDING_GATHER, view);
 }
 
 void FilterPass::record(VkCommandBuffer cmd, const gpu::FilterConstants& pc) const {

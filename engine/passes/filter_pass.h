@@ -1,11 +1,15 @@
 #pragma once
 // The radiance filtering pass (filter_indirect.comp): gathers neighbours' radiance samples with
 // this pixel's BSDF, adds the per-pixel direct light and accumulates the result.
+#include <vector>
+
 #include "vk/pipeline.h"
 #include "shaders/shared.h"
 
 namespace rfpt {
 
+// gbuffer, samples, direct, stats and gather need VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT: the
+// pass reads them as texel buffers.
 struct FilterBuffers {
   const vk::Buffer& gbuffer;
   const vk::Buffer& samples;
@@ -24,7 +28,7 @@ class FilterPass {
 
  private:
   vk::ComputePipeline pipeline_;
-  vk::Unique<VkBufferView> gather_view_;  // the records as RGBA32UI texels
+  std::vector<vk::Unique<VkBufferView>> views_;  // of the buffers read as uniform texel buffers
   vk::DescriptorSet set_;
 };
 

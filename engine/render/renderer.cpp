@@ -51,13 +51,14 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   bool rf = settings.method == Method::RadianceFiltering;
   VkDeviceSize rf_pixels = rf ? pixels : 1;
   const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  gbuffer_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::GBufferTexel), sb, false);
-  samples_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::RadianceSample), sb, false);
-  direct_ = vk::Buffer(ctx, rf_pixels * sizeof(glm::vec4), sb, false);
-  stats_buf_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::PixelStats), sb, false);
+  const VkBufferUsageFlags tb = sb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;  // the filter reads these as texels
+  gbuffer_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::GBufferTexel), tb, false);
+  samples_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::RadianceSample), tb, false);
+  direct_ = vk::Buffer(ctx, rf_pixels * sizeof(glm::vec4), tb, false);
+  stats_buf_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::PixelStats), tb, false);
   aov_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::FilterAov), sb, false);
   VkDeviceSize rf_records = rf ? gpu::gather_record_count(settings.width, settings.height) : 1;
-  gather_ = vk::Buffer(ctx, rf_records * sizeof(gpu::GatherRecord), sb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
+  gather_ = vk::Buffer(ctx, rf_records * sizeof(gpu::GatherRecord), tb, false);
   bool atrous = settings.method == Method::Atrous;
   VkDeviceSize at_pixels = atrous ? pixels : 1;
   direct_accum_ = vk::Buffer(ctx, at_pixels * sizeof(gpu::AccumPixel), sb, false);

@@ -195,4 +195,15 @@ Unique<VkSampler> make_sampler(const Context& ctx, bool repeat_u, bool repeat_v,
   return Unique<VkSampler>(s, [dev](VkSampler x) { vkDestroySampler(dev, x, nullptr); });
 }
 
+Unique<VkBufferView> make_buffer_view(const Context& ctx, const Buffer& buffer, VkFormat format) {
+  VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  ci.buffer = buffer.get();
+  ci.format = format;
+  ci.range = VK_WHOLE_SIZE;
+  VkDevice dev = ctx.device();
+  VkBufferView view;
+  check(vkCreateBufferView(dev, &ci, nullptr, &view), "vkCreateBufferView");
+  return Unique<VkBufferView>(view, [dev](VkBufferView x) { vkDestroyBufferView(dev, x, nullptr); });
+}
+
 }  // namespace rfpt::vk

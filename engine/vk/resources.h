@@ -27,6 +27,9 @@ class Buffer {
   void* mapped_ = nullptr;
 };
 
+// A texel view of a whole buffer, for shaders that read it as a uniform texel buffer.
+Unique<VkBufferView> make_buffer_view(const Context& ctx, const Buffer& buffer, VkFormat format);
+
 // One resettable primary command buffer with its own pool and fence: the renderer's per-batch
 // buffer, the swapchain's per-frame buffer and submit_now() all take this shape.
 class CommandBuffer {
