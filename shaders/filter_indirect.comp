@@ -73,6 +73,47 @@ vec3 reuse_copy(Shading s, RadianceSample rs) {
   return bsdf_eval(s.bsdf, s.wo_l, to_local(s, rs.direction_pdf.xyz)) * rs.radiance.rgb / pdf;
 }
 
+// What a tap needs of the pixel that gathers.
+struct TapContext {
+  vec3 x, ng;          // shading point and geometric normal
+  float gauss2;        // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
+  float plane_limit;   // |ng . (x_j - x)| bound (thin walls), huge without the surface tests
+  float normal_limit;  // 511 cos bound of the normal test, -huge without the surface tests
+  float reach2;        // squared pixel distance the kernel reaches
+};
+struct Tap {
+  bool ok;   // this record counts
+  float w;   // Gaussian weight
+  vec3 wj;   // incident direction w_j (unit)
+  vec3 lp;   // L_j / p_j
+};
+
+// One neighbour's record at gather index ri, (dx, dy) pixels away: two 16-byte texel fetches.
+// The tests are plain bools combined without short circuits: on a SIMD device each && would
+// otherwise become a branch on the lanes' mask. Directions below this pixel's geometric
+// hemisphere cannot light it; the plane and normal tests keep the kernel on this pixel's surface.
+Tap read_tap(TapContext c, int ri, int dx, int dy) {
+  uvec4 pn = texelFetch(records, 2 * ri);
+  uvec4 td = texelFetch(records, 2 * ri + 1);
+  vec3 d = uintBitsToFloat(pn.xyz) - c.x;
+  Tap t;
+  t.w = exp2(dot(d, d) * c.gauss2);
+  // The octahedral direction unnormalised (length in [1/sqrt(3), 1]): the hemisphere test needs
+  // only its sign.
+  vec3 wj_raw = oct_unpack_unnormalized(td.w);
+  t.wj = wj_raw * inversesqrt(dot(wj_raw, wj_raw));
+  t.lp = uintBitsToFloat(td.xyz);
+  bool self = dx == 0 && dy == 0;
+  bool in_reach = float(dx * dx + dy * dy) <= c.reach2;
+  bool real = pn.w != RFPT_GATHER_NONE;
+  bool above = dot(wj_raw, c.ng) > 0.0;
+  bool weighty = t.w >= 1e-3;
+  bool on_plane = abs(dot(c.ng, d)) <= c.plane_limit;
+  bool aligned = dot(c.ng, normal_unpack10(pn.w)) >= c.normal_limit;
+  t.ok = all(bvec3(in_reach, real, any(bvec2(self, all(bvec4(weighty, above, on_plane, aligned))))));
+  return t;
+}
+
 uint kind_of(GBufferTexel g) { return uint(g.specular.w + 0.5); }
 
 void main() {
@@ -146,10 +187,8 @@ void main() {
       float reach2 = min(min(radius_px * radius_px, pc.max_window * pc.max_window), float(pc.tap_radius2)) + 1e-3;
       if (radius >= footprint && reach2 >= 1.0) {
         radius_px = sqrt(reach2 - 1e-3);
-        vec3 x = g.position.xyz, ng = g.normal.xyz;
         float inv2s2 = 1.0 / (2.0 * sigma * sigma);
         float gauss2 = -inv2s2 * 1.4426950408889634;  // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
-        // Lambertian receivers need only the cosine: f cos = albedo / pi * (n_s . w_j).
         bool lambert = bsdf_is_lambertian(s.bsdf) && s.wo_l.z > 0.0;
         vec3 albedo_pi = s.bsdf.base_color * INV_PI;
         vec3 sum = vec3(0.0);
@@ -173,43 +212,51 @@ void main() {
         // needs no bounds test, the empty record fails the normal test.
         int stride = int(pc.width) + 2 * RFPT_GATHER_APRON;
         int base = int(gather_index(uint(pix.x), uint(pix.y), pc.width));
-        for (int dy = -r_all; dy <= r_all; ++dy) {
-          int half_row = int(sqrt(float(r2_all - dy * dy)) + 1e-3);
-          for (int dx = -half_row; dx <= half_row; ++dx) {
-            int ri = base + dy * stride + dx;
-            // Two 16-byte texel fetches per tap.
-            uvec4 pn = texelFetch(records, 2 * ri);
-            uvec4 td = texelFetch(records, 2 * ri + 1);
-            vec3 d = uintBitsToFloat(pn.xyz) - x;
-            float w = exp2(dot(d, d) * gauss2);
-            // The octahedral direction unnormalised (its length lies in [1/sqrt(3), 1]): the
-            // hemisphere test needs only its sign, the cosine one inverse square root.
-            vec3 wj_raw = oct_unpack_unnormalized(td.w);
-            // The tests as plain bools combined without short circuits: on a SIMD device each
-            // && would otherwise become a branch on the lanes' mask.
-            bool self = dx == 0 && dy == 0;
-            bool in_reach = float(dx * dx + dy * dy) <= reach2;
-            bool real = pn.w != RFPT_GATHER_NONE;
-            bool above = dot(wj_raw, ng) > 0.0;
-            bool weighty = w >= 1e-3;
-            // Directions below this pixel's geometric hemisphere cannot light it; the plane and
-            // normal tests keep the kernel on this pixel's surface.
-            bool on_plane = abs(dot(ng, d)) <= PLANE_EPS * radius;
-            bool aligned = dot(ng, normal_unpack10(pn.w)) >= NORMAL_COS * 511.0;
-            bool same_surface = any(bvec2(!surface_tests, all(bvec2(on_plane, aligned))));
-            bool ok = all(bvec3(in_reach, real, any(bvec2(self, all(bvec3(weighty, above, same_surface))))));
-            cnt += ok ? 1.0 : 0.0;
-            wsum += ok ? w : 0.0;
-            if (!mis) {
-              vec3 wj = wj_raw * inversesqrt(dot(wj_raw, wj_raw));
+        TapContext c;
+        c.x = g.position.xyz;
+        c.ng = g.normal.xyz;
+        c.gauss2 = gauss2;
+        c.plane_limit = surface_tests ? PLANE_EPS * radius : 1e30;
+        c.normal_limit = surface_tests ? NORMAL_COS * 511.0 : -1e30;
+        c.reach2 = reach2;
+        // One loop per kind of receiver: a SIMD device skips a branch only when no lane takes it,
+        // so the Lambertian loop (all of most groups) carries no BSDF evaluation.
+        if (mis) {
+          for (int dy = -r_all; dy <= r_all; ++dy) {
+            int half_row = int(sqrt(float(r2_all - dy * dy)) + 1e-3);
+            for (int dx = -half_row; dx <= half_row; ++dx) {
+              Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
+              cnt += tap.ok ? 1.0 : 0.0;
+              if (tap.ok && taps < MIS_MAX_TAPS) {
+                tap_index[taps] = index + uint(dy * int(pc.width) + dx);
+                tap_weight[taps] = tap.w;
+                ++taps;
+              }
+            }
+          }
+        } else if (lambert) {
+          for (int dy = -r_all; dy <= r_all; ++dy) {
+            int half_row = int(sqrt(float(r2_all - dy * dy)) + 1e-3);
+            for (int dx = -half_row; dx <= half_row; ++dx) {
+              Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
+              cnt += tap.ok ? 1.0 : 0.0;
+              wsum += tap.ok ? tap.w : 0.0;
+              // f cos = albedo / pi * (n_s . w_j); the albedo / pi is applied after the loop.
+              float cos_j = max(dot(s.n, tap.wj), 0.0);
               // A select, not a product with 0: a rejected record's L/p may be huge.
-              vec3 f = lambert ? albedo_pi * max(dot(s.n, wj), 0.0) : bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj));
-              vec3 c = w * f * uintBitsToFloat(td.xyz);
-              sum += ok ? c : vec3(0.0);
-            } else if (ok && taps < MIS_MAX_TAPS) {
-              tap_index[taps] = index + uint(dy * int(pc.width) + dx);
-              tap_weight[taps] = w;
-              ++taps;
+              sum += tap.ok ? (tap.w * cos_j) * tap.lp : vec3(0.0);
+            }
+          }
+          sum *= albedo_pi;
+        } else {
+          for (int dy = -r_all; dy <= r_all; ++dy) {
+            int half_row = int(sqrt(float(r2_all - dy * dy)) + 1e-3);
+            for (int dx = -half_row; dx <= half_row; ++dx) {
+              Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
+              cnt += tap.ok ? 1.0 : 0.0;
+              wsum += tap.ok ? tap.w : 0.0;
+              vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj));
+              sum += tap.ok ? tap.w * f * tap.lp : vec3(0.0);
             }
           }
         }
