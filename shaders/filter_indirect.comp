@@ -80,11 +80,13 @@ struct TapContext {
   float plane_limit;   // |ng . (x_j - x)| bound (thin walls), huge without the surface tests
   float normal_limit;  // 511 cos bound of the normal test, -huge without the surface tests
   float reach2;        // squared pixel distance the kernel reaches
+  float half_row;      // this row's reach in pixels: sqrt(reach2 - dy^2), negative beyond it
 };
 struct Tap {
   bool ok;   // this record counts
   float w;   // Gaussian weight
-  vec3 wj;   // incident direction w_j (unit)
+  vec3 wj;   // incident direction w_j, unnormalised (length in [1/sqrt(3), 1])
+  float inv_len;  // 1 / |wj|
   vec3 lp;   // L_j / p_j
 };
 
@@ -98,13 +100,14 @@ Tap read_tap(TapContext c, int ri, int dx, int dy) {
   vec3 d = uintBitsToFloat(pn.xyz) - c.x;
   Tap t;
   t.w = exp2(dot(d, d) * c.gauss2);
-  // The octahedral direction unnormalised (length in [1/sqrt(3), 1]): the hemisphere test needs
-  // only its sign.
+  // The octahedral direction unnormalised: the hemisphere test needs only its sign, a Lambertian
+  // cosine one product.
   vec3 wj_raw = oct_unpack_unnormalized(td.w);
-  t.wj = wj_raw * inversesqrt(dot(wj_raw, wj_raw));
+  t.wj = wj_raw;
+  t.inv_len = inversesqrt(dot(wj_raw, wj_raw));
   t.lp = uintBitsToFloat(td.xyz);
   bool self = dx == 0 && dy == 0;
-  bool in_reach = float(dx * dx + dy * dy) <= c.reach2;
+  bool in_reach = float(abs(dx)) <= c.half_row;
   bool real = pn.w != RFPT_GATHER_NONE;
   bool above = dot(wj_raw, c.ng) > 0.0;
   bool weighty = t.w >= 1e-3;
@@ -224,6 +227,7 @@ void main() {
         if (mis) {
           for (int dy = -r_all; dy <= r_all; ++dy) {
             int half_row = int(sqrt(float(r2_all - dy * dy)) + 1e-3);
+            c.half_row = sqrt(max(reach2 - float(dy * dy), 0.0)) - (reach2 < float(dy * dy) ? 1.0 : 0.0);
             for (int dx = -half_row; dx <= half_row; ++dx) {
               Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
               cnt += tap.ok ? 1.0 : 0.0;
@@ -237,12 +241,13 @@ void main() {
         } else if (lambert) {
           for (int dy = -r_all; dy <= r_all; ++dy) {
             int half_row = int(sqrt(float(r2_all - dy * dy)) + 1e-3);
+            c.half_row = sqrt(max(reach2 - float(dy * dy), 0.0)) - (reach2 < float(dy * dy) ? 1.0 : 0.0);
             for (int dx = -half_row; dx <= half_row; ++dx) {
               Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
               cnt += tap.ok ? 1.0 : 0.0;
               wsum += tap.ok ? tap.w : 0.0;
               // f cos = albedo / pi * (n_s . w_j); the albedo / pi is applied after the loop.
-              float cos_j = max(dot(s.n, tap.wj), 0.0);
+              float cos_j = max(dot(s.n, tap.wj), 0.0) * tap.inv_len;
               // A select, not a product with 0: a rejected record's L/p may be huge.
               sum += tap.ok ? (tap.w * cos_j) * tap.lp : vec3(0.0);
             }
@@ -251,11 +256,12 @@ void main() {
         } else {
           for (int dy = -r_all; dy <= r_all; ++dy) {
             int half_row = int(sqrt(float(r2_all - dy * dy)) + 1e-3);
+            c.half_row = sqrt(max(reach2 - float(dy * dy), 0.0)) - (reach2 < float(dy * dy) ? 1.0 : 0.0);
             for (int dx = -half_row; dx <= half_row; ++dx) {
               Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
               cnt += tap.ok ? 1.0 : 0.0;
               wsum += tap.ok ? tap.w : 0.0;
-              vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj));
+              vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
               sum += tap.ok ? tap.w * f * tap.lp : vec3(0.0);
             }
           }

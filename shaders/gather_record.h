@@ -19,6 +19,7 @@ using glm::clamp;
 using glm::round;
 using ivec3 = glm::ivec3;
 using glm::abs;
+using glm::max;
 using glm::dot;
 using glm::normalize;
 using glm::packSnorm2x16;
@@ -61,10 +62,11 @@ RFPT_INLINE uint oct_pack(vec3 n) {
 }
 // The decoded direction before normalisation: its length lies in [1/sqrt(3), 1]. The snorm
 // decode is written out as a product: unpackSnorm2x16 divides, which a CPU device pays per lane.
+// oct_pack never writes -32768, so the snorm decode needs no clamp.
 RFPT_INLINE vec3 oct_unpack_unnormalized(uint bits) {
-  vec2 p = clamp(vec2(float(int(bits << 16) >> 16), float(int(bits) >> 16)) * (1.0f / 32767.0f), -1.0f, 1.0f);
+  vec2 p = vec2(float(int(bits << 16) >> 16), float(int(bits) >> 16)) * (1.0f / 32767.0f);
   vec3 n = vec3(p.x, p.y, 1.0f - abs(p.x) - abs(p.y));
-  float t = n.z < 0.0f ? -n.z : 0.0f;
+  float t = max(-n.z, 0.0f);
   n.x += n.x >= 0.0f ? -t : t;
   n.y += n.y >= 0.0f ? -t : t;
   return n;
