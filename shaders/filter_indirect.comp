@@ -16,7 +16,8 @@ layout(push_constant) uniform Push { FilterConstants pc; };
 // The read-only inputs are uniform texel buffers, not storage buffers: on lavapipe a texel fetch
 // costs about half of a storage-buffer load of the same 16 bytes (those are gathered word by word,
 // bounds-checked).
-layout(binding = RFPT_FILTER_BINDING_GBUFFER) uniform textureBuffer gbuffer;   // GBufferTexel = 6 texels
+layout(binding = RFPT_FILTER_BINDING_GBUFFER) uniform textureBuffer gbuffer_geometry;           // GBufferGeometry = 3 texels
+layout(binding = RFPT_FILTER_BINDING_GBUFFER_MATERIAL) uniform textureBuffer gbuffer_material;  // GBufferMaterial = 3 texels
 layout(binding = RFPT_FILTER_BINDING_SAMPLES) uniform textureBuffer samples;   // RadianceSample = 2 texels
 layout(binding = RFPT_FILTER_BINDING_DIRECT) uniform textureBuffer direct;     // vec4
 layout(binding = RFPT_FILTER_BINDING_STATS) uniform textureBuffer stats;       // PixelStats, written by the trace pass
@@ -32,13 +33,13 @@ const float BIAS_Z = 3.0;     // kernel bias test threshold, in standard errors
 
 GBufferTexel gbuffer_texel(uint i) {
   GBufferTexel g;
-  int t = 6 * int(i);
-  g.position = texelFetch(gbuffer, t);
-  g.normal = texelFetch(gbuffer, t + 1);
-  g.shading = texelFetch(gbuffer, t + 2);
-  g.base_color = texelFetch(gbuffer, t + 3);
-  g.specular = texelFetch(gbuffer, t + 4);
-  g.wo = texelFetch(gbuffer, t + 5);
+  int t = 3 * int(i);
+  g.position = texelFetch(gbuffer_geometry, t);
+  g.normal = texelFetch(gbuffer_geometry, t + 1);
+  g.shading = texelFetch(gbuffer_geometry, t + 2);
+  g.base_color = texelFetch(gbuffer_material, t);
+  g.specular = texelFetch(gbuffer_material, t + 1);
+  g.wo = texelFetch(gbuffer_material, t + 2);
   return g;
 }
 RadianceSample radiance_sample(uint i) {

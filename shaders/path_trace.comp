@@ -13,7 +13,8 @@ layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FrameConstants fc; };
 layout(std430, set = 0, binding = RFPT_BINDING_ACCUM) buffer AccumBuffer { AccumPixel accum[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
-layout(std430, set = 0, binding = RFPT_BINDING_GBUFFER) writeonly buffer GBufferBuffer { GBufferTexel gbuffer[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_GBUFFER) writeonly buffer GBufferGeometryBuffer { GBufferGeometry gbuffer_geometry[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_GBUFFER_MATERIAL) writeonly buffer GBufferMaterialBuffer { GBufferMaterial gbuffer_material[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_SAMPLES) writeonly buffer SampleBuffer { RadianceSample samples[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_DIRECT) writeonly buffer DirectBuffer { vec4 direct[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_AUX) buffer AuxBuffer { AuxPixel aux[]; };
@@ -63,12 +64,12 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
     g.specular = vec4(spec.rgb, float(passthrough ? RFPT_GBUFFER_PASSTHROUGH : RFPT_GBUFFER_FILTER));
   }
   // Member-wise stores: a whole-struct OpStore between layouts is invalid SPIR-V before 1.4.
-  gbuffer[index].position = g.position;
-  gbuffer[index].normal = g.normal;
-  gbuffer[index].shading = g.shading;
-  gbuffer[index].base_color = g.base_color;
-  gbuffer[index].specular = g.specular;
-  gbuffer[index].wo = g.wo;
+  gbuffer_geometry[index].position = g.position;
+  gbuffer_geometry[index].normal = g.normal;
+  gbuffer_geometry[index].shading = g.shading;
+  gbuffer_material[index].base_color = g.base_color;
+  gbuffer_material[index].specular = g.specular;
+  gbuffer_material[index].wo = g.wo;
   samples[index].direction_pdf = rs.direction_pdf;
   samples[index].radiance = rs.radiance;
   vec3 direct_total = r.direct + r.weight0 * r.emitted1;

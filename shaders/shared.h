@@ -28,13 +28,14 @@ using uint = uint32_t;
 #define RFPT_BINDING_ACCUM 6
 #define RFPT_BINDING_COUNTERS 7
 #define RFPT_BINDING_TEXTURES 8
-#define RFPT_BINDING_GBUFFER 9     // radiance filtering: written by the trace pass
+#define RFPT_BINDING_GBUFFER 9     // radiance filtering: written by the trace pass (GBufferGeometry)
 #define RFPT_BINDING_SAMPLES 10
 #define RFPT_BINDING_DIRECT 11
 #define RFPT_BINDING_AUX 12        // first-hit albedo / normal / position sums (AOVs, denoisers, a-trous)
 #define RFPT_BINDING_DIRECT_ACCUM 13  // a-trous: running sum of the direct part alone
 #define RFPT_BINDING_STATS 14         // radiance filtering: per-pixel running moments (PixelStats)
 #define RFPT_BINDING_GATHER 15        // radiance filtering: the compact record neighbours gather (GatherRecord)
+#define RFPT_BINDING_GBUFFER_MATERIAL 16  // radiance filtering: the G-buffer's second half (GBufferMaterial)
 
 // Descriptor set 0 of the a-trous image filter (atrous.comp).
 #define RFPT_ATROUS_BINDING_ACCUM 0
@@ -49,7 +50,7 @@ using uint = uint32_t;
 #define RFPT_ATROUS_COMPOSE 2u
 
 // Descriptor set 0 of the radiance filtering pass (filter_indirect.comp).
-#define RFPT_FILTER_BINDING_GBUFFER 0
+#define RFPT_FILTER_BINDING_GBUFFER 0  // GBufferGeometry
 #define RFPT_FILTER_BINDING_SAMPLES 1
 #define RFPT_FILTER_BINDING_DIRECT 2
 #define RFPT_FILTER_BINDING_STATS 3
@@ -57,6 +58,7 @@ using uint = uint32_t;
 #define RFPT_FILTER_BINDING_COUNTERS 5
 #define RFPT_FILTER_BINDING_AOV 6
 #define RFPT_FILTER_BINDING_GATHER 7
+#define RFPT_FILTER_BINDING_GBUFFER_MATERIAL 8
 
 #define RFPT_NO_TEXTURE (-1)
 #define RFPT_NO_EMITTER 0xffffffffu
@@ -142,6 +144,20 @@ struct GBufferTexel {
   vec4 specular;    // rgb specularColorFactor, w = RFPT_GBUFFER_* kind (as float)
   vec4 wo;          // xyz outgoing direction (toward the camera), w = unused
 };
+// GBufferTexel is stored as two arrays of 48 bytes per pixel, the size of the accumulation
+// buffer's texel: one storage buffer spans at most maxStorageBufferRange (128 MiB on lavapipe), so
+// the G-buffer then limits the image size no more than the accumulation does.
+struct GBufferGeometry {
+  vec4 position;
+  vec4 normal;
+  vec4 shading;
+};
+struct GBufferMaterial {
+  vec4 base_color;
+  vec4 specular;
+  vec4 wo;
+};
+
 
 // The first indirect bounce of this pixel's path: direction, pdf, and the radiance along it.
 struct RadianceSample {
@@ -257,6 +273,7 @@ static_assert(sizeof(EmissiveTriangle) == 80);
 static_assert(sizeof(AccumPixel) == 48);
 static_assert(sizeof(Counters) == 16);
 static_assert(sizeof(GBufferTexel) == 96);
+static_assert(sizeof(GBufferGeometry) == 48 && sizeof(GBufferMaterial) == 48);
 static_assert(sizeof(RadianceSample) == 32);
 static_assert(sizeof(PixelStats) == 16);
 static_assert(sizeof(AuxPixel) == 48);

@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <vector>
 
 #include "io/image_io.h"
 #include "io/metrics.h"
@@ -153,13 +154,15 @@ struct FlatPlane {
   static constexpr uint32_t W = 64, H = 64;
   static constexpr float albedo = 0.5f, spacing = 0.01f;
   size_t n = size_t(W) * H;
-  vk::Buffer gbuffer, samples, direct, stats, accum, counters, aov, records;
+  std::vector<gpu::GBufferTexel> g;  // the G-buffer, stored split as the trace pass stores it
+  vk::Buffer gbuffer_geometry, gbuffer_material, samples, direct, stats, accum, counters, aov, records;
   std::unique_ptr<FilterPass> pass;
   std::mt19937 rng{1234};
   FlatPlane(const vk::Context& ctx) {
     const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
     const VkBufferUsageFlags tb = sb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
-    gbuffer = vk::Buffer(ctx, n * sizeof(gpu::GBufferTexel), tb, true);
+    gbuffer_geometry = vk::Buffer(ctx, n * sizeof(gpu::GBufferGeometry), tb, true);
+    gbuffer_material = vk::Buffer(ctx, n * sizeof(gpu::GBufferMaterial), tb, true);
     samples = vk::Buffer(ctx, n * sizeof(gpu::RadianceSample), tb, true);
     direct = vk::Buffer(ctx, n * sizeof(glm::vec4), tb, true);
     stats = vk::Buffer(ctx, n * sizeof(gpu::PixelStats), tb, true);
@@ -173,7 +176,7 @@ struct FlatPlane {
     std::memset(accum.mapped(), 0, n * sizeof(gpu::AccumPixel));
     std::memset(counters.mapped(), 0, sizeof(gpu::Counters));
     std::memset(direct.mapped(), 0, n * sizeof(glm::vec4));
-    auto* g = static_cast<gpu::GBufferTexel*>(gbuffer.mapped());
+    g.resize(n);
     glm::vec3 cam(0.32f, 1.0f, 0.32f);
     for (uint32_t y = 0; y < H; ++y)
       for (uint32_t x = 0; x < W; ++x) {
@@ -186,13 +189,18 @@ struct FlatPlane {
         t.specular = glm::vec4(1, 1, 1, float(RFPT_GBUFFER_FILTER));
         t.wo = glm::vec4(glm::normalize(cam - p), 0.0f);
       }
-    pass = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer, samples, direct, stats, accum, counters, aov, records});
+    auto* geometry = static_cast<gpu::GBufferGeometry*>(gbuffer_geometry.mapped());
+    auto* material = static_cast<gpu::GBufferMaterial*>(gbuffer_material.mapped());
+    for (size_t i = 0; i < n; ++i) {
+      geometry[i] = {g[i].position, g[i].normal, g[i].shading};
+      material[i] = {g[i].base_color, g[i].specular, g[i].wo};
+    }
+    pass = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry, gbuffer_material, samples, direct, stats, accum, counters, aov, records});
   }
   // One frame: radiance scale(i) per pixel, then the filter pass with these constants.
   template <class Scale>
   void frame(const vk::Context& ctx, gpu::FilterConstants pc, bool uniform, Scale scale) {
     std::uniform_real_distribution<float> u01(0.0f, 1.0f);
-    auto* g = static_cast<gpu::GBufferTexel*>(gbuffer.mapped());
     auto* rs = static_cast<gpu::RadianceSample*>(samples.mapped());
     auto* st = static_cast<gpu::PixelStats*>(stats.mapped());
     auto* rec = static_cast<gpu::GatherRecord*>(records.mapped());

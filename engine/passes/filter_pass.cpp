@@ -14,14 +14,16 @@ FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
                                    {RFPT_FILTER_BINDING_ACCUM, SB},
                                    {RFPT_FILTER_BINDING_COUNTERS, SB},
                                    {RFPT_FILTER_BINDING_AOV, SB},
-                                   {RFPT_FILTER_BINDING_GATHER, TB}},
+                                   {RFPT_FILTER_BINDING_GATHER, TB},
+                                   {RFPT_FILTER_BINDING_GBUFFER_MATERIAL, TB}},
                                   sizeof(gpu::FilterConstants));
   set_ = vk::DescriptorSet(ctx, pipeline_);
   auto texels = [&](uint32_t binding, const vk::Buffer& buffer, VkFormat format) {
     views_.push_back(vk::make_buffer_view(ctx, buffer, format));
-    set_.uniform_texel_buffer(binding, views_.back().get());
+    set_.texel_buffer(binding, TB, views_.back().get());
   };
-  texels(RFPT_FILTER_BINDING_GBUFFER, b.gbuffer, VK_FORMAT_R32G32B32A32_SFLOAT);
+  texels(RFPT_FILTER_BINDING_GBUFFER, b.gbuffer_geometry, VK_FORMAT_R32G32B32A32_SFLOAT);
+  texels(RFPT_FILTER_BINDING_GBUFFER_MATERIAL, b.gbuffer_material, VK_FORMAT_R32G32B32A32_SFLOAT);
   texels(RFPT_FILTER_BINDING_SAMPLES, b.samples, VK_FORMAT_R32G32B32A32_SFLOAT);
   texels(RFPT_FILTER_BINDING_DIRECT, b.direct, VK_FORMAT_R32G32B32A32_SFLOAT);
   texels(RFPT_FILTER_BINDING_STATS, b.stats, VK_FORMAT_R32G32B32A32_SFLOAT);

@@ -8,10 +8,11 @@
 
 namespace rfpt {
 
-// gbuffer, samples, direct, stats and gather need VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT: the
+// The G-buffer, samples, direct, stats and gather need VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT: the
 // pass reads them as texel buffers.
 struct FilterBuffers {
-  const vk::Buffer& gbuffer;
+  const vk::Buffer& gbuffer_geometry;  // GBufferGeometry per pixel
+  const vk::Buffer& gbuffer_material;  // GBufferMaterial per pixel
   const vk::Buffer& samples;
   const vk::Buffer& direct;
   const vk::Buffer& stats;

@@ -20,6 +20,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
                                    {RFPT_BINDING_DIRECT_ACCUM, SB},
                                    {RFPT_BINDING_STATS, SB},
                                    {RFPT_BINDING_GATHER, SB},
+                                   {RFPT_BINDING_GBUFFER_MATERIAL, SB},
                                    {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
                                     (uint32_t)scene.texture_descriptors().size()}},
                                   sizeof(gpu::FrameConstants));
@@ -32,7 +33,8 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
   set_.buffer(RFPT_BINDING_EMITTERS, scene.emitters());
   set_.buffer(RFPT_BINDING_ACCUM, out.accum);
   set_.buffer(RFPT_BINDING_COUNTERS, out.counters);
-  set_.buffer(RFPT_BINDING_GBUFFER, out.gbuffer);
+  set_.buffer(RFPT_BINDING_GBUFFER, out.gbuffer_geometry);
+  set_.buffer(RFPT_BINDING_GBUFFER_MATERIAL, out.gbuffer_material);
   set_.buffer(RFPT_BINDING_SAMPLES, out.samples);
   set_.buffer(RFPT_BINDING_DIRECT, out.direct);
   set_.buffer(RFPT_BINDING_AUX, out.aux);

@@ -11,7 +11,8 @@ class PathTracePass {
   struct Outputs {
     const vk::Buffer& accum;
     const vk::Buffer& counters;
-    const vk::Buffer& gbuffer;  // radiance filtering outputs (written with RFPT_FLAG_RF_SAMPLES)
+    const vk::Buffer& gbuffer_geometry;  // radiance filtering outputs (written with RFPT_FLAG_RF_SAMPLES)
+    const vk::Buffer& gbuffer_material;
     const vk::Buffer& samples;
     const vk::Buffer& direct;
     const vk::Buffer& aux;

@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 namespace rfpt {
@@ -38,8 +39,46 @@ gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint
   return fc;
 }
 
+// Every per-pixel buffer is bound whole, so the image must fit the device's descriptor limits:
+// one storage buffer may span maxStorageBufferRange bytes (128 MiB on lavapipe), one texel buffer
+// maxTexelBufferElements texels. Checked before anything is allocated, with the size to blame.
+static void check_image_fits(const vk::Context& ctx, const RenderSettings& s) {
+  const VkPhysicalDeviceLimits& lim = ctx.properties().limits;
+  VkDeviceSize pixels = VkDeviceSize(s.width) * s.height;
+  struct Need {
+    const char* what;
+    VkDeviceSize count, bytes_each;
+    bool texels;
+  };
+  std::vector<Need> needs = {{"accumulation buffer", pixels, sizeof(gpu::AccumPixel), false},
+                             {"first-hit AOV buffer", pixels, sizeof(gpu::AuxPixel), false}};
+  if (s.method == Method::RadianceFiltering) {
+    VkDeviceSize records = gpu::gather_record_count(s.width, s.height);
+    needs.push_back({"G-buffer", pixels, sizeof(gpu::GBufferGeometry), false});
+    needs.push_back({"radiance sample buffer", pixels, sizeof(gpu::RadianceSample), false});
+    needs.push_back({"gather record buffer", records, sizeof(gpu::GatherRecord), false});
+    needs.push_back({"gather record buffer", records, sizeof(gpu::GatherRecord), true});
+  }
+  if (s.method == Method::Atrous) needs.push_back({"direct-light accumulation buffer", pixels, sizeof(gpu::AccumPixel), false});
+  for (const Need& n : needs) {
+    VkDeviceSize bytes = n.count * n.bytes_each;
+    bool fits = n.texels ? bytes / 16 <= lim.maxTexelBufferElements : bytes <= lim.maxStorageBufferRange;
+    if (fits) continue;
+    char msg[512];
+    if (n.texels)
+      std::snprintf(msg, sizeof msg, "--size %ux%u is too large for %s: its %s would take %llu texels, more than one texel buffer may hold (maxTexelBufferElements %u)",
+                    s.width, s.height, ctx.device_name().c_str(), n.what, (unsigned long long)(bytes / 16), lim.maxTexelBufferElements);
+    else
+      std::snprintf(msg, sizeof msg, "--size %ux%u is too large for %s: its %s would take %llu MiB, more than one storage buffer may span (maxStorageBufferRange %u MiB), so at most %llu pixels",
+                    s.width, s.height, ctx.device_name().c_str(), n.what, (unsigned long long)(bytes >> 20), lim.maxStorageBufferRange >> 20,
+                    (unsigned long long)(lim.maxStorageBufferRange / n.bytes_each * pixels / n.count));
+    throw InputError(msg);
+  }
+}
+
 Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings)
     : ctx_(ctx), settings_(settings), camera_(scene.camera), timer_(ctx) {
+  check_image_fits(ctx, settings);
   scene_ = std::make_unique<GpuScene>(ctx, scene);
   VkDeviceSize pixels = VkDeviceSize(settings.width) * settings.height;
   accum_ = vk::Buffer(ctx, pixels * sizeof(gpu::AccumPixel),
@@ -52,7 +91,8 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   VkDeviceSize rf_pixels = rf ? pixels : 1;
   const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   const VkBufferUsageFlags tb = sb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;  // the filter reads these as texels
-  gbuffer_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::GBufferTexel), tb, false);
+  gbuffer_geometry_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::GBufferGeometry), tb, false);
+  gbuffer_material_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::GBufferMaterial), tb, false);
   samples_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::RadianceSample), tb, false);
   direct_ = vk::Buffer(ctx, rf_pixels * sizeof(glm::vec4), tb, false);
   stats_buf_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::PixelStats), tb, false);
@@ -66,9 +106,9 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   pong_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
   atrous_out_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
   path_trace_ = std::make_unique<PathTracePass>(
-      ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_, samples_, direct_, aux_, direct_accum_, stats_buf_, gather_}, settings.trace_shader);
+      ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_geometry_, gbuffer_material_, samples_, direct_, aux_, direct_accum_, stats_buf_, gather_}, settings.trace_shader);
   if (atrous) atrous_ = std::make_unique<AtrousPass>(ctx, AtrousPass::Buffers{accum_, direct_accum_, aux_, ping_, pong_, atrous_out_});
-  if (rf) filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_, samples_, direct_, stats_buf_, accum_, counters_, aov_, gather_});
+  if (rf) filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry_, gbuffer_material_, samples_, direct_, stats_buf_, accum_, counters_, aov_, gather_});
 
   cmd_ = vk::CommandBuffer(ctx);
 }

@@ -105,7 +105,7 @@ class Renderer {
   Camera camera_;
   std::unique_ptr<GpuScene> scene_;
   vk::Buffer accum_, counters_, aux_;
-  vk::Buffer gbuffer_, samples_, direct_, stats_buf_, aov_, gather_;  // radiance filtering (1 element otherwise)
+  vk::Buffer gbuffer_geometry_, gbuffer_material_, samples_, direct_, stats_buf_, aov_, gather_;  // radiance filtering (1 element otherwise)
   vk::Buffer direct_accum_, ping_, pong_, atrous_out_;       // a-trous (1 element otherwise)
   std::unique_ptr<PathTracePass> path_trace_;
   std::unique_ptr<FilterPass> filter_;

@@ -1,6 +1,7 @@
 #include "vk/pipeline.h"
 
 #include <map>
+#include <string>
 
 #include "vk/shader_registry.h"
 
@@ -64,7 +65,8 @@ void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const v
   vkCmdDispatch(cmd, (width + group_x - 1) / group_x, (height + group_y - 1) / group_y, 1);
 }
 
-DescriptorSet::DescriptorSet(const Context& ctx, const ComputePipeline& pipeline) : device_(ctx.device()) {
+DescriptorSet::DescriptorSet(const Context& ctx, const ComputePipeline& pipeline)
+    : device_(ctx.device()), max_storage_range_(ctx.properties().limits.maxStorageBufferRange) {
   std::map<VkDescriptorType, uint32_t> counts;
   for (auto& b : pipeline.bindings()) counts[b.type] += b.count;
   std::vector<VkDescriptorPoolSize> sizes;
@@ -86,6 +88,11 @@ DescriptorSet::DescriptorSet(const Context& ctx, const ComputePipeline& pipeline
 }
 
 void DescriptorSet::buffer(uint32_t binding, const Buffer& b) {
+  // Bound whole: a larger buffer would be invalid usage (the renderer checks image sizes first,
+  // with a better message; this catches every other caller).
+  if (b.size() > max_storage_range_)
+    throw InputError("a " + std::to_string(b.size() >> 20) + " MiB storage buffer exceeds this device's maxStorageBufferRange (" +
+                     std::to_string(max_storage_range_ >> 20) + " MiB)");
   VkDescriptorBufferInfo info{b.get(), 0, VK_WHOLE_SIZE};
   VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
   w.dstSet = set_;
@@ -117,12 +124,12 @@ void DescriptorSet::storage_image(uint32_t binding, VkImageView view) {
   vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
 }
 
-void DescriptorSet::uniform_texel_buffer(uint32_t binding, VkBufferView view) {
+void DescriptorSet::texel_buffer(uint32_t binding, VkDescriptorType type, VkBufferView view) {
   VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
   w.dstSet = set_;
   w.dstBinding = binding;
   w.descriptorCount = 1;
-  w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+  w.descriptorType = type;
   w.pTexelBufferView = &view;
   vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
 }

@@ -41,11 +41,13 @@ class DescriptorSet {
   void buffer(uint32_t binding, const Buffer& b);
   void images(uint32_t binding, const std::vector<VkDescriptorImageInfo>& infos);
   void storage_image(uint32_t binding, VkImageView view);
-  void uniform_texel_buffer(uint32_t binding, VkBufferView view);
+  // type: VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER or VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER.
+  void texel_buffer(uint32_t binding, VkDescriptorType type, VkBufferView view);
   void acceleration_structure(uint32_t binding, VkAccelerationStructureKHR as);
 
  private:
   VkDevice device_ = VK_NULL_HANDLE;
+  VkDeviceSize max_storage_range_ = 0;
   Unique<VkDescriptorPool> pool_;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
 };

@@ -1,5 +1,7 @@
 #include "vk/resources.h"
 
+#include <string>
+
 namespace rfpt::vk {
 
 Buffer::Buffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible) : size_(size) {
@@ -196,6 +198,11 @@ Unique<VkSampler> make_sampler(const Context& ctx, bool repeat_u, bool repeat_v,
 }
 
 Unique<VkBufferView> make_buffer_view(const Context& ctx, const Buffer& buffer, VkFormat format) {
+  // The renderer's formats are all 16-byte texels.
+  uint64_t texels = buffer.size() / 16, limit = ctx.properties().limits.maxTexelBufferElements;
+  if (texels > limit)
+    throw InputError("a texel buffer of " + std::to_string(texels) + " texels exceeds this device's maxTexelBufferElements (" +
+                     std::to_string(limit) + ")");
   VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   ci.buffer = buffer.get();
   ci.format = format;
