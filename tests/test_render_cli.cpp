@@ -506,7 +506,7 @@ const std::vector<ErrorCase>& error_cases() {
       {"SizeTooLarge", {"builtin:cornell", "--out", "OUT", "--size", "99999x99999", "--validate"}, "--size"},
       {"SizeNegative", {"builtin:cornell", "--out", "OUT", "--size", "-16x16", "--validate"}, "--size"},
       // 16384^2 pixels of 48-byte accumulation texels exceed any device's maxStorageBufferRange (a uint32).
-      {"SizeBeyondDeviceLimits", {"builtin:cornell", "--out", "OUT", "--size", "16384x16384", "--method", "rf", "--validate"}, "maxStorageBufferRange"},
+      {"SizeBeyondDeviceLimits", {"builtin:cornell", "--out", "OUT", "--size", "16384x16384", "--method", "rf", "--quiet", "--validate"}, "maxStorageBufferRange"},
       {"SppZero", {"builtin:cornell", "--out", "OUT", "--spp", "0", "--validate"}, "--spp"},
       {"SppNegative", {"builtin:cornell", "--out", "OUT", "--spp", "-3", "--validate"}, "--spp"},
       {"SppNotANumber", {"builtin:cornell", "--out", "OUT", "--spp", "2x", "--validate"}, "--spp"},
