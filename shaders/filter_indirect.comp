@@ -80,8 +80,7 @@ struct TapContext {
   float gauss2;        // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
   float plane_limit;   // |ng . (x_j - x)| bound (thin walls), huge without the surface tests
   float normal_limit;  // 511 cos bound of the normal test, -huge without the surface tests
-  float reach2;        // squared pixel distance the kernel reaches
-  float half_row;      // this row's reach in pixels: sqrt(reach2 - dy^2), negative beyond it
+  float half_row;      // this row's reach in pixels (row_reach)
 };
 struct Tap {
   bool ok;   // this record counts
@@ -116,6 +115,14 @@ Tap read_tap(TapContext c, int ri, int dx, int dy) {
   bool aligned = dot(c.ng, normal_unpack10(pn.w)) >= c.normal_limit;
   t.ok = all(bvec3(in_reach, real, any(bvec2(self, all(bvec4(weighty, above, on_plane, aligned))))));
   return t;
+}
+
+// The taps of row dy within a squared pixel distance r2: |dx| <= row_half_width(r2, dy) for the
+// loop bound all pixels share, |dx| <= row_reach(reach2, dy) for this pixel (negative beyond it).
+int row_half_width(int r2, int dy) { return int(sqrt(float(r2 - dy * dy)) + 1e-3); }
+float row_reach(float reach2, int dy) {
+  float dy2 = float(dy * dy);
+  return reach2 >= dy2 ? sqrt(reach2 - dy2) : -1.0;
 }
 
 uint kind_of(GBufferTexel g) { return uint(g.specular.w + 0.5); }
@@ -206,9 +213,10 @@ void main() {
         bool surface_tests = (pc.flags & RFPT_RF_FLAG_NO_SURFACE_TESTS) == 0u;
         // The loops run to a bound every pixel shares, from push constants alone (the SPPM bound
         // caps every reach at max_window * t^((alpha-1)/2)), and each pixel masks the taps beyond
-        // its own reach: a SIMD device runs every lane to the longest loop anyway, and uniform
-        // loop counters keep the tap offsets scalar. No early exits either: the tests fold into
-        // one mask and each tap is straight-line code.
+        // its own reach: a SIMD device runs every lane to the longest loop anyway, and offsets
+        // from loop counters need no per-lane table (lavapipe gathers a constant array indexed
+        // per lane word by word). No early exits either: the tests fold into one mask and each tap
+        // is straight-line code.
         float bound = pc.max_window * min(1.0, pow(t, 0.5 * (pc.alpha - 1.0)));
         int r2_all = int(min(bound * bound, float(pc.tap_radius2)) + 1e-3);
         int r_all = int(sqrt(float(r2_all)) + 1e-3);
@@ -222,13 +230,12 @@ void main() {
         c.gauss2 = gauss2;
         c.plane_limit = surface_tests ? PLANE_EPS * radius : 1e30;
         c.normal_limit = surface_tests ? NORMAL_COS * 511.0 : -1e30;
-        c.reach2 = reach2;
         // One loop per kind of receiver: a SIMD device skips a branch only when no lane takes it,
         // so the Lambertian loop (all of most groups) carries no BSDF evaluation.
         if (mis) {
           for (int dy = -r_all; dy <= r_all; ++dy) {
-            int half_row = int(sqrt(float(r2_all - dy * dy)) + 1e-3);
-            c.half_row = sqrt(max(reach2 - float(dy * dy), 0.0)) - (reach2 < float(dy * dy) ? 1.0 : 0.0);
+            int half_row = row_half_width(r2_all, dy);
+            c.half_row = row_reach(reach2, dy);
             for (int dx = -half_row; dx <= half_row; ++dx) {
               Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
               cnt += tap.ok ? 1.0 : 0.0;
@@ -241,8 +248,8 @@ void main() {
           }
         } else if (lambert) {
           for (int dy = -r_all; dy <= r_all; ++dy) {
-            int half_row = int(sqrt(float(r2_all - dy * dy)) + 1e-3);
-            c.half_row = sqrt(max(reach2 - float(dy * dy), 0.0)) - (reach2 < float(dy * dy) ? 1.0 : 0.0);
+            int half_row = row_half_width(r2_all, dy);
+            c.half_row = row_reach(reach2, dy);
             for (int dx = -half_row; dx <= half_row; ++dx) {
               Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
               cnt += tap.ok ? 1.0 : 0.0;
@@ -256,8 +263,8 @@ void main() {
           sum *= albedo_pi;
         } else {
           for (int dy = -r_all; dy <= r_all; ++dy) {
-            int half_row = int(sqrt(float(r2_all - dy * dy)) + 1e-3);
-            c.half_row = sqrt(max(reach2 - float(dy * dy), 0.0)) - (reach2 < float(dy * dy) ? 1.0 : 0.0);
+            int half_row = row_half_width(r2_all, dy);
+            c.half_row = row_reach(reach2, dy);
             for (int dx = -half_row; dx <= half_row; ++dx) {
               Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
               cnt += tap.ok ? 1.0 : 0.0;
