@@ -87,6 +87,15 @@ DescriptorSet::DescriptorSet(const Context& ctx, const ComputePipeline& pipeline
   check(vkAllocateDescriptorSets(dev, &ai, &set_), "vkAllocateDescriptorSets");
 }
 
+VkWriteDescriptorSet DescriptorSet::write(uint32_t binding, VkDescriptorType type, uint32_t count) const {
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = set_;
+  w.dstBinding = binding;
+  w.descriptorCount = count;
+  w.descriptorType = type;
+  return w;
+}
+
 void DescriptorSet::buffer(uint32_t binding, const Buffer& b) {
   // Bound whole: a larger buffer would be invalid usage (the renderer checks image sizes first,
   // with a better message; this catches every other caller).
@@ -94,42 +103,26 @@ void DescriptorSet::buffer(uint32_t binding, const Buffer& b) {
     throw InputError("a " + std::to_string(b.size() >> 20) + " MiB storage buffer exceeds this device's maxStorageBufferRange (" +
                      std::to_string(max_storage_range_ >> 20) + " MiB)");
   VkDescriptorBufferInfo info{b.get(), 0, VK_WHOLE_SIZE};
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w.dstSet = set_;
-  w.dstBinding = binding;
-  w.descriptorCount = 1;
-  w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  VkWriteDescriptorSet w = write(binding, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
   w.pBufferInfo = &info;
   vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
 }
 
 void DescriptorSet::images(uint32_t binding, const std::vector<VkDescriptorImageInfo>& infos) {
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w.dstSet = set_;
-  w.dstBinding = binding;
-  w.descriptorCount = (uint32_t)infos.size();
-  w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  VkWriteDescriptorSet w = write(binding, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, (uint32_t)infos.size());
   w.pImageInfo = infos.data();
   vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
 }
 
 void DescriptorSet::storage_image(uint32_t binding, VkImageView view) {
   VkDescriptorImageInfo info{VK_NULL_HANDLE, view, VK_IMAGE_LAYOUT_GENERAL};
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w.dstSet = set_;
-  w.dstBinding = binding;
-  w.descriptorCount = 1;
-  w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+  VkWriteDescriptorSet w = write(binding, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE);
   w.pImageInfo = &info;
   vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
 }
 
 void DescriptorSet::texel_buffer(uint32_t binding, VkDescriptorType type, VkBufferView view) {
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w.dstSet = set_;
-  w.dstBinding = binding;
-  w.descriptorCount = 1;
-  w.descriptorType = type;
+  VkWriteDescriptorSet w = write(binding, type);
   w.pTexelBufferView = &view;
   vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
 }
@@ -138,11 +131,8 @@ void DescriptorSet::acceleration_structure(uint32_t binding, VkAccelerationStruc
   VkWriteDescriptorSetAccelerationStructureKHR asw{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
   asw.accelerationStructureCount = 1;
   asw.pAccelerationStructures = &as;
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, &asw};
-  w.dstSet = set_;
-  w.dstBinding = binding;
-  w.descriptorCount = 1;
-  w.descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+  VkWriteDescriptorSet w = write(binding, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR);
+  w.pNext = &asw;
   vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
 }
 

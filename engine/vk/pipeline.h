@@ -46,6 +46,9 @@ class DescriptorSet {
   void acceleration_structure(uint32_t binding, VkAccelerationStructureKHR as);
 
  private:
+  // A write of `count` descriptors of `type` at `binding`, its payload pointer still to set.
+  VkWriteDescriptorSet write(uint32_t binding, VkDescriptorType type, uint32_t count = 1) const;
+
   VkDevice device_ = VK_NULL_HANDLE;
   VkDeviceSize max_storage_range_ = 0;
   Unique<VkDescriptorPool> pool_;
