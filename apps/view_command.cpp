@@ -154,6 +154,7 @@ struct Viewer {
   std::unique_ptr<DisplayPass> pass;
   uint64_t camera_version = 0;
   bool rebuild = true, quit = false, paused = false, screenshot = false;
+  std::pair<uint32_t, uint32_t> built_for{0, 0};  // the framebuffer size the renderer was built for
   int screenshots = 0;
   std::map<std::string, double> ema_ms;  // per pass, smoothed for the HUD
   double ema_frame_ms = 0.0;
@@ -161,11 +162,18 @@ struct Viewer {
   Viewer(const vk::Context& c, const Scene& s, Options& opts)
       : ctx(c), scene(s), o(opts), controller(s.camera, s.bounds_min, s.bounds_max) {}
 
+  // Renders at the window's size, or, where that passes the device's buffer limits (a large
+  // window on lavapipe), at the largest size of the same shape that fits; the blit scales it up.
   void build(uint32_t w, uint32_t h) {
     pass.reset();
     renderer.reset();
     o.settings.width = w;
     o.settings.height = h;
+    if (fit_image_to_device(ctx, o.settings) && !o.quiet)
+      std::fprintf(stderr, "rfpt: a %ux%u window passes this device's buffer limits; rendering at %ux%u\n", w, h, o.settings.width,
+                   o.settings.height);
+    w = o.settings.width;
+    h = o.settings.height;
     renderer = std::make_unique<Renderer>(ctx, scene, o.settings);
     renderer->set_camera(controller.camera());
     camera_version = controller.version();
@@ -374,10 +382,10 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
       }
     }
     o.display.linear_out = swapchain.srgb();
-    if (v.rebuild || !v.renderer || v.renderer->settings().width != uint32_t(fw) || v.renderer->settings().height != uint32_t(fh))
-    {
+    if (v.rebuild || !v.renderer || v.built_for != std::make_pair(uint32_t(fw), uint32_t(fh))) {
       auto tb = clock();
       v.build(uint32_t(fw), uint32_t(fh));
+      v.built_for = {uint32_t(fw), uint32_t(fh)};
       build_seconds += std::chrono::duration<double>(clock() - tb).count();
       t_last = clock();
     }

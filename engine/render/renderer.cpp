@@ -39,10 +39,7 @@ gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint
   return fc;
 }
 
-// Every per-pixel buffer is bound whole, so the image must fit the device's descriptor limits:
-// one storage buffer may span maxStorageBufferRange bytes (128 MiB on lavapipe), one texel buffer
-// maxTexelBufferElements texels. Checked before anything is allocated, with the size to blame.
-static void check_image_fits(const vk::Context& ctx, const RenderSettings& s) {
+std::string image_size_error(const vk::Context& ctx, const RenderSettings& s) {
   const VkPhysicalDeviceLimits& lim = ctx.properties().limits;
   VkDeviceSize pixels = VkDeviceSize(s.width) * s.height;
   struct Need {
@@ -72,13 +69,23 @@ static void check_image_fits(const vk::Context& ctx, const RenderSettings& s) {
       std::snprintf(msg, sizeof msg, "--size %ux%u is too large for %s: its %s would take %llu MiB, more than one storage buffer may span (maxStorageBufferRange %u MiB), so at most %llu pixels",
                     s.width, s.height, ctx.device_name().c_str(), n.what, (unsigned long long)(bytes >> 20), lim.maxStorageBufferRange >> 20,
                     (unsigned long long)(lim.maxStorageBufferRange / n.bytes_each * pixels / n.count));
-    throw InputError(msg);
+    return msg;
   }
+  return {};
+}
+
+bool fit_image_to_device(const vk::Context& ctx, RenderSettings& s) {
+  const uint32_t w = s.width, h = s.height;
+  for (double scale = 0.95; !image_size_error(ctx, s).empty() && (s.width > 1 || s.height > 1); scale *= 0.95) {
+    s.width = std::max(1u, uint32_t(w * scale));
+    s.height = std::max(1u, uint32_t(h * scale));
+  }
+  return s.width != w || s.height != h;
 }
 
 Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings)
     : ctx_(ctx), settings_(settings), camera_(scene.camera), timer_(ctx) {
-  check_image_fits(ctx, settings);
+  if (std::string e = image_size_error(ctx, settings); !e.empty()) throw InputError(e);
   scene_ = std::make_unique<GpuScene>(ctx, scene);
   VkDeviceSize pixels = VkDeviceSize(settings.width) * settings.height;
   accum_ = vk::Buffer(ctx, pixels * sizeof(gpu::AccumPixel),

@@ -69,6 +69,16 @@ struct FrameImage {
 uint32_t tap_count_within(uint32_t r2);
 uint32_t tap_radius2_for_budget(uint32_t max_taps);
 
+// Every per-pixel buffer is bound whole, so an image must fit the device's descriptor limits: one
+// storage buffer may span maxStorageBufferRange bytes (128 MiB on lavapipe: 2.8 Mpixels of 48-byte
+// accumulation texels), one texel buffer maxTexelBufferElements texels. Empty if these settings
+// fit, else the one-line reason (which buffer, the limit); the Renderer throws it as an InputError
+// before allocating anything.
+std::string image_size_error(const vk::Context& ctx, const RenderSettings& settings);
+// Shrinks settings.width and height, keeping their ratio, until image_size_error() is empty;
+// true if it had to.
+bool fit_image_to_device(const vk::Context& ctx, RenderSettings& settings);
+
 gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint32_t height);
 
 class Renderer {
