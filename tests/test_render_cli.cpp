@@ -596,6 +596,30 @@ TEST_F(RenderCli, NoDriverExitsThree) {
   expect_dir_contents({});
 }
 
+// A device without ray queries (Debian 12's own Mesa 22.3 is one): the test layer hides
+// VK_KHR_ray_query and the rayQuery feature from lavapipe. The render must refuse with one line
+// that names the device and what it lacks, exit 3, and write nothing.
+// Without --validate: the loader warns through the debug messenger that an environment variable
+// forced a layer on, which --validate would count.
+const Env kNoRayQueries = {{"VK_ADD_LAYER_PATH", RFPT_TEST_LAYER_DIR}, {"VK_INSTANCE_LAYERS", "VK_LAYER_RFPT_hide_ray_query"}};
+
+TEST_F(RenderCli, DeviceWithoutRayQueriesExitsThreeNamingIt) {
+  std::vector<std::string> args = tiny_render("out", {"--spp", "2", "--png", path("out.png"), "--stats", path("out.json")});
+  args.erase(std::find(args.begin(), args.end(), "--validate"));
+  RunResult r = run_rfpt(args, kNoRayQueries, 60.0);
+  EXPECT_EQ(r.exit_code, 3) << r;
+  EXPECT_FALSE(r.signaled) << r;
+  EXPECT_EQ(r.err.rfind("rfpt: device error: no usable Vulkan device", 0), 0u) << r;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line on stderr:\n" << r;
+  EXPECT_NE(r.err.find("llvmpipe"), std::string::npos) << "the message should name the device\n" << r;
+  EXPECT_NE(r.err.find(VK_KHR_RAY_QUERY_EXTENSION_NAME), std::string::npos) << "the message should name what it lacks\n" << r;
+  expect_dir_contents({});
+  // The same environment without the layer renders: the layer, not the environment, hid them.
+  Env layer_path_only = {{"VK_ADD_LAYER_PATH", RFPT_TEST_LAYER_DIR}};
+  RunResult plain = run_rfpt(args, layer_path_only, 60.0);
+  EXPECT_EQ(plain.exit_code, 0) << plain;
+}
+
 // ---------------------------------------------------------------------------------------------
 // A failed render leaves an existing output alone.
 
