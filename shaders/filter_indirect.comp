@@ -90,7 +90,8 @@ struct Tap {
   vec3 lp;   // L_j / p_j
 };
 
-// One neighbour's record at gather index ri, (dx, dy) pixels away: two 16-byte texel fetches.
+// One neighbour's record at gather index ri, (dx, dy) != (0, 0) pixels away: two 16-byte texel
+// fetches.
 // The tests are plain bools combined without short circuits: on a SIMD device each && would
 // otherwise become a branch on the lanes' mask. Directions below this pixel's geometric
 // hemisphere cannot light it; the plane and normal tests keep the kernel on this pixel's surface.
@@ -106,14 +107,13 @@ Tap read_tap(TapContext c, int ri, int dx, int dy) {
   t.wj = wj_raw;
   t.inv_len = inversesqrt(dot(wj_raw, wj_raw));
   t.lp = uintBitsToFloat(td.xyz);
-  bool self = dx == 0 && dy == 0;
   bool in_reach = float(abs(dx)) <= c.half_row;
   bool real = pn.w != RFPT_GATHER_NONE;
   bool above = dot(wj_raw, c.ng) > 0.0;
   bool weighty = t.w >= 1e-3;
   bool on_plane = abs(dot(c.ng, d)) <= c.plane_limit;
   bool aligned = dot(c.ng, normal_unpack10(pn.w)) >= c.normal_limit;
-  t.ok = all(bvec3(in_reach, real, any(bvec2(self, all(bvec4(weighty, above, on_plane, aligned))))));
+  t.ok = all(bvec3(in_reach, real, all(bvec4(weighty, above, on_plane, aligned))));
   return t;
 }
 
@@ -202,9 +202,12 @@ void main() {
         float gauss2 = -inv2s2 * 1.4426950408889634;  // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
         bool lambert = bsdf_is_lambertian(s.bsdf) && s.wo_l.z > 0.0;
         vec3 albedo_pi = s.bsdf.base_color * INV_PI;
-        vec3 sum = vec3(0.0);
-        float wsum = 0.0;
-        float cnt = 0.0;
+        // The pixel's own sample enters with weight 1 from its float32 RadianceSample (y_self is
+        // its f cos / p L); the loops skip the offset (0, 0). It always passes the tests: a traced
+        // direction lies above the geometric surface (the trace pass ends paths below it).
+        vec3 sum = y_self;
+        float wsum = 1.0;
+        float cnt = 1.0;
         // MIS mode keeps what it gathered to evaluate every neighbour's pdf at every direction.
         uint tap_index[MIS_MAX_TAPS];
         float tap_weight[MIS_MAX_TAPS];
@@ -233,10 +236,14 @@ void main() {
         // One loop per kind of receiver: a SIMD device skips a branch only when no lane takes it,
         // so the Lambertian loop (all of most groups) carries no BSDF evaluation.
         if (mis) {
+          sum = vec3(0.0);  // the balance heuristic below takes the pixel's own sample as tap 0
+          tap_index[0] = index;
+          tap_weight[0] = 1.0;
+          taps = 1;
           for (int dy = -r_all; dy <= r_all; ++dy) {
             int half_row = row_half_width(r2_all, dy);
             c.half_row = row_reach(reach2, dy);
-            for (int dx = -half_row; dx <= half_row; ++dx) {
+            for (int dx = -half_row; dx <= half_row; dx += dy == 0 && dx == -1 ? 2 : 1) {
               Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
               cnt += tap.ok ? 1.0 : 0.0;
               if (tap.ok && taps < MIS_MAX_TAPS) {
@@ -247,25 +254,26 @@ void main() {
             }
           }
         } else if (lambert) {
+          vec3 lambert_sum = vec3(0.0);
           for (int dy = -r_all; dy <= r_all; ++dy) {
             int half_row = row_half_width(r2_all, dy);
             c.half_row = row_reach(reach2, dy);
-            for (int dx = -half_row; dx <= half_row; ++dx) {
+            for (int dx = -half_row; dx <= half_row; dx += dy == 0 && dx == -1 ? 2 : 1) {
               Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
               cnt += tap.ok ? 1.0 : 0.0;
               wsum += tap.ok ? tap.w : 0.0;
               // f cos = albedo / pi * (n_s . w_j); the albedo / pi is applied after the loop.
               float cos_j = max(dot(s.n, tap.wj), 0.0) * tap.inv_len;
               // A select, not a product with 0: a rejected record's L/p may be huge.
-              sum += tap.ok ? (tap.w * cos_j) * tap.lp : vec3(0.0);
+              lambert_sum += tap.ok ? (tap.w * cos_j) * tap.lp : vec3(0.0);
             }
           }
-          sum *= albedo_pi;
+          sum = y_self + lambert_sum * albedo_pi;
         } else {
           for (int dy = -r_all; dy <= r_all; ++dy) {
             int half_row = row_half_width(r2_all, dy);
             c.half_row = row_reach(reach2, dy);
-            for (int dx = -half_row; dx <= half_row; ++dx) {
+            for (int dx = -half_row; dx <= half_row; dx += dy == 0 && dx == -1 ? 2 : 1) {
               Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
               cnt += tap.ok ? 1.0 : 0.0;
               wsum += tap.ok ? tap.w : 0.0;
