@@ -2,10 +2,10 @@
 // neighbour's filter taps. Shared by C++ (GLM) and GLSL: the octahedral packing below compiles in
 // both, so the host (tests) and the shaders pack identically.
 //
-// Why a second copy of the G-buffer and the radiance sample: each of the (2R+1)^2 taps of every
-// pixel reads it, and on a CPU device (lavapipe) every member a tap reads is a gather across the
-// SIMD lanes. Two 16-byte words (position + normal, L/p + direction) halve the loads of reading
-// the 96-byte GBufferTexel and the 32-byte RadianceSample; the float32 RadianceSample stays the
+// Why a second copy of the G-buffer and the radiance sample: each of the up to 48 neighbour taps
+// of every pixel reads it, and on a CPU device (lavapipe) every load a tap makes is a gather
+// across the SIMD lanes. Two 16-byte texels (position + normal, L/p + direction) replace the
+// 96-byte G-buffer texel and the 32-byte RadianceSample; the float32 RadianceSample stays the
 // record of what was traced (and what MIS mode and the pixel's own estimate use).
 #ifndef RFPT_GATHER_RECORD_H
 #define RFPT_GATHER_RECORD_H
@@ -71,7 +71,6 @@ RFPT_INLINE vec3 oct_unpack_unnormalized(uint bits) {
   n.y += n.y >= 0.0f ? -t : t;
   return n;
 }
-RFPT_INLINE vec3 oct_unpack(uint bits) { return normalize(oct_unpack_unnormalized(bits)); }
 
 // The geometric normal only feeds the normal test (cos > 0.9), so three 10-bit snorms suffice
 // and the test needs no decode beyond a sign extension: dot(n, normal_unpack10(b)) ~ 511 cos.

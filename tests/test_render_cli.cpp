@@ -585,13 +585,18 @@ INSTANTIATE_TEST_SUITE_P(RenderCli, RenderCliUsageError, ::testing::ValuesIn(err
 
 const Env kNoDriver = {{"VK_ICD_FILENAMES", "/nonexistent.json"}, {"VK_DRIVER_FILES", "/nonexistent.json"}};
 
+// Exit code 3, no crash, and a device error on stderr (after the loader's own messages, if any).
+void expect_device_error(const RunResult& r) {
+  EXPECT_EQ(r.exit_code, 3) << r;
+  EXPECT_FALSE(r.signaled) << r;
+  EXPECT_NE(r.err.find("rfpt: device error: "), std::string::npos) << r;
+}
+
 TEST_F(RenderCli, NoDriverExitsThree) {
   std::vector<std::string> args = tiny_render("out", {"--spp", "2", "--png", path("out.png"), "--stats", path("out.json")});
   args.erase(std::find(args.begin(), args.end(), "--quiet"));
   RunResult r = run_rfpt(args, kNoDriver, 60.0);
-  EXPECT_EQ(r.exit_code, 3) << r;
-  EXPECT_FALSE(r.signaled) << r;
-  EXPECT_NE(r.err.find("rfpt: device error: "), std::string::npos) << r;
+  expect_device_error(r);
   EXPECT_NE(r.err.find("driver"), std::string::npos) << "the message should say the driver is missing\n" << r;
   expect_dir_contents({});
 }
@@ -607,8 +612,7 @@ TEST_F(RenderCli, DeviceWithoutRayQueriesExitsThreeNamingIt) {
   std::vector<std::string> args = tiny_render("out", {"--spp", "2", "--png", path("out.png"), "--stats", path("out.json")});
   args.erase(std::find(args.begin(), args.end(), "--validate"));
   RunResult r = run_rfpt(args, kNoRayQueries, 60.0);
-  EXPECT_EQ(r.exit_code, 3) << r;
-  EXPECT_FALSE(r.signaled) << r;
+  expect_device_error(r);
   EXPECT_EQ(r.err.rfind("rfpt: device error: no usable Vulkan device", 0), 0u) << r;
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line on stderr:\n" << r;
   EXPECT_NE(r.err.find("llvmpipe"), std::string::npos) << "the message should name the device\n" << r;

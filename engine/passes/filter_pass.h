@@ -19,7 +19,7 @@ struct FilterBuffers {
   const vk::Buffer& accum;
   const vk::Buffer& counters;
   const vk::Buffer& aov;
-  const vk::Buffer& gather;  // GatherRecord per pixel, written by the trace pass
+  const vk::Buffer& gather;  // GatherRecords of the image and its apron (gather_index), written by the trace pass
 };
 
 class FilterPass {
