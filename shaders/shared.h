@@ -36,6 +36,29 @@ using uint = uint32_t;
 #define RFPT_BINDING_STATS 14         // radiance filtering: per-pixel running moments (PixelStats)
 #define RFPT_BINDING_GATHER 15        // radiance filtering: the compact record neighbours gather (GatherRecord)
 #define RFPT_BINDING_GBUFFER_MATERIAL 16  // radiance filtering: the G-buffer's second half (GBufferMaterial)
+#define RFPT_BINDING_TEXTURE_TRANSFORMS 17  // TextureTransform per texture slot (KHR_texture_transform)
+#define RFPT_BINDING_LIGHT_INFO 18          // LightInfo: light selection and environment parameters
+#define RFPT_BINDING_PUNCTUAL_LIGHTS 19     // PunctualLight[] (KHR_lights_punctual)
+#define RFPT_BINDING_ENV_TEXELS 20          // environment, vec4 per texel (rows from +Y down): rgb radiance, w = probability of the texel
+#define RFPT_BINDING_ENV_CDF 21             // environment sampling: marginal CDF over rows (H+1 floats), then per row a conditional CDF (W+1 floats)
+
+// Specialisation constant 0 of the trace and filter shaders: what the scene uses, so a scene
+// pays in its shaders only for the features it has (RFPT_FEATURE_* bits; all on by default).
+#define RFPT_SPEC_FEATURES 0
+#define RFPT_FEATURE_EMISSIVE 1u           // emissive triangles
+#define RFPT_FEATURE_PUNCTUAL 2u           // KHR_lights_punctual
+#define RFPT_FEATURE_ENVIRONMENT 4u        // an environment light
+#define RFPT_FEATURE_TRANSMISSION 8u       // KHR_materials_transmission
+#define RFPT_FEATURE_VOLUME 16u            // KHR_materials_volume attenuation
+#define RFPT_FEATURE_ALPHA 32u             // alphaMode MASK or BLEND
+#define RFPT_FEATURE_TEXTURE_TRANSFORM 64u // KHR_texture_transform
+#define RFPT_FEATURE_SPECULAR_TEXTURES 128u  // KHR_materials_specular textures
+#define RFPT_FEATURES_ALL 0xffffffffu
+
+// PunctualLight::direction_type.w
+#define RFPT_LIGHT_POINT 0u
+#define RFPT_LIGHT_SPOT 1u
+#define RFPT_LIGHT_DIRECTIONAL 2u
 
 // Descriptor set 0 of the a-trous image filter (atrous.comp).
 #define RFPT_ATROUS_BINDING_ACCUM 0
@@ -104,6 +127,7 @@ struct Material {
   vec4 base_color;      // linear RGBA factor
   vec4 emission;        // rgb = emissiveFactor * emissive_strength
   vec4 specular;        // rgb = KHR_materials_specular specularColorFactor, w = specularFactor
+  vec4 attenuation;     // KHR_materials_volume: rgb attenuationColor, w attenuationDistance (0: no attenuation)
   float metallic;
   float roughness;
   float normal_scale;
@@ -114,8 +138,38 @@ struct Material {
   int emissive_tex;
   uint alpha_mode;
   uint double_sided;
-  uint pad0;
-  uint pad1;
+  int specular_tex;        // KHR_materials_specular specularTexture (A channel)
+  int specular_color_tex;  // KHR_materials_specular specularColorTexture (RGB, sRGB)
+  float transmission;      // KHR_materials_transmission transmissionFactor
+  float ior;               // KHR_materials_ior (1.5 when absent)
+  float thickness;         // KHR_materials_volume thicknessFactor: 0 = thin-walled, > 0 = a closed volume
+  int transmission_tex;    // KHR_materials_transmission transmissionTexture (R channel)
+};
+
+// KHR_texture_transform of one texture slot, applied in sample_texture:
+// uv' = (dot(row0.xyz, (u, v, 1)), dot(row1.xyz, (u, v, 1))); identity when absent.
+struct TextureTransform {
+  vec4 row0;  // w = unused
+  vec4 row1;
+};
+
+// A KHR_lights_punctual light in world space.
+struct PunctualLight {
+  vec4 position_range;   // xyz position (point, spot), w = range (0: infinite)
+  vec4 direction_type;   // xyz unit direction the light points (spot, directional), w = RFPT_LIGHT_* (as float)
+  vec4 intensity;        // rgb color * intensity: W/sr (point, spot) or W/m^2 (directional); w = selection pmf among punctual lights
+  vec4 cone;             // x cos(outer), y cos(inner) (spot); z cumulative pmf up to and including this light; w unused
+};
+
+// Light selection over every kind of light (in proportion to estimated power) and the environment.
+struct LightInfo {
+  vec4 category_cdf;     // cumulative probability of choosing: x emissive triangles, y + punctual lights, z + environment (1)
+  vec4 env_tint;         // rgb strength (times --env-color for a constant environment), w = 1 if camera rays see it
+  vec4 env_rotation;     // x cos, y sin of the rotation about +Y; z = total environment power (diagnostics), w unused
+  uint env_width;
+  uint env_height;
+  uint punctual_count;
+  uint emitter_count;
 };
 
 // A world-space emissive triangle for next-event estimation, chosen in proportion to its power.
@@ -268,7 +322,10 @@ struct AccumTestConstants {
 #ifdef __cplusplus
 static_assert(sizeof(Vertex) == 48);
 static_assert(sizeof(GeometryInfo) == 16);
-static_assert(sizeof(Material) == 96);
+static_assert(sizeof(Material) == 128);
+static_assert(sizeof(TextureTransform) == 32);
+static_assert(sizeof(PunctualLight) == 64);
+static_assert(sizeof(LightInfo) == 64);
 static_assert(sizeof(EmissiveTriangle) == 80);
 static_assert(sizeof(AccumPixel) == 48);
 static_assert(sizeof(Counters) == 16);

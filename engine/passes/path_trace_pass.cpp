@@ -21,9 +21,14 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
                                    {RFPT_BINDING_STATS, SB},
                                    {RFPT_BINDING_GATHER, SB},
                                    {RFPT_BINDING_GBUFFER_MATERIAL, SB},
+                                   {RFPT_BINDING_TEXTURE_TRANSFORMS, SB},
+                                   {RFPT_BINDING_LIGHT_INFO, SB},
+                                   {RFPT_BINDING_PUNCTUAL_LIGHTS, SB},
+                                   {RFPT_BINDING_ENV_TEXELS, SB},
+                                   {RFPT_BINDING_ENV_CDF, SB},
                                    {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
                                     (uint32_t)scene.texture_descriptors().size()}},
-                                  sizeof(gpu::FrameConstants));
+                                  sizeof(gpu::FrameConstants), scene.features());
   set_ = vk::DescriptorSet(ctx, pipeline_);
   set_.acceleration_structure(RFPT_BINDING_TLAS, scene.tlas());
   set_.buffer(RFPT_BINDING_VERTICES, scene.vertices());
@@ -41,6 +46,11 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
   set_.buffer(RFPT_BINDING_DIRECT_ACCUM, out.direct_accum);
   set_.buffer(RFPT_BINDING_STATS, out.stats);
   set_.buffer(RFPT_BINDING_GATHER, out.gather);
+  set_.buffer(RFPT_BINDING_TEXTURE_TRANSFORMS, scene.texture_transforms());
+  set_.buffer(RFPT_BINDING_LIGHT_INFO, scene.light_info());
+  set_.buffer(RFPT_BINDING_PUNCTUAL_LIGHTS, scene.punctual_lights());
+  set_.buffer(RFPT_BINDING_ENV_TEXELS, scene.env_texels());
+  set_.buffer(RFPT_BINDING_ENV_CDF, scene.env_cdf());
   set_.images(RFPT_BINDING_TEXTURES, scene.texture_descriptors());
 }
 

@@ -20,13 +20,6 @@
 
 namespace rfpt {
 
-size_t Scene::triangle_count() const {
-  size_t n = 0;
-  for (auto& inst : instances)
-    for (auto& p : meshes[inst.mesh].primitives) n += p.index_count / 3;
-  return n;
-}
-
 namespace {
 
 struct Loader {
@@ -176,6 +169,8 @@ struct Loader {
         strength = (float)es->second.Get("emissiveStrength").GetNumberAsDouble();
       g.emission = glm::vec4(m.emissiveFactor[0] * strength, m.emissiveFactor[1] * strength, m.emissiveFactor[2] * strength, 0.0f);
       g.specular = glm::vec4(1.0f);
+      g.ior = 1.5f;
+      g.specular_tex = g.specular_color_tex = g.transmission_tex = RFPT_NO_TEXTURE;
       auto sp = m.extensions.find("KHR_materials_specular");
       if (sp != m.extensions.end()) {
         if (sp->second.Has("specularFactor")) g.specular.w = (float)sp->second.Get("specularFactor").GetNumberAsDouble();
@@ -212,7 +207,9 @@ struct Loader {
     d.roughness = 1.0f;
     d.normal_scale = 1.0f;
     d.alpha_cutoff = 0.5f;
+    d.ior = 1.5f;
     d.base_color_tex = d.metallic_roughness_tex = d.normal_tex = d.emissive_tex = RFPT_NO_TEXTURE;
+    d.specular_tex = d.specular_color_tex = d.transmission_tex = RFPT_NO_TEXTURE;
     scene.materials.push_back(d);
   }
 

@@ -1,5 +1,7 @@
 #include "scene/gpu_scene.h"
 
+#include "scene/light_table.h"
+
 #include <cmath>
 #include <cstring>
 
@@ -91,10 +93,23 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) {
   emitter_count_ = table.total_power > 0.0 ? (uint32_t)table.triangles.size() : 0u;
   total_power_ = table.total_power;
 
+  LightTable lights = build_light_table(scene, emitter_count_, total_power_);
+  light_info_ = vk::upload_vector(ctx, std::vector<gpu::LightInfo>{lights.info}, storage);
+  punctual_ = vk::upload_vector(ctx, lights.punctual, storage);
+  env_texels_ = vk::upload_vector(ctx, lights.env_texels, storage);
+  env_cdf_ = vk::upload_vector(ctx, lights.env_cdf, storage);
+  light_summary_ = lights.summary();
+  features_ = scene.features();
+  if (emitter_count_ == 0) features_ &= ~RFPT_FEATURE_EMISSIVE;
+  if (lights.info.punctual_count == 0) features_ &= ~RFPT_FEATURE_PUNCTUAL;
+
+  std::vector<gpu::TextureTransform> transforms;
+  for (const TextureBinding& b : scene.textures) transforms.push_back({glm::vec4(b.row0, 0.0f), glm::vec4(b.row1, 0.0f)});
+
   for (const Mesh& mesh : scene.meshes) {
     std::vector<vk::AccelerationStructure::TriangleGeometry> geoms;
     for (const Primitive& p : mesh.primitives) {
-      bool opaque = scene.materials[p.material].alpha_mode != RFPT_ALPHA_MASK;
+      bool opaque = scene.materials[p.material].alpha_mode == RFPT_ALPHA_OPAQUE;
       geoms.push_back({vertices_.address() + VkDeviceSize(p.vertex_offset) * sizeof(gpu::Vertex), sizeof(gpu::Vertex),
                        p.vertex_count - 1, indices_.address() + VkDeviceSize(p.first_index) * sizeof(uint32_t),
                        p.index_count / 3, opaque});
@@ -125,6 +140,7 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) {
     texture_infos_.push_back({samplers_[(b.repeat_u ? 1 : 0) + (b.repeat_v ? 2 : 0) + (b.nearest ? 4 : 0)].get(), textures_.back().view(),
                               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
   }
+  texture_transforms_ = vk::upload_vector(ctx, transforms, storage);
   if (textures_.empty()) {
     const uint8_t white[4] = {255, 255, 255, 255};
     textures_.emplace_back(ctx, 1, 1, white, false);

@@ -3,6 +3,8 @@
 // estimation, one BLAS per mesh and a TLAS over the instances.
 #include <vector>
 
+#include <string>
+
 #include "scene/scene.h"
 #include "vk/accel.h"
 
@@ -17,6 +19,15 @@ class GpuScene {
   const vk::Buffer& geometries() const { return geometries_; }
   const vk::Buffer& materials() const { return materials_; }
   const vk::Buffer& emitters() const { return emitters_; }
+  const vk::Buffer& texture_transforms() const { return texture_transforms_; }
+  const vk::Buffer& light_info() const { return light_info_; }
+  const vk::Buffer& punctual_lights() const { return punctual_; }
+  const vk::Buffer& env_texels() const { return env_texels_; }
+  const vk::Buffer& env_cdf() const { return env_cdf_; }
+  // RFPT_FEATURE_* bits the scene needs: the specialisation constant of its shaders.
+  uint32_t features() const { return features_; }
+  // One line naming the scene's light sources (stats JSON, the first stderr line).
+  const std::string& light_summary() const { return light_summary_; }
   VkAccelerationStructureKHR tlas() const { return tlas_.get(); }
   uint32_t emitter_count() const { return emitter_count_; }
   double emitted_power() const { return total_power_; }
@@ -25,6 +36,9 @@ class GpuScene {
 
  private:
   vk::Buffer vertices_, indices_, geometries_, materials_, emitters_;
+  vk::Buffer texture_transforms_, light_info_, punctual_, env_texels_, env_cdf_;
+  uint32_t features_ = 0;
+  std::string light_summary_;
   std::vector<vk::AccelerationStructure> blas_;
   vk::AccelerationStructure tlas_;
   std::vector<vk::Texture> textures_;

@@ -22,9 +22,13 @@ struct TextureBinding {
   bool srgb = false;
   bool repeat_u = true, repeat_v = true;
   bool nearest = false;  // glTF sampler magFilter NEAREST
+  // KHR_texture_transform of the slot that reads it: uv' = (dot(row0, (u, v, 1)), dot(row1, (u, v, 1))).
+  glm::vec3 row0{1, 0, 0}, row1{0, 1, 0};
   bool operator==(const TextureBinding& o) const {
-    return image == o.image && srgb == o.srgb && repeat_u == o.repeat_u && repeat_v == o.repeat_v && nearest == o.nearest;
+    return image == o.image && srgb == o.srgb && repeat_u == o.repeat_u && repeat_v == o.repeat_v && nearest == o.nearest &&
+           row0 == o.row0 && row1 == o.row1;
   }
+  bool has_transform() const { return row0 != glm::vec3(1, 0, 0) || row1 != glm::vec3(0, 1, 0); }
 };
 
 struct Primitive {
@@ -53,6 +57,17 @@ struct Camera {
   float yfov = 0.7853982f;  // radians
 };
 
+// An environment light: an equirectangular RGB image (see notes/issue10-design.md for the mapping).
+struct Environment {
+  bool present = false;
+  uint32_t width = 0, height = 0;
+  std::vector<float> rgb;         // width*height*3, linear radiance, top row first (+Y)
+  glm::vec3 tint{1.0f};           // --env-strength (a constant environment's colour is its 1-texel image)
+  float rotate_degrees = 0.0f;    // about +Y
+  bool visible = true;            // camera rays that escape see it
+  std::string source;             // file path, "constant R,G,B", or "default"
+};
+
 struct Scene {
   std::string source;  // file path or builtin:NAME, for messages
   std::vector<gpu::Vertex> vertices;
@@ -62,12 +77,16 @@ struct Scene {
   std::vector<gpu::Material> materials;
   std::vector<Image> images;
   std::vector<TextureBinding> textures;
+  std::vector<gpu::PunctualLight> punctual_lights;  // KHR_lights_punctual, world space
+  Environment environment;
   Camera camera;
   bool camera_from_file = false;
   glm::vec3 bounds_min{1e30f}, bounds_max{-1e30f};
   std::vector<std::string> warnings;
 
   size_t triangle_count() const;
+  // RFPT_FEATURE_* bits this scene needs in its shaders.
+  uint32_t features() const;
 };
 
 struct LoadOptions {

@@ -16,7 +16,7 @@ const EmbeddedShader& find_shader(const std::string& name) {
 namespace rfpt::vk {
 
 ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader, const std::vector<BindingDesc>& bindings,
-                                 uint32_t push_bytes)
+                                 uint32_t push_bytes, uint32_t features)
     : bindings_(bindings) {
   VkDevice dev = ctx.device();
   std::vector<VkDescriptorSetLayoutBinding> lb;
@@ -51,6 +51,9 @@ ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader, 
   cci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
   cci.stage.module = mod;
   cci.stage.pName = "main";
+  VkSpecializationMapEntry entry{0 /* RFPT_SPEC_FEATURES */, 0, sizeof(uint32_t)};
+  VkSpecializationInfo spec{1, &entry, sizeof(uint32_t), &features};
+  cci.stage.pSpecializationInfo = &spec;
   cci.layout = pl;
   VkPipeline p;
   check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &cci, nullptr, &p), "vkCreateComputePipelines");

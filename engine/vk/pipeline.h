@@ -16,7 +16,10 @@ struct BindingDesc {
 class ComputePipeline {
  public:
   ComputePipeline() = default;
-  ComputePipeline(const Context& ctx, const std::string& shader, const std::vector<BindingDesc>& bindings, uint32_t push_bytes);
+  // features: the shader's specialisation constant RFPT_SPEC_FEATURES (RFPT_FEATURE_* bits), so a
+  // pipeline compiles only the code its scene needs; shaders without that constant ignore it.
+  ComputePipeline(const Context& ctx, const std::string& shader, const std::vector<BindingDesc>& bindings, uint32_t push_bytes,
+                  uint32_t features = 0xffffffffu);
   VkPipeline get() const { return pipeline_; }
   VkPipelineLayout layout() const { return layout_; }
   VkDescriptorSetLayout set_layout() const { return set_layout_; }

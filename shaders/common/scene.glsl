@@ -10,10 +10,20 @@ layout(std430, set = 0, binding = RFPT_BINDING_INDICES) readonly buffer IndexBuf
 layout(std430, set = 0, binding = RFPT_BINDING_GEOMETRIES) readonly buffer GeometryBuffer { GeometryInfo geometries[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_MATERIALS) readonly buffer MaterialBuffer { Material materials[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_EMITTERS) readonly buffer EmitterBuffer { EmissiveTriangle emitters[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_TEXTURE_TRANSFORMS) readonly buffer TextureTransformBuffer { TextureTransform texture_transforms[]; };
 layout(set = 0, binding = RFPT_BINDING_TEXTURES) uniform sampler2D textures[];
+
+// What the scene uses (RFPT_FEATURE_* bits), fixed when the pipeline is created: code behind a
+// feature the scene lacks is folded away by the driver's compiler.
+layout(constant_id = RFPT_SPEC_FEATURES) const uint RFPT_FEATURES = RFPT_FEATURES_ALL;
+bool has_feature(uint f) { return (RFPT_FEATURES & f) != 0u; }
 
 vec4 sample_texture(int slot, vec2 uv) {
   if (slot < 0) return vec4(1.0);
+  if (has_feature(RFPT_FEATURE_TEXTURE_TRANSFORM)) {
+    TextureTransform t = texture_transforms[slot];
+    uv = vec2(dot(t.row0.xyz, vec3(uv, 1.0)), dot(t.row1.xyz, vec3(uv, 1.0)));
+  }
   return textureLod(textures[nonuniformEXT(slot)], uv, 0.0);
 }
 
