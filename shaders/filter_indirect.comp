@@ -58,7 +58,7 @@ struct Shading {
 
 Shading shading_of(GBufferTexel g) {
   Shading s;
-  s.bsdf = make_bsdf(g.base_color.rgb, g.normal.w, g.shading.w, g.specular.rgb, g.base_color.w);
+  s.bsdf = make_bsdf_packed(g.base_color.rgb, g.normal.w, g.shading.w, g.specular.rgb, g.base_color.w, g.wo.w);
   s.n = g.shading.xyz;
   make_basis(s.n, s.t, s.b);
   vec3 wo = g.wo.xyz;
@@ -68,8 +68,10 @@ Shading shading_of(GBufferTexel g) {
 vec3 to_local(Shading s, vec3 w) { return vec3(dot(w, s.t), dot(w, s.b), dot(w, s.n)); }
 
 // f * cos / p_j * L_j for this pixel's BSDF and a (possibly foreign) radiance sample.
+// A passthrough pixel's own sample comes already weighted (pdf -1).
 vec3 reuse_copy(Shading s, RadianceSample rs) {
   float pdf = rs.direction_pdf.w;
+  if (pdf < 0.0) return rs.radiance.rgb;
   if (!(pdf > 0.0)) return vec3(0.0);
   return bsdf_eval(s.bsdf, s.wo_l, to_local(s, rs.direction_pdf.xyz)) * rs.radiance.rgb / pdf;
 }

@@ -35,6 +35,9 @@ void accumulate_aux(uint index, PathResult r) {
 
 // Radiance filtering: hand the primary hit, the direct part and the first indirect bounce to
 // filter_indirect.comp instead of accumulating here.
+// A passthrough pixel (emitter, near-specular or transmissive surface) is shaded by this pass's
+// own estimate: its sample carries f cos / p * L with pdf -1 (a delta lobe has no density the
+// filter could divide by).
 void write_radiance_sample(uint index, vec3 dir, PathResult r) {
   GBufferTexel g;
   g.wo = vec4(-dir, 0.0);
@@ -55,13 +58,22 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
     float omega = 4.0 * length(fc.camera_right.xyz) * length(fc.camera_up.xyz) / float(fc.width * fc.height) * cos_cam * cos_cam * cos_cam;
     vec3 d = h.p - fc.camera_position.xyz;
     float area = omega * dot(d, d) / max(abs(dot(dir, h.ng)), 1e-3);
-    bool lambertian = h.metallic == 0.0 && spec.w == 0.0;
-    bool passthrough = max3(surface_emission(h)) > 0.0 || (!lambertian && h.roughness < fc.rf_roughness_threshold);
+    BsdfParams bp = surface_bsdf(h);
+    // Transmissive surfaces pass through at every roughness: the filter's taps and hemisphere
+    // tests assume reflection (notes/issue10-design.md).
+    bool lambertian = bsdf_is_lambertian(bp);
+    bool passthrough = max3(surface_emission(h)) > 0.0 || (!lambertian && h.roughness < fc.rf_roughness_threshold) ||
+                       bsdf_has_transmission(bp);
+    g.wo.w = pack_interface(bp);
     g.position = vec4(h.p, area);
     g.normal = vec4(h.ng, h.metallic);
     g.shading = vec4(h.ns, h.roughness);
     g.base_color = vec4(h.base_color, spec.w);
     g.specular = vec4(spec.rgb, float(passthrough ? RFPT_GBUFFER_PASSTHROUGH : RFPT_GBUFFER_FILTER));
+  }
+  if (g.specular.w == float(RFPT_GBUFFER_PASSTHROUGH)) {
+    rs.direction_pdf.w = -1.0;
+    rs.radiance.rgb = r.weight0 * r.incident;
   }
   // Member-wise stores: a whole-struct OpStore between layouts is invalid SPIR-V before 1.4.
   gbuffer_geometry[index].position = g.position;

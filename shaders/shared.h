@@ -303,9 +303,15 @@ struct BsdfTestConstants {
   uint seed;
   uint mode;             // 0: sample, 1: eval+pdf at the input directions
   uint count;            // records to write
+  float ior;             // KHR_materials_ior (0 = the opaque ior-1.5 make_bsdf)
+  float transmission;
+  uint flags;            // RFPT_BSDF_TEST_THIN, RFPT_BSDF_TEST_BACK_FACE
   uint pad0;
   uint pad1;
+  uint pad2;
 };
+#define RFPT_BSDF_TEST_THIN 1u
+#define RFPT_BSDF_TEST_BACK_FACE 2u
 struct BsdfTestRecord {
   vec4 wi_pdf;           // sampled direction (xyz) and the pdf reported by sample()
   vec4 weight_pdf;       // rgb f*cos/pdf reported by sample(), w = pdf() evaluated at wi

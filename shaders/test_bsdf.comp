@@ -14,7 +14,10 @@ layout(std430, binding = RFPT_TEST_BINDING_IN) readonly buffer In { vec4 directi
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.count) return;
-  BsdfParams p = make_bsdf(pc.base_color.rgb, pc.metallic, pc.roughness, pc.specular.rgb, pc.specular.w);
+  BsdfParams p = pc.ior == 0.0
+      ? make_bsdf(pc.base_color.rgb, pc.metallic, pc.roughness, pc.specular.rgb, pc.specular.w)
+      : make_bsdf_full(pc.base_color.rgb, pc.metallic, pc.roughness, pc.specular.rgb, pc.specular.w, pc.ior, pc.transmission,
+                       (pc.flags & RFPT_BSDF_TEST_THIN) != 0u, (pc.flags & RFPT_BSDF_TEST_BACK_FACE) != 0u);
   vec3 wo = normalize(pc.wo.xyz);
   BsdfTestRecord r;
   if (pc.mode == 0u) {
@@ -22,7 +25,8 @@ void main() {
     BsdfSample s = bsdf_sample(p, wo, vec3(rng_next2(rng), rng_next(rng)));
     r.wi_pdf = vec4(s.wi, s.pdf);
     r.weight_pdf = vec4(s.weight, s.valid ? bsdf_pdf(p, wo, s.wi) : 0.0);
-    r.f_eval = vec4(s.valid ? bsdf_eval(p, wo, s.wi) : vec3(0.0), s.valid ? 1.0 : 0.0);
+    // w: 0 invalid, 1 valid, 2 valid delta lobe (its pdf is a probability, eval and pdf are 0)
+    r.f_eval = vec4(s.valid ? bsdf_eval(p, wo, s.wi) : vec3(0.0), s.valid ? (s.delta ? 2.0 : 1.0) : 0.0);
   } else {
     vec3 wi = directions[i].xyz;
     r.wi_pdf = vec4(wi, bsdf_pdf(p, wo, wi));

@@ -5,6 +5,14 @@
 // filtering can reuse the first indirect bounce: L = direct + weight0 * (emitted1 + incident).
 // emitted1, the MIS-weighted emission found by the first BSDF sample, is direct light: it pairs
 // with the primary hit's own NEE, so it stays per pixel and only `incident` is filtered.
+//
+// Transmission (RFPT_FEATURE_TRANSMISSION): a transmitted sample continues below the geometric
+// surface, its ray offset to that side. NEE samples only directions above the geometric surface
+// and shadow rays are blocked by glass (as in Mitsuba), so emission reached through a
+// transmission, like emission reached by a delta lobe, takes the full weight (no MIS); NEE is
+// skipped where the whole BSDF is delta. Volumes (RFPT_FEATURE_VOLUME), non-nested: a ray that
+// hits the back face of a material with thickness > 0 travelled inside it, and the throughput
+// takes that material's Beer-Lambert transmittance over the distance.
 #include "common/random.glsl"
 #include "common/bsdf.glsl"
 #include "common/offset_ray.glsl"
@@ -78,6 +86,26 @@ vec3 sample_direct(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, uint 
   return f * le * (w / pdf_l);
 }
 
+// The BSDF of a hit, seen from the side the ray arrived on (h.front: from outside a volume).
+float surface_transmission(SurfaceHit h) {
+  if (!has_feature(RFPT_FEATURE_TRANSMISSION)) return 0.0;
+  Material m = materials[h.material];
+  if (!(m.transmission > 0.0)) return 0.0;
+  return m.transmission * sample_texture(m.transmission_tex, h.uv).r;
+}
+bool surface_thin(SurfaceHit h) { return !has_feature(RFPT_FEATURE_TRANSMISSION) || !(materials[h.material].thickness > 0.0); }
+BsdfParams surface_bsdf(SurfaceHit h) {
+  Material m = materials[h.material];
+  return make_bsdf_full(h.base_color, h.metallic, h.roughness, m.specular.rgb, m.specular.w, m.ior, surface_transmission(h),
+                        surface_thin(h), !h.front);
+}
+// Beer-Lambert transmittance over distance t inside material m: sigma = -ln(color) / distance.
+vec3 volume_transmittance(Material m, float t) {
+  if (!(m.thickness > 0.0) || !(m.attenuation.w > 0.0)) return vec3(1.0);
+  vec3 c = clamp(m.attenuation.rgb, 1e-6, 1.0);
+  return exp(log(c) * (t / m.attenuation.w));
+}
+
 // primary_light_u: the 2D point of the primary hit's light sample (stratified across frames by
 // the caller); deeper vertices draw theirs from rng.
 PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth, uint rr_start, vec2 primary_light_u, inout uint rng) {
@@ -93,7 +121,9 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
   r.invalid = false;
 
   vec3 beta = vec3(1.0);  // throughput relative to the current segment's start (camera or primary hit)
+  vec3 tr0 = vec3(1.0);   // transmittance of the camera ray's segment (a camera inside a volume)
   float prev_pdf = 0.0;
+  bool prev_no_mis = false;  // the last bounce was a delta lobe or a transmission: emission takes the full weight
   vec3 prev_p = origin;
   for (uint depth = 0u; depth < max_depth; ++depth) {
     rayQueryEXT q;
@@ -103,14 +133,18 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
     if (rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT) break;
     SurfaceHit h = committed_hit(q, dir);
     if (depth == 0u) { r.hit = true; }
+    if (has_feature(RFPT_FEATURE_VOLUME) && !h.front) {
+      vec3 tr = volume_transmittance(materials[h.material], rayQueryGetIntersectionTEXT(q, true));
+      if (depth == 0u) tr0 = tr; else beta *= tr;
+    }
 
     vec3 le = surface_emission(h);
     if (max3(le) > 0.0) {
       float w = 1.0;
-      if (depth > 0u && h.emitter != RFPT_NO_EMITTER && emitter_count > 0u)
+      if (depth > 0u && !prev_no_mis && h.emitter != RFPT_NO_EMITTER && emitter_count > 0u)
         w = power_heuristic(prev_pdf, light_pdf(h.emitter, prev_p, h.p, h.ng));
       if (depth == 0u) r.direct += le;
-      else if (depth == 1u) r.emitted1 += le * w;
+      else if (depth == 1u) r.emitted1 += beta * le * w;
       else r.incident += beta * le * w;
     }
     // Shade on the side the ray arrived from.
@@ -122,18 +156,21 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
     vec3 t, b;
     make_basis(h.ns, t, b);
     vec3 wo_l = vec3(dot(wo, t), dot(wo, b), dot(wo, h.ns));
-    vec4 spec = materials[h.material].specular;
-    BsdfParams bp = make_bsdf(h.base_color, h.metallic, h.roughness, spec.rgb, spec.w);
+    BsdfParams bp = surface_bsdf(h);
 
     vec2 u_light = depth == 0u ? primary_light_u : rng_next2(rng);
-    vec3 ld = sample_direct(h, wo_l, bp, t, b, emitter_count, u_light, r.rays);
-    if (depth == 0u) r.direct += ld; else r.incident += beta * ld;
+    if (!bsdf_is_delta(bp)) {
+      vec3 ld = sample_direct(h, wo_l, bp, t, b, emitter_count, u_light, r.rays);
+      if (depth == 0u) r.direct += ld; else r.incident += beta * ld;
+    }
 
     BsdfSample s = bsdf_sample(bp, wo_l, vec3(rng_next2(rng), rng_next(rng)));
     if (!s.valid) break;
     vec3 wi = t * s.wi.x + b * s.wi.y + h.ns * s.wi.z;
-    // Shading normals never send a path below the geometric surface.
-    if (dot(wi, h.ng) <= 0.0) break;
+    // Shading normals never send a path to the wrong side of the geometric surface: reflections
+    // stay above it, transmissions below.
+    float side = dot(wi, h.ng);
+    if (s.transmitted ? side >= 0.0 : side <= 0.0) break;
     if (depth == 0u) {
       r.weight0 = s.weight;
       r.wi0 = wi;
@@ -142,8 +179,9 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
       beta *= s.weight;
     }
     prev_pdf = s.pdf;
+    prev_no_mis = s.delta || s.transmitted;
     prev_p = h.p;
-    origin = offset_ray(h.p, h.ng);
+    origin = offset_ray(h.p, s.transmitted ? -h.ng : h.ng);
     dir = wi;
     if (depth + 1u >= rr_start) {
       float survive = min(max3(beta * r.weight0), 0.95);
@@ -151,6 +189,9 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
       beta /= survive;
     }
   }
+  r.direct *= tr0;
+  r.emitted1 *= tr0;
+  r.incident *= tr0;
   r.invalid = !is_finite(r.direct) || !is_finite(r.incident) || !is_finite(r.emitted1) || !is_finite(r.weight0);
   return r;
 }
