@@ -123,19 +123,36 @@ float fresnel_dielectric(float c, float eta) {
   float rp = (eta * c - ct) / (eta * c + ct);
   return 0.5 * (rs * rs + rp * rp);
 }
+// The same from both cosines of a refraction pair (c on the incident side, ct = |wi.h| on the
+// far side): near the critical angle ct = sqrt(1 - sin^2) loses most of its digits in float,
+// while the pair's own ct is exact to rounding.
+float fresnel_dielectric_pair(float c, float ct, float eta) {
+  float rs = (c - eta * ct) / (c + eta * ct);
+  float rp = (eta * c - ct) / (eta * c + ct);
+  return 0.5 * (rs * rs + rp * rp);
+}
 float dielectric_f0_scalar(BsdfParams p) {
   float r = (p.eta - 1.0) / (p.eta + 1.0);
   return r * r;
 }
 vec3 dielectric_f0(BsdfParams p) { return min(vec3(dielectric_f0_scalar(p)) * p.specular_color, vec3(1.0)); }
+// The exact Fresnel fe rescaled by KHR_materials_specular's specularColor (F0 -> F0c).
+vec3 fresnel_tint(BsdfParams p, vec3 f0c, float fe) {
+  float f0 = dielectric_f0_scalar(p);
+  float shape = clamp((fe - f0) / (1.0 - f0), 0.0, 1.0);
+  return clamp(f0c + (1.0 - f0c) * shape, 0.0, 1.0);
+}
 // The dielectric layer's Fresnel at the microfacet cosine c = wo.h.
 vec3 dielectric_fresnel(BsdfParams p, float c) {
   vec3 f0c = dielectric_f0(p);
   if (!p.exact_fresnel) return schlick(f0c, c);
   if (p.matched) return vec3(0.0);
-  float f0 = dielectric_f0_scalar(p);
-  float shape = clamp((fresnel_dielectric(c, p.eta) - f0) / (1.0 - f0), 0.0, 1.0);
-  return clamp(f0c + (1.0 - f0c) * shape, 0.0, 1.0);
+  return fresnel_tint(p, f0c, fresnel_dielectric(c, p.eta));
+}
+// A transmissive dielectric's Fresnel for a refraction pair (c = wo.h, ct = |wi.h|).
+vec3 dielectric_fresnel_refraction(BsdfParams p, float c, float ct) {
+  if (p.matched) return vec3(0.0);
+  return fresnel_tint(p, dielectric_f0(p), fresnel_dielectric_pair(c, ct, p.eta));
 }
 
 bool bsdf_is_lambertian(BsdfParams p) { return p.metallic == 0.0 && p.specular == 0.0 && p.transmission == 0.0; }
@@ -147,18 +164,20 @@ bool bsdf_straight_transmission(BsdfParams p) { return p.matched && !p.thin; }
 
 // Weights of the microfacet lobes at microfacet cosine c: reflection (dielectric layer + metal)
 // and transmission, as luminances.
-void microfacet_weights(BsdfParams p, float c, out float refl, out float trans) {
-  vec3 f = dielectric_fresnel(p, c);
+void microfacet_weights_f(BsdfParams p, float c, vec3 f, out float refl, out float trans) {
   refl = (1.0 - p.metallic) * p.specular * luminance(f) + p.metallic * luminance(schlick(p.base_color, c));
   trans = bsdf_has_transmission(p) ? (1.0 - p.metallic) * (1.0 - p.specular * max3(f)) * p.transmission * luminance(p.base_color) : 0.0;
+}
+float reflect_probability_f(BsdfParams p, float c, vec3 f) {
+  float r, t;
+  microfacet_weights_f(p, c, f, r, t);
+  return r + t > 0.0 ? r / (r + t) : 1.0;
 }
 // Probability of reflecting rather than transmitting at microfacet h. A delta or straight
 // transmission lobe has no microfacet of its own: then the choice is made at the normal.
 float reflect_probability(BsdfParams p, vec3 wo, vec3 h) {
   float c = (p.delta || bsdf_straight_transmission(p)) ? wo.z : dot(wo, h);
-  float r, t;
-  microfacet_weights(p, c, r, t);
-  return r + t > 0.0 ? r / (r + t) : 1.0;
+  return reflect_probability_f(p, c, dielectric_fresnel(p, c));
 }
 
 // Probability of the microfacet lobes (reflection and transmission) against the diffuse lobe,
@@ -214,7 +233,7 @@ vec3 bsdf_eval(BsdfParams p, vec3 wo, vec3 wi) {
   if (!refraction_half(p, wo, wi, h)) return vec3(0.0);
   float woh = dot(wo, h), wih = dot(wi, h);
   float denom = woh + p.eta * wih;
-  vec3 fr = dielectric_fresnel(p, woh);
+  vec3 fr = dielectric_fresnel_refraction(p, woh, -wih);
   return tint * (1.0 - p.specular * max3(fr)) * (abs(wih) * woh * ggx_d(h, a2) * g2 / (wo.z * denom * denom));
 }
 
@@ -248,7 +267,8 @@ float bsdf_pdf_lobes(BsdfParams p, vec3 wo, vec3 wi, float ps) {
   float woh = dot(wo, h), wih = dot(wi, h);
   float denom = woh + p.eta * wih;
   // Visible normals g1 (wo.h) D / wo.z times the Jacobian eta^2 |wi.h| / denom^2.
-  return ps * (1.0 - reflect_probability(p, wo, h)) * g1 * woh * ggx_d(h, a2) / wo.z * (p.eta * p.eta * abs(wih) / (denom * denom));
+  float pr = reflect_probability_f(p, woh, dielectric_fresnel_refraction(p, woh, -wih));
+  return ps * (1.0 - pr) * g1 * woh * ggx_d(h, a2) / wo.z * (p.eta * p.eta * abs(wih) / (denom * denom));
 }
 float bsdf_pdf(BsdfParams p, vec3 wo, vec3 wi) { return bsdf_pdf_lobes(p, wo, wi, specular_probability(p, wo)); }
 
