@@ -82,34 +82,48 @@ TEST_P(BsdfSampling, ChiSquareAndConsistency) {
   const BsdfCase& c = GetParam();
   double th = c.view_theta_deg * M_PI / 180.0;
   glm::vec3 wo(std::sin(th), 0.0f, std::cos(th));
-  Frame f = frame_around(center_direction(c, glm::dvec3(wo)));
   const bool transmissive = c.transmission > 0.0f;
+  // Transmissive cases bin each hemisphere around its own lobe: the upper one around the mirror
+  // direction, the lower one around the transmitted direction (a narrow lobe in the coarse cells
+  // far from the centre defeats the midpoint integration of the expected counts).
+  const bool two_frames = c.center_transmitted;
+  Frame frames[2] = {frame_around(glm::normalize(glm::dvec3(-wo.x, -wo.y, wo.z))), frame_around(center_direction(c, glm::dvec3(wo)))};
+  if (!two_frames) frames[0] = frames[1];
+  auto frame_of = [&](glm::dvec3 w) { return two_frames && w.z < 0.0 ? 1 : 0; };
 
   // Expected counts: integrate the shader's pdf over every bin on a kSub x kSub midpoint grid.
   std::vector<glm::vec4> dirs;
   std::vector<double> jac;
-  const int nbins = kThetaBins * kPhiBins;
+  std::vector<int> cell_of;
+  const int nbins = 2 * kThetaBins * kPhiBins;  // cells of frame 0, then of frame 1
   std::vector<bool> above(nbins + 1, true);
-  for (int ti = 0; ti < kThetaBins; ++ti)
-    for (int pi = 0; pi < kPhiBins; ++pi)
-      for (int a = 0; a < kSub; ++a)
-        for (int b = 0; b < kSub; ++b) {
-          double t0 = theta_edge(ti), t1 = theta_edge(ti + 1);
-          double theta = t0 + (a + 0.5) / kSub * (t1 - t0);
-          double phi = (pi + (b + 0.5) / kSub) * 2 * M_PI / kPhiBins;
-          glm::dvec3 w = std::sin(theta) * std::cos(phi) * f.t + std::sin(theta) * std::sin(phi) * f.b + std::cos(theta) * f.r;
-          dirs.push_back(glm::vec4(glm::vec3(w), 0));
-          if (a == 0 && b == 0) above[ti * kPhiBins + pi] = false;
-          if (w.z > -0.2 || transmissive) above[ti * kPhiBins + pi] = true;
-          jac.push_back(std::sin(theta) * (t1 - t0) / kSub * (2 * M_PI / kPhiBins) / kSub);
-        }
+  for (int k = 0; k < (two_frames ? 2 : 1); ++k)
+    for (int ti = 0; ti < kThetaBins; ++ti)
+      for (int pi = 0; pi < kPhiBins; ++pi) {
+        int cell = k * kThetaBins * kPhiBins + ti * kPhiBins + pi;
+        above[cell] = transmissive;  // a horizon sliver of a cell may hold samples but no sub-cell
+        for (int a = 0; a < kSub; ++a)
+          for (int b = 0; b < kSub; ++b) {
+            const Frame& f = frames[k];
+            double t0 = theta_edge(ti), t1 = theta_edge(ti + 1);
+            double theta = t0 + (a + 0.5) / kSub * (t1 - t0);
+            double phi = (pi + (b + 0.5) / kSub) * 2 * M_PI / kPhiBins;
+            glm::dvec3 w = std::sin(theta) * std::cos(phi) * f.t + std::sin(theta) * std::sin(phi) * f.b + std::cos(theta) * f.r;
+            if (frame_of(w) != k) continue;  // this sub-cell belongs to the other hemisphere's cells
+            dirs.push_back(glm::vec4(glm::vec3(w), 0));
+            cell_of.push_back(cell);
+            if (w.z > -0.2 || transmissive) above[cell] = true;
+            jac.push_back(std::sin(theta) * (t1 - t0) / kSub * (2 * M_PI / kPhiBins) / kSub);
+          }
+      }
+  for (int cell = (two_frames ? 2 : 1) * kThetaBins * kPhiBins; cell < nbins; ++cell) above[cell] = false;
   auto eval = run_test_shader<gpu::BsdfTestConstants, gpu::BsdfTestRecord, glm::vec4>(
       ctx(), "test_bsdf", constants(c, 1, (uint32_t)dirs.size(), wo), (uint32_t)dirs.size(), dirs);
   std::vector<double> expected(nbins + 1, 0.0);  // last: invalid samples
   double integral = 0.0;
   for (size_t i = 0; i < eval.size(); ++i) {
     double p = eval[i].wi_pdf.w * jac[i];
-    expected[i / (kSub * kSub)] += p;
+    expected[cell_of[i]] += p;
     integral += p;
   }
   ASSERT_LE(integral, 1.0 + 2e-3) << "pdf integrates above 1";
@@ -128,7 +142,8 @@ TEST_P(BsdfSampling, ChiSquareAndConsistency) {
       continue;
     }
     glm::dvec3 w(s.wi_pdf);
-    observed[bin_of(f, glm::normalize(w))] += 1;
+    int k = frame_of(w);
+    observed[k * kThetaBins * kPhiBins + bin_of(frames[k], glm::normalize(w))] += 1;
     // Radiance scaling: a refraction's weight carries 1/eta^2, which no energy bound sees.
     double scale = 1.0;
     if (transmissive && s.wi_pdf.z < 0.0f && !(c.flags & RFPT_BSDF_TEST_THIN))
@@ -187,7 +202,8 @@ TEST_P(BsdfSampling, ChiSquareAndConsistency) {
     auto dev = [&](int i) { return expected[i] >= 5.0 ? (observed[i] - expected[i]) * (observed[i] - expected[i]) / expected[i] : 0.0; };
     std::partial_sort(worst.begin(), worst.begin() + 8, worst.end(), [&](int a, int b) { return dev(a) > dev(b); });
     for (int k = 0; k < 8; ++k)
-      std::printf("  cell theta %d phi %d: expected %.1f observed %.0f\n", worst[k] / kPhiBins, worst[k] % kPhiBins, expected[worst[k]], observed[worst[k]]);
+      std::printf("  cell frame %d theta %d phi %d: expected %.1f observed %.0f\n", worst[k] / (kThetaBins * kPhiBins), worst[k] / kPhiBins % kThetaBins,
+                  worst[k] % kPhiBins, expected[worst[k]], observed[worst[k]]);
   }
   std::printf("[ chi2 ] %s: chi2 = %.1f, dof = %d, p = %.4g, integral = %.6f, albedo = %.4f%s\n", c.name, chi2, dof, p, integral, mean_w,
               transmissive ? (", reflected " + std::to_string(double(reflected) / kSamples)).c_str() : "");
