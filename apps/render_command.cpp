@@ -49,7 +49,7 @@ const char* render_usage() {
          "  --exposure E         PNG exposure multiplier (default 1)\n"
          "  --camera NAME        use the glTF camera with this name (default: the first camera node)\n"
          "  --scale S            scale the whole scene, camera included (default 1)\n"
-         "  --max-depth N        bounce cap, a guard only: Russian roulette ends paths (default 64, min 32)\n"
+         "  --max-depth N        bounce cap, a guard only: Russian roulette ends paths (default 1024, min 32)\n"
          "  --aov LIST           extra EXR layers, comma-separated: variance (of the mean, RGB), count,\n"
          "                       albedo (first-hit base colour), normal (world, X Y Z), depth (camera distance), and for rf:\n"
          "                       radius (kernel radius, pixels), gathered (samples), rfvariance (variance estimate)\n"
@@ -130,7 +130,7 @@ int run(int argc, char** argv) {
   double seconds = args.number("seconds", 0.0);
   if (args.has("seconds") && !(seconds > 0.0)) throw InputError("--seconds must be positive");
   settings.seed = (uint32_t)args.count("seed", 0, 0, 0xffffffffull);
-  settings.max_depth = (uint32_t)args.count("max-depth", 64, 32, 1024);
+  settings.max_depth = (uint32_t)args.count("max-depth", 1024, 32, 1024);
   std::string sampler = args.get("sampler", "sobol");
   if (sampler != "sobol" && sampler != "independent") throw InputError("--sampler must be sobol or independent, got '" + sampler + "'");
   settings.sampler = sampler == "sobol" ? Sampler::Sobol : Sampler::Independent;

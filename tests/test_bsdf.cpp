@@ -450,5 +450,85 @@ TEST_F(BsdfReference, ShaderEvalMatchesTheGltfSpecification) {
   EXPECT_GT(nonzero, compared / 2);
 }
 
+
+// Hard cases of the BSDF itself, sampled and evaluated on the device: GGX roughness 1e-4 (a delta
+// lobe) and 0.0101 (the narrowest GGX), in reflection and transmission; grazing incidence down to
+// cos = 1e-6; ior 1 (index-matched: no reflection, straight transmission) and 2.4; from outside and
+// inside. Every weight and pdf must be finite, invalid samples (directions lost below the
+// horizon, the GGX's own loss) rare, and a lossless smooth interface must have mean weight 1
+// (after undoing the 1/eta^2 radiance scaling).
+TEST_F(BsdfReference, HardCasesStayFinite) {
+  struct Hard {
+    const char* name;
+    float metallic, roughness, ior, transmission;
+    uint32_t flags;
+  };
+  const Hard cases[] = {
+      {"metal_r1e-4", 1.0f, 1e-4f, 1.5f, 0.0f, 0},          {"metal_r0.0101", 1.0f, 0.0101f, 1.5f, 0.0f, 0},
+      {"glass_r1e-4", 0.0f, 1e-4f, 1.5f, 1.0f, 0},          {"glass_r1e-4_inside", 0.0f, 1e-4f, 1.5f, 1.0f, RFPT_BSDF_TEST_BACK_FACE},
+      {"glass_r0.0101", 0.0f, 0.0101f, 1.5f, 1.0f, 0},      {"glass_r0.0101_inside", 0.0f, 0.0101f, 1.5f, 1.0f, RFPT_BSDF_TEST_BACK_FACE},
+      {"glass_ior1_r0", 0.0f, 0.0f, 1.0f, 1.0f, 0},         {"glass_ior1_r05", 0.0f, 0.5f, 1.0f, 1.0f, RFPT_BSDF_TEST_BACK_FACE},
+      {"glass_ior1.0005_r03", 0.0f, 0.3f, 1.0005f, 1.0f, 0}, {"glass_ior1.002_r03", 0.0f, 0.3f, 1.002f, 1.0f, 0},
+      {"glass_ior2.4_r0", 0.0f, 0.0f, 2.4f, 1.0f, 0},       {"glass_ior2.4_r0_inside", 0.0f, 0.0f, 2.4f, 1.0f, RFPT_BSDF_TEST_BACK_FACE},
+      {"glass_ior2.4_r05", 0.0f, 0.5f, 2.4f, 1.0f, 0},      {"glass_ior2.4_r05_inside", 0.0f, 0.5f, 2.4f, 1.0f, RFPT_BSDF_TEST_BACK_FACE},
+      {"thin_r0", 0.0f, 0.0f, 1.5f, 1.0f, RFPT_BSDF_TEST_THIN}, {"thin_r1e-4_ior1", 0.0f, 1e-4f, 1.0f, 1.0f, RFPT_BSDF_TEST_THIN},
+  };
+  const float cosines[] = {1.0f, 0.5f, 1e-2f, 1e-4f, 1e-6f};
+  const uint32_t kN = 1u << 15;
+  size_t bad_total = 0;
+  for (const Hard& h : cases)
+    for (float c : cosines) {
+      glm::vec3 wo(std::sqrt(std::max(0.0f, 1.0f - c * c)), 0.0f, c);
+      gpu::BsdfTestConstants pc{};
+      pc.wo = glm::vec4(wo, 0.0f);
+      pc.base_color = glm::vec4(1.0f);
+      pc.specular = glm::vec4(1.0f);
+      pc.metallic = h.metallic;
+      pc.roughness = h.roughness;
+      pc.seed = 77;
+      pc.mode = 0;
+      pc.count = kN;
+      pc.ior = h.ior;
+      pc.transmission = h.transmission;
+      pc.flags = h.flags;
+      auto out = run_test_shader<gpu::BsdfTestConstants, gpu::BsdfTestRecord, glm::vec4>(ctx(), "test_bsdf", pc, kN, std::vector<glm::vec4>{});
+      // eval/pdf at every sampled direction and its mirror images, which must be finite too.
+      std::vector<glm::vec4> dirs;
+      for (auto& r : out) dirs.push_back(glm::vec4(glm::normalize(glm::vec3(r.wi_pdf) + glm::vec3(1e-7f)), 0.0f));
+      pc.mode = 1;
+      auto ev = run_test_shader<gpu::BsdfTestConstants, gpu::BsdfTestRecord, glm::vec4>(ctx(), "test_bsdf", pc, kN, dirs);
+      size_t invalid = 0, nonfinite = 0, delta = 0, transmitted = 0;
+      double mean = 0.0;
+      double eta = (h.flags & RFPT_BSDF_TEST_THIN) ? 1.0 : ((h.flags & RFPT_BSDF_TEST_BACK_FACE) ? 1.0 / h.ior : h.ior);
+      if (std::fabs(eta - 1.0) < 1e-3) eta = 1.0;  // index-matched: straight through, no scaling
+      for (uint32_t i = 0; i < kN; ++i) {
+        const auto& r = out[i];
+        bool finite = std::isfinite(r.wi_pdf.x) && std::isfinite(r.wi_pdf.y) && std::isfinite(r.wi_pdf.z) && std::isfinite(r.wi_pdf.w) &&
+                      std::isfinite(r.weight_pdf.x) && std::isfinite(r.weight_pdf.y) && std::isfinite(r.weight_pdf.z) &&
+                      std::isfinite(r.weight_pdf.w) && std::isfinite(r.f_eval.x) && std::isfinite(ev[i].f_eval.x) &&
+                      std::isfinite(ev[i].wi_pdf.w);
+        if (!finite) ++nonfinite;
+        if (r.f_eval.w < 0.5f) { ++invalid; continue; }
+        if (r.f_eval.w > 1.5f) ++delta;
+        bool t = r.wi_pdf.z < 0.0f;
+        transmitted += t;
+        mean += r.weight_pdf.x * (t ? eta * eta : 1.0);
+      }
+      mean /= kN;
+      double invalid_frac = double(invalid) / kN;
+      bool smooth = h.roughness < 0.01f;
+      std::printf("[ hard ] %-22s cos %-6g: invalid %.4f, delta %.3f, transmitted %.3f, mean weight %.5f, non-finite %zu\n", h.name, c,
+                  invalid_frac, double(delta) / kN, double(transmitted) / kN, mean, nonfinite);
+      EXPECT_EQ(nonfinite, 0u) << h.name << " cos " << c;
+      bad_total += nonfinite;
+      if (smooth) {
+        EXPECT_EQ(invalid, 0u) << h.name << " cos " << c << ": a delta lobe loses no sample";
+        EXPECT_NEAR(mean, 1.0, 1e-4) << h.name << " cos " << c << ": a smooth lossless interface keeps all energy";
+      } else if (c >= 1e-2f) {
+        EXPECT_LT(invalid_frac, 0.1) << h.name << " cos " << c;
+      }
+    }
+  EXPECT_EQ(bad_total, 0u);
+}
 }  // namespace
 }  // namespace rfpt::test

@@ -37,7 +37,7 @@ struct RenderSettings {
   AtrousSettings atrous;
   uint32_t width = 512, height = 512;
   uint32_t seed = 0;
-  uint32_t max_depth = 64;     // a guard only: Russian roulette ends paths long before
+  uint32_t max_depth = 1024;   // a guard only: Russian roulette ends paths long before (glass traps light near the critical angle for hundreds of bounces)
   uint32_t rr_start_depth = 3;
   Sampler sampler = Sampler::Sobol;
   uint32_t debug_flags = 0;    // RFPT_FLAG_* (tests)

@@ -6,10 +6,10 @@
 // emitted1, the MIS-weighted emission found by the first BSDF sample, is direct light: it pairs
 // with the primary hit's own NEE, so it stays per pixel and only `incident` is filtered.
 //
-// Transmission (RFPT_FEATURE_TRANSMISSION): a transmitted sample continues below the geometric
-// surface, its ray offset to that side. NEE samples only directions above the geometric surface
-// and shadow rays are blocked by glass (as in Mitsuba), so emission reached through a
-// transmission, like emission reached by a delta lobe, takes the full weight (no MIS); NEE is
+// Transmission (RFPT_FEATURE_TRANSMISSION): a sample continues on the side of the geometric
+// surface it points to, its ray offset to that side. NEE samples only directions above the
+// geometric surface and shadow rays are blocked by glass (as in Mitsuba), so emission reached
+// below it, like emission reached by a delta lobe, takes the full weight (no MIS); NEE is
 // skipped where the whole BSDF is delta. Volumes (RFPT_FEATURE_VOLUME), non-nested: a ray that
 // hits the back face of a material with thickness > 0 travelled inside it, and the throughput
 // takes that material's Beer-Lambert transmittance over the distance.
@@ -122,6 +122,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
 
   vec3 beta = vec3(1.0);  // throughput relative to the current segment's start (camera or primary hit)
   vec3 tr0 = vec3(1.0);   // transmittance of the camera ray's segment (a camera inside a volume)
+  float eta_scale = 1.0;  // the product of eta^2 over the volume boundaries crossed
   float prev_pdf = 0.0;
   bool prev_no_mis = false;  // the last bounce was a delta lobe or a transmission: emission takes the full weight
   vec3 prev_p = origin;
@@ -167,10 +168,21 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
     BsdfSample s = bsdf_sample(bp, wo_l, vec3(rng_next2(rng), rng_next(rng)));
     if (!s.valid) break;
     vec3 wi = t * s.wi.x + b * s.wi.y + h.ns * s.wi.z;
-    // Shading normals never send a path to the wrong side of the geometric surface: reflections
-    // stay above it, transmissions below.
+    // Shading normals never send a path below an opaque surface. Through a transmissive one the
+    // path continues on whichever side of the geometric surface wi points, as Mitsuba's rays
+    // do: a refraction near the critical angle leaves nearly tangentially, and ending the paths
+    // that the shading normal's tilt sends to the other side darkens a glass object's rim.
     float side = dot(wi, h.ng);
-    if (s.transmitted ? side >= 0.0 : side <= 0.0) break;
+    if (side == 0.0 || (side < 0.0 && !bsdf_has_transmission(bp))) break;
+    // The BSDF's 1/eta^2 radiance scaling belongs to crossings of the geometric surface (where
+    // the next hit's face decides the medium): moved there, it cancels exactly between a closed
+    // volume's entry and exit even where the shading normal's tilt puts a refraction on the
+    // near side or a reflection on the far side.
+    bool refracts = bsdf_has_transmission(bp) && !bp.thin && !bsdf_straight_transmission(bp);
+    if (refracts && (side < 0.0) != s.transmitted) s.weight *= s.transmitted ? bp.eta * bp.eta : 1.0 / (bp.eta * bp.eta);
+    // Russian roulette looks at the throughput without that scaling (pbrt's etaScale): inside
+    // glass it would otherwise end paths for a factor that their exit undoes.
+    if (refracts && side < 0.0) eta_scale *= bp.eta * bp.eta;
     if (depth == 0u) {
       r.weight0 = s.weight;
       r.wi0 = wi;
@@ -179,14 +191,22 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
       beta *= s.weight;
     }
     prev_pdf = s.pdf;
-    prev_no_mis = s.delta || s.transmitted;
+    // NEE samples only directions above the geometric surface: below it the BSDF sample is the
+    // only strategy.
+    prev_no_mis = s.delta || side < 0.0;
     prev_p = h.p;
-    origin = offset_ray(h.p, s.transmitted ? -h.ng : h.ng);
+    origin = offset_ray(h.p, side < 0.0 ? -h.ng : h.ng);
     dir = wi;
     if (depth + 1u >= rr_start) {
-      float survive = min(max3(beta * r.weight0), 0.95);
-      if (rng_next(rng) >= survive) break;
-      beta /= survive;
+      // Survival in proportion to the throughput, at most 0.95 (as Mitsuba), except after a
+      // delta lobe, where a throughput of 1 survives for sure: a lossless chain of total
+      // internal reflections (light trapped near a glass sphere's rim for hundreds of bounces)
+      // would otherwise get a weight of 0.95^-n that no practical sample count ever draws.
+      float survive = min(max3(beta * r.weight0) * eta_scale, s.delta ? 1.0 : 0.95);
+      if (survive < 1.0) {
+        if (rng_next(rng) >= survive) break;
+        beta /= survive;
+      }
     }
   }
   r.direct *= tr0;
