@@ -481,3 +481,102 @@ TEST_F(RadianceFilter, ThinShelfLeakIsReduced) {
 
 }  // namespace
 }  // namespace rfpt::test
+
+namespace rfpt::test {
+namespace {
+
+// A glass block in front of diffuse walls: builtin:cornell with its large box made of smooth
+// glass (ior 1.5, a closed volume) and then of rough glass (roughness 0.3). Transmissive
+// surfaces pass through the filter (their own path-traced estimate), and no wall pixel may take
+// light across the interface: per region (the glass pixels, the wall and floor pixels within 3
+// pixels of the glass, all the other pixels) RF's mean must agree with PT's at equal spp within
+// the standard errors (PT's from its per-pixel variances with i.i.d. samples; RF's pixels are
+// correlated by the kernel, so its region error is bounded by the mean per-pixel standard error).
+class GlassInFrontOfWall : public GpuTest, public ::testing::WithParamInterface<float> {};
+TEST_P(GlassInFrontOfWall, NoLeakAcrossTheInterface) {
+  Scene scene = load_scene("builtin:cornell");
+  const glm::vec3 tint(0.95f, 0.97f, 0.99f);  // marks the glass in the albedo AOV
+  gpu::Material glass{};
+  glass.normal_scale = 1.0f;
+  glass.alpha_cutoff = 0.5f;
+  glass.base_color_tex = glass.metallic_roughness_tex = glass.normal_tex = glass.emissive_tex = RFPT_NO_TEXTURE;
+  glass.specular_tex = glass.specular_color_tex = glass.transmission_tex = RFPT_NO_TEXTURE;
+  glass.base_color = glm::vec4(tint, 1.0f);
+  glass.specular = glm::vec4(1.0f);
+  glass.metallic = 0.0f;
+  glass.roughness = GetParam();
+  glass.transmission = 1.0f;
+  glass.ior = 1.5f;
+  glass.thickness = 1.0f;
+  scene.materials.push_back(glass);
+  // The large box: of the instances sharing the box mesh, the one with the larger volume.
+  int large = -1;
+  float best = 0.0f;
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    float det = std::fabs(glm::determinant(glm::mat3(scene.instances[i].transform)));
+    if (scene.meshes[scene.instances[i].mesh].name.find("box") != std::string::npos && det > best) best = det, large = int(i);
+  }
+  ASSERT_GE(large, 0);
+  Mesh m = scene.meshes[scene.instances[large].mesh];
+  for (auto& p : m.primitives) p.material = uint32_t(scene.materials.size() - 1);
+  scene.meshes.push_back(m);
+  scene.instances[large].mesh = uint32_t(scene.meshes.size() - 1);
+  ASSERT_TRUE(scene.features() & RFPT_FEATURE_TRANSMISSION);
+
+  const uint32_t size = 64, spp = 32;
+  RenderSettings pt;
+  pt.width = pt.height = size;
+  pt.seed = 31;
+  pt.sampler = Sampler::Independent;
+  RenderSettings rf = rf_settings(size, 32);
+  rf.sampler = Sampler::Independent;
+  auto render = [&](const RenderSettings& s, RenderStats* st) {
+    Renderer r(ctx(), scene, s);
+    for (uint32_t done = 0; done < spp; done += 8) r.render(8);
+    *st = r.stats();
+    return r.resolve();
+  };
+  RenderStats spt, srf;
+  FrameImage a = render(pt, &spt), b = render(rf, &srf);
+  EXPECT_EQ(spt.dropped_samples, 0u);
+  EXPECT_EQ(srf.dropped_samples, 0u);
+  std::vector<int> region(size * size, 2);
+  auto is_glass = [&](int i) { return glm::length(glm::vec3(a.albedo[i * 3], a.albedo[i * 3 + 1], a.albedo[i * 3 + 2]) - tint) < 1e-4f; };
+  for (int i = 0; i < int(size * size); ++i)
+    if (is_glass(i)) region[i] = 0;
+  for (int y = 0; y < int(size); ++y)
+    for (int x = 0; x < int(size); ++x) {
+      if (region[y * size + x] == 0) continue;
+      for (int dy = -3; dy <= 3; ++dy)
+        for (int dx = -3; dx <= 3; ++dx) {
+          int u = x + dx, v = y + dy;
+          if (u >= 0 && v >= 0 && u < int(size) && v < int(size) && region[v * size + u] == 0) region[y * size + x] = 1;
+        }
+    }
+  const char* names[3] = {"glass", "wall near glass", "elsewhere"};
+  for (int k = 0; k < 3; ++k) {
+    double sa = 0, sb = 0, va = 0, sd_b = 0;
+    size_t n = 0;
+    for (size_t i = 0; i < size * size; ++i) {
+      if (region[i] != k) continue;
+      for (int c = 0; c < 3; ++c) {
+        sa += a.mean[i * 3 + c];
+        sb += b.mean[i * 3 + c];
+        va += a.variance[i * 3 + c];
+        sd_b += std::sqrt(b.variance[i * 3 + c]);
+      }
+      n += 3;
+    }
+    ASSERT_GT(n, 30u) << names[k];
+    double ma = sa / n, mb = sb / n, se_a = std::sqrt(va) / n, se_b = sd_b / n;
+    double se = std::hypot(se_a, se_b);
+    std::printf("[ glass r=%.2f ] %-16s %4zu px: PT %.5f +- %.5f, RF %.5f +- %.5f, z %.2f\n", GetParam(), names[k], n / 3, ma, se_a, mb, se_b,
+                (mb - ma) / se);
+    EXPECT_LT(std::fabs(mb - ma), 4.0 * se) << names[k];
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Roughness, GlassInFrontOfWall, ::testing::Values(0.0f, 0.3f),
+                         [](const auto& info) { return info.param == 0.0f ? std::string("smooth") : std::string("rough"); });
+
+}  // namespace
+}  // namespace rfpt::test
