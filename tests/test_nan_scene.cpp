@@ -14,7 +14,8 @@ namespace {
 // One file per method: ctest runs the instances as parallel processes.
 std::string write_nan_scene(const std::string& tag) {
   GltfWriter g;
-  // Floor: a big quad plus a collinear (degenerate) and a zero-area (repeated index) triangle.
+  // Floor (a near-mirror GGX: roughness 0.032 is alpha 1e-3, the narrowest lobe before roughness
+  // 0.01 turns into a delta mirror that NEE skips): a big quad plus a collinear (degenerate) and a zero-area (repeated index) triangle.
   std::vector<glm::vec3> pos = {{-5, 0, -5}, {5, 0, -5}, {5, 0, 5}, {-5, 0, 5}, {0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
   std::vector<glm::vec3> nrm(pos.size(), glm::vec3(0, 1, 0));
   std::vector<glm::vec2> uv = {{0, 0}, {8, 0}, {8, 8}, {0, 8}, {0, 0}, {1, 0}, {2, 0}};
@@ -29,7 +30,7 @@ std::string write_nan_scene(const std::string& tag) {
   int img = g.image_data_uri(png_bytes(4, 4, 3, texels));
   int smp = g.sampler("{\"magFilter\":9728,\"minFilter\":9728}");
   int tex = g.texture("{\"source\":" + std::to_string(img) + ",\"sampler\":" + std::to_string(smp) + "}");
-  int floor_mat = g.material("{\"pbrMetallicRoughness\":{\"baseColorFactor\":[0.8,0.8,0.8,1],\"metallicFactor\":1,\"roughnessFactor\":0},"
+  int floor_mat = g.material("{\"pbrMetallicRoughness\":{\"baseColorFactor\":[0.8,0.8,0.8,1],\"metallicFactor\":1,\"roughnessFactor\":0.032},"
                              "\"normalTexture\":{\"index\":" + std::to_string(tex) + ",\"scale\":4}}");
   int floor_mesh = g.mesh(primitive({{"POSITION", p}, {"NORMAL", n}, {"TEXCOORD_0", t}}, i, floor_mat), "floor");
   // Lights: a real quad and a zero-area triangle, both emissive.

@@ -490,8 +490,9 @@ namespace {
 // surfaces pass through the filter (their own path-traced estimate), and no wall pixel may take
 // light across the interface: per region (the glass pixels, the wall and floor pixels within 3
 // pixels of the glass, all the other pixels) RF's mean must agree with PT's at equal spp within
-// the standard errors (PT's from its per-pixel variances with i.i.d. samples; RF's pixels are
-// correlated by the kernel, so its region error is bounded by the mean per-pixel standard error).
+// the standard errors (from the per-pixel variances with i.i.d. samples; RF's filtered pixels are
+// correlated over the kernel, so there one independent value per 49-pixel tap window counts, as
+// in FlatFurnace; its glass pixels pass through and are independent like PT's).
 class GlassInFrontOfWall : public GpuTest, public ::testing::WithParamInterface<float> {};
 TEST_P(GlassInFrontOfWall, NoLeakAcrossTheInterface) {
   Scene scene = load_scene("builtin:cornell");
@@ -523,7 +524,7 @@ TEST_P(GlassInFrontOfWall, NoLeakAcrossTheInterface) {
   scene.instances[large].mesh = uint32_t(scene.meshes.size() - 1);
   ASSERT_TRUE(scene.features() & RFPT_FEATURE_TRANSMISSION);
 
-  const uint32_t size = 64, spp = 32;
+  const uint32_t size = 64, spp = 64;
   RenderSettings pt;
   pt.width = pt.height = size;
   pt.seed = 31;
@@ -555,7 +556,7 @@ TEST_P(GlassInFrontOfWall, NoLeakAcrossTheInterface) {
     }
   const char* names[3] = {"glass", "wall near glass", "elsewhere"};
   for (int k = 0; k < 3; ++k) {
-    double sa = 0, sb = 0, va = 0, sd_b = 0;
+    double sa = 0, sb = 0, va = 0, vb = 0;
     size_t n = 0;
     for (size_t i = 0; i < size * size; ++i) {
       if (region[i] != k) continue;
@@ -563,12 +564,12 @@ TEST_P(GlassInFrontOfWall, NoLeakAcrossTheInterface) {
         sa += a.mean[i * 3 + c];
         sb += b.mean[i * 3 + c];
         va += a.variance[i * 3 + c];
-        sd_b += std::sqrt(b.variance[i * 3 + c]);
+        vb += b.variance[i * 3 + c];
       }
       n += 3;
     }
     ASSERT_GT(n, 30u) << names[k];
-    double ma = sa / n, mb = sb / n, se_a = std::sqrt(va) / n, se_b = sd_b / n;
+    double ma = sa / n, mb = sb / n, se_a = std::sqrt(va) / n, se_b = std::sqrt(vb * (k == 0 ? 1.0 : double(RFPT_RF_MAX_TAPS))) / n;
     double se = std::hypot(se_a, se_b);
     std::printf("[ glass r=%.2f ] %-16s %4zu px: PT %.5f +- %.5f, RF %.5f +- %.5f, z %.2f\n", GetParam(), names[k], n / 3, ma, se_a, mb, se_b,
                 (mb - ma) / se);
