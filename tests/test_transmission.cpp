@@ -104,5 +104,53 @@ INSTANTIATE_TEST_SUITE_P(Cases, FurnaceGlass, ::testing::ValuesIn(kGlassCases), 
   return n;
 });
 
+
+// Beer-Lambert inside a volume: the furnace sphere index-matched (ior 1, so every camera ray goes
+// straight through) with attenuationColor 0.5 at attenuationDistance 1. A pixel then sees
+// 0.5^chord exactly, chord = 2 sqrt(R^2 - d^2) for the ray's distance d from the centre; the
+// level-3 icosphere lies between R = 0.99 and 1, and the pixel's footprint spreads d, which
+// bound each central pixel's value from both sides.
+TEST_F(FurnaceGlass, BeerLambertAttenuatesByTheChord) {
+  GlassCase c{"absorbing", 0.0f, 1.0f, 1.0f, 0.0f, 1.0f, false, false};
+  Scene scene = furnace_with(c);
+  for (auto& m : scene.materials)
+    if (m.emission.x == 0.0f) m.attenuation = glm::vec4(0.5f, 0.5f, 0.5f, 1.0f);
+  ASSERT_TRUE(scene.features() & RFPT_FEATURE_VOLUME);
+  RenderSettings s;
+  s.width = s.height = 32;
+  s.seed = 5;
+  Renderer r(ctx(), scene, s);
+  r.render(16);
+  FrameImage img = r.resolve();
+  EXPECT_EQ(r.stats().dropped_samples, 0u);
+  const double tan_half = std::tan(20.0 * M_PI / 180.0), cam_z = 4.0;
+  auto dist = [&](double px, double py) {
+    double nx = (2.0 * px / s.width - 1.0) * tan_half, ny = (1.0 - 2.0 * py / s.height) * tan_half;
+    return cam_z * std::sqrt(nx * nx + ny * ny) / std::sqrt(nx * nx + ny * ny + 1.0);
+  };
+  size_t checked = 0;
+  double worst = -1.0;
+  for (uint32_t y = 10; y < 22; ++y)
+    for (uint32_t x = 10; x < 22; ++x) {
+      double dmin = 1e9, dmax = 0.0;
+      for (int k = 0; k < 4; ++k) {
+        double d = dist(x + (k & 1), y + (k >> 1));
+        dmin = std::min(dmin, d), dmax = std::max(dmax, d);
+      }
+      if (x == 16 || y == 16) dmin = 0.0;  // the footprint straddles an axis
+      if (dmax > 0.95) continue;
+      double lo = std::pow(0.5, 2.0 * std::sqrt(1.0 - dmin * dmin)), hi = std::pow(0.5, 2.0 * std::sqrt(0.99 * 0.99 - dmax * dmax));
+      for (int ch = 0; ch < 3; ++ch) {
+        double v = img.mean[(y * s.width + x) * 3 + ch];
+        EXPECT_GE(v, lo - 1e-4) << x << "," << y;
+        EXPECT_LE(v, hi + 1e-4) << x << "," << y;
+        worst = std::max(worst, std::max(lo - v, v - hi));
+      }
+      ++checked;
+    }
+  std::printf("[ beer-lambert ] %zu pixels within their chord bounds (largest signed excess %.3g)\n", checked, worst);
+  EXPECT_GT(checked, 50u);
+}
+
 }  // namespace
 }  // namespace rfpt::test
