@@ -454,10 +454,8 @@ TEST(GltfLoader, MaterialFactorsAndExtensions) {
   EXPECT_VEC4_NEAR(s.materials[2].specular, glm::vec4(0.5f, 0.6f, 0.7f, 1.0f), kEps);  // specularFactor defaults to 1
   EXPECT_VEC4_NEAR(s.materials[3].specular, glm::vec4(1.0f, 1.0f, 1.0f, 0.2f), kEps);  // specularColorFactor defaults to 1
   EXPECT_VEC_NEAR(s.materials[3].emission, glm::vec3(1, 2, 3), kEps);                  // no strength extension: x1
-  EXPECT_EQ(s.materials[4].alpha_mode, RFPT_ALPHA_OPAQUE);                              // BLEND is not supported...
-  bool blend_warned = false;
-  for (auto& wmsg : s.warnings) blend_warned = blend_warned || (contains(wmsg, "BLEND") && wmsg.rfind(path, 0) == 0);
-  EXPECT_TRUE(blend_warned);  // ...and says so
+  EXPECT_EQ(s.materials[4].alpha_mode, RFPT_ALPHA_BLEND);  // stochastic opacity in the shaders
+  for (auto& wmsg : s.warnings) EXPECT_FALSE(contains(wmsg, "BLEND")) << wmsg;
 
   const gpu::Material& def = s.materials[5];  // for primitives without a material
   EXPECT_VEC4_NEAR(def.base_color, glm::vec4(1), kEps);

@@ -1,462 +1,338 @@
-// glTF 2.0 through tinygltf. Every accessor, buffer view and index is bounds-checked here before
-// anything reaches the GPU; the first problem found is thrown as one InputError line.
-#include <tiny_gltf.h>
-
+// glTF 2.0 through tinygltf: accessors, meshes, the node hierarchy and the camera. Every accessor,
+// buffer view and index is bounds-checked here before anything reaches the GPU; the first problem
+// found is thrown as one InputError line. Materials and textures: gltf_materials.cpp.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
-#include <functional>
-#include <map>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include "scene/builtin_assets.h"
-#include "scene/scene.h"
+#include "scene/gltf_internal.h"
 #include "util/errors.h"
+
+namespace rfpt::gltf {
+
+void Loader::fail(const std::string& what) const { throw InputError(source + ": " + what); }
+
+namespace {
+
+int component_size(int type) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_INT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
+}
+
+float read_component(const uint8_t* p, int type, bool normalized) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return f; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0f : p[0];
+    case TINYGLTF_COMPONENT_TYPE_BYTE: { int8_t v; std::memcpy(&v, p, 1); return normalized ? std::max(v / 127.0f, -1.0f) : v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t v; std::memcpy(&v, p, 2); return normalized ? v / 65535.0f : v; }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: { int16_t v; std::memcpy(&v, p, 2); return normalized ? std::max(v / 32767.0f, -1.0f) : v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t v; std::memcpy(&v, p, 4); return float(v); }
+    default: return 0.0f;
+  }
+}
+
+void derive_tangents(std::vector<gpu::Vertex>& verts, const std::vector<uint32_t>& idx) {
+  std::vector<glm::vec3> t(verts.size(), glm::vec3(0)), b(verts.size(), glm::vec3(0));
+  for (size_t i = 0; i + 2 < idx.size(); i += 3) {
+    const auto &v0 = verts[idx[i]], &v1 = verts[idx[i + 1]], &v2 = verts[idx[i + 2]];
+    glm::vec3 e1 = glm::vec3(v1.position_u) - glm::vec3(v0.position_u);
+    glm::vec3 e2 = glm::vec3(v2.position_u) - glm::vec3(v0.position_u);
+    glm::vec2 d1(v1.position_u.w - v0.position_u.w, v1.normal_v.w - v0.normal_v.w);
+    glm::vec2 d2(v2.position_u.w - v0.position_u.w, v2.normal_v.w - v0.normal_v.w);
+    float det = d1.x * d2.y - d2.x * d1.y;
+    if (std::fabs(det) < 1e-20f) continue;
+    float r = 1.0f / det;
+    glm::vec3 tt = (e1 * d2.y - e2 * d1.y) * r;
+    glm::vec3 bb = (e2 * d1.x - e1 * d2.x) * r;
+    for (int k = 0; k < 3; ++k) {
+      t[idx[i + k]] += tt;
+      b[idx[i + k]] += bb;
+    }
+  }
+  for (size_t i = 0; i < verts.size(); ++i) {
+    glm::vec3 nn(verts[i].normal_v);
+    glm::vec3 tt = t[i] - nn * glm::dot(nn, t[i]);
+    float len = glm::length(tt);
+    if (!(len > 1e-20f)) continue;  // w stays 0: the shader builds an arbitrary frame
+    tt /= len;
+    // glTF texcoord v runs down the image while normal-map +Y points up it, so the bitangent
+    // cross(n, t) * w must follow -dP/dv (b holds +dP/dv).
+    float w = glm::dot(glm::cross(nn, tt), b[i]) > 0.0f ? -1.0f : 1.0f;
+    verts[i].tangent = glm::vec4(tt, w);
+  }
+}
+
+glm::mat4 local_matrix(const tinygltf::Node& n) {
+  if (n.matrix.size() == 16) {
+    glm::mat4 m;
+    for (int i = 0; i < 16; ++i) glm::value_ptr(m)[i] = (float)n.matrix[i];  // column-major, like glTF
+    return m;
+  }
+  glm::mat4 m(1.0f);
+  if (n.translation.size() == 3) m = glm::translate(m, glm::vec3(n.translation[0], n.translation[1], n.translation[2]));
+  if (n.rotation.size() == 4) m = m * glm::mat4_cast(glm::quat((float)n.rotation[3], (float)n.rotation[0], (float)n.rotation[1], (float)n.rotation[2]));
+  if (n.scale.size() == 3) m = glm::scale(m, glm::vec3(n.scale[0], n.scale[1], n.scale[2]));
+  return m;
+}
+
+}  // namespace
+
+// Bytes of one accessor element, after checking that the whole accessor lies inside its buffer.
+Loader::View Loader::view(int accessor_index, const std::string& what) const {
+  if (accessor_index < 0 || accessor_index >= (int)model.accessors.size())
+    fail(what + " accessor " + std::to_string(accessor_index) + " out of range");
+  const auto& acc = model.accessors[accessor_index];
+  std::string name = what + " accessor " + std::to_string(accessor_index);
+  if (acc.sparse.isSparse) fail(name + " is sparse (unsupported)");
+  int comps = tinygltf::GetNumComponentsInType(acc.type);
+  int csize = component_size(acc.componentType);
+  if (comps <= 0 || csize <= 0) fail(name + " has an invalid type");
+  size_t elem = size_t(comps) * csize;
+  if (acc.bufferView < 0 || acc.bufferView >= (int)model.bufferViews.size())
+    fail(name + " has no valid bufferView");
+  const auto& bv = model.bufferViews[acc.bufferView];
+  if (bv.buffer < 0 || bv.buffer >= (int)model.buffers.size()) fail(name + ": bufferView " + std::to_string(acc.bufferView) + " names a missing buffer");
+  const auto& buf = model.buffers[bv.buffer];
+  // Offsets and counts come from the file as 64-bit values: every check is written so it cannot wrap.
+  if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
+    fail("bufferView " + std::to_string(acc.bufferView) + " exceeds buffer " + std::to_string(bv.buffer) + " (byteOffset " +
+         std::to_string(bv.byteOffset) + " + byteLength " + std::to_string(bv.byteLength) + " > " + std::to_string(buf.data.size()) + " bytes)");
+  size_t stride = bv.byteStride ? bv.byteStride : elem;
+  if (stride < elem) fail(name + ": byteStride smaller than the element");
+  if (acc.byteOffset > bv.byteLength ||
+      (acc.count > 0 && (elem > bv.byteLength - acc.byteOffset || acc.count - 1 > (bv.byteLength - acc.byteOffset - elem) / stride)))
+    fail(name + " reads past the end of bufferView " + std::to_string(acc.bufferView));
+  return View{buf.data.data() + bv.byteOffset + acc.byteOffset, stride, acc.count, acc.componentType, comps, acc.normalized};
+}
+
+std::vector<glm::vec4> Loader::read_floats(int accessor, int want_components, const std::string& what, bool allow_normalized_ints) const {
+  View v = view(accessor, what);
+  if (v.components != want_components) fail(what + " accessor " + std::to_string(accessor) + " has " + std::to_string(v.components) + " components, expected " + std::to_string(want_components));
+  if (v.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT && !(allow_normalized_ints && v.normalized))
+    fail(what + " accessor " + std::to_string(accessor) + " must be float" + (allow_normalized_ints ? " or normalized integers" : ""));
+  std::vector<glm::vec4> out(v.count, glm::vec4(0.0f));
+  int cs = component_size(v.component_type);
+  for (size_t i = 0; i < v.count; ++i)
+    for (int c = 0; c < v.components; ++c)
+      out[i][c] = read_component(v.data + i * v.stride + c * cs, v.component_type, v.normalized);
+  return out;
+}
+
+std::vector<uint32_t> Loader::read_indices(int accessor, const std::string& what) const {
+  View v = view(accessor, what);
+  if (v.components != 1) fail(what + " accessor must be SCALAR");
+  std::vector<uint32_t> out(v.count);
+  for (size_t i = 0; i < v.count; ++i) {
+    const uint8_t* p = v.data + i * v.stride;
+    switch (v.component_type) {
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out[i] = p[0]; break;
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t x; std::memcpy(&x, p, 2); out[i] = x; break; }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t x; std::memcpy(&x, p, 4); out[i] = x; break; }
+      default: fail(what + " accessor must be unsigned byte, short or int");
+    }
+  }
+  return out;
+}
+
+void Loader::load_primitive(const tinygltf::Primitive& p, const std::string& mesh_name, size_t prim_index, Mesh& mesh) {
+  std::string what = "mesh '" + mesh_name + "' primitive " + std::to_string(prim_index);
+  int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
+  if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+    scene.warnings.push_back(source + ": " + what + " has non-triangle mode " + std::to_string(mode) + "; skipped");
+    return;
+  }
+  auto pos_it = p.attributes.find("POSITION");
+  if (pos_it == p.attributes.end()) fail(what + " has no POSITION");
+  std::vector<glm::vec4> pos = read_floats(pos_it->second, 3, what + " POSITION", false);
+  for (auto& v : pos)
+    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) fail(what + " has a NaN or Inf POSITION");
+  size_t n = pos.size();
+  auto optional = [&](const char* attr, int comps, bool norm_ints) {
+    auto it = p.attributes.find(attr);
+    if (it == p.attributes.end()) return std::vector<glm::vec4>();
+    auto v = read_floats(it->second, comps, what + " " + attr, norm_ints);
+    if (v.size() != n) fail(what + " " + attr + " count differs from POSITION count");
+    return v;
+  };
+  std::vector<glm::vec4> nrm = optional("NORMAL", 3, false);
+  std::vector<glm::vec4> uv = optional("TEXCOORD_0", 2, true);
+  std::vector<glm::vec4> tan = optional("TANGENT", 4, false);
+
+  std::vector<uint32_t> idx;
+  if (p.indices >= 0) {
+    idx = read_indices(p.indices, what + " indices");
+    for (uint32_t i : idx)
+      if (i >= n) fail(what + " index " + std::to_string(i) + " out of range (" + std::to_string(n) + " vertices)");
+  } else {
+    idx.resize(n);
+    for (size_t i = 0; i < n; ++i) idx[i] = (uint32_t)i;
+  }
+  std::vector<uint32_t> tri;
+  if (mode == TINYGLTF_MODE_TRIANGLES) {
+    tri.assign(idx.begin(), idx.begin() + (idx.size() / 3) * 3);
+  } else {
+    for (size_t i = 2; i < idx.size(); ++i) {
+      if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+        if (i % 2 == 0) tri.insert(tri.end(), {idx[i - 2], idx[i - 1], idx[i]});
+        else tri.insert(tri.end(), {idx[i - 1], idx[i - 2], idx[i]});
+      } else {
+        tri.insert(tri.end(), {idx[0], idx[i - 1], idx[i]});
+      }
+    }
+  }
+  if (tri.empty()) {
+    scene.warnings.push_back(source + ": " + what + " has no triangles; skipped");
+    return;
+  }
+  uint32_t material = p.material >= 0 ? (uint32_t)p.material : (uint32_t)scene.materials.size() - 1;
+  if (p.material >= (int)model.materials.size()) fail(what + " material " + std::to_string(p.material) + " out of range");
+
+  // Without normals glTF asks for flat normals: give every triangle its own three vertices.
+  bool flat = nrm.empty();
+  std::vector<gpu::Vertex> verts;
+  std::vector<uint32_t> out_idx;
+  auto make_vertex = [&](uint32_t i) {
+    gpu::Vertex v{};
+    v.position_u = glm::vec4(glm::vec3(pos[i]), uv.empty() ? 0.0f : uv[i].x);
+    v.normal_v = glm::vec4(flat ? glm::vec3(0) : glm::vec3(nrm[i]), uv.empty() ? 0.0f : uv[i].y);
+    v.tangent = tan.empty() ? glm::vec4(0) : tan[i];
+    return v;
+  };
+  if (flat) {
+    for (size_t t = 0; t < tri.size(); t += 3) {
+      glm::vec3 a(pos[tri[t]]), b(pos[tri[t + 1]]), c(pos[tri[t + 2]]);
+      glm::vec3 ng = glm::cross(b - a, c - a);
+      float len = glm::length(ng);
+      ng = len > 0.0f ? ng / len : glm::vec3(0, 0, 1);
+      for (int k = 0; k < 3; ++k) {
+        gpu::Vertex v = make_vertex(tri[t + k]);
+        v.normal_v = glm::vec4(ng, v.normal_v.w);
+        out_idx.push_back((uint32_t)verts.size());
+        verts.push_back(v);
+      }
+    }
+  } else {
+    for (size_t i = 0; i < n; ++i) verts.push_back(make_vertex((uint32_t)i));
+    out_idx = tri;
+    for (auto& v : verts) {
+      glm::vec3 nn(v.normal_v);
+      float len = glm::length(nn);
+      if (!std::isfinite(len) || len == 0.0f) nn = glm::vec3(0);  // the shader falls back to the geometric normal
+      else nn /= len;
+      v.normal_v = glm::vec4(nn, v.normal_v.w);
+    }
+  }
+  // Tangents derived from texcoords where the file has none and a normal map needs them.
+  const gpu::Material& mat = scene.materials[material];
+  if (tan.empty() && mat.normal_tex != RFPT_NO_TEXTURE && !uv.empty()) derive_tangents(verts, out_idx);
+
+  Primitive prim;
+  prim.first_index = (uint32_t)scene.indices.size();
+  prim.index_count = (uint32_t)out_idx.size();
+  prim.vertex_offset = (uint32_t)scene.vertices.size();
+  prim.vertex_count = (uint32_t)verts.size();
+  prim.material = material;
+  scene.indices.insert(scene.indices.end(), out_idx.begin(), out_idx.end());
+  scene.vertices.insert(scene.vertices.end(), verts.begin(), verts.end());
+  mesh.primitives.push_back(prim);
+}
+
+uint32_t Loader::load_mesh(int index) {
+  auto it = mesh_map.find(index);
+  if (it != mesh_map.end()) return it->second;
+  const auto& m = model.meshes[index];
+  Mesh mesh;
+  mesh.name = m.name.empty() ? "#" + std::to_string(index) : m.name;
+  for (size_t i = 0; i < m.primitives.size(); ++i) load_primitive(m.primitives[i], mesh.name, i, mesh);
+  uint32_t id = (uint32_t)scene.meshes.size();
+  scene.meshes.push_back(std::move(mesh));
+  mesh_map[index] = id;
+  return id;
+}
+
+void Loader::visit(int node_index, const glm::mat4& parent, int depth) {
+  if (node_index < 0 || node_index >= (int)model.nodes.size()) fail("node " + std::to_string(node_index) + " out of range");
+  if (depth > 256) fail("node hierarchy deeper than 256 levels (a cycle?)");
+  const auto& n = model.nodes[node_index];
+  glm::mat4 world = parent * local_matrix(n);
+  for (const NodeHook& hook : node_hooks) hook(node_index, n, world);
+  if (n.mesh >= 0) {
+    if (n.mesh >= (int)model.meshes.size()) fail("node " + std::to_string(node_index) + " mesh " + std::to_string(n.mesh) + " out of range");
+    Instance inst;
+    inst.mesh = load_mesh(n.mesh);
+    inst.transform = world;
+    if (!scene.meshes[inst.mesh].primitives.empty()) scene.instances.push_back(inst);
+  }
+  if (n.camera >= 0 && n.camera < (int)model.cameras.size()) {
+    const auto& cam = model.cameras[n.camera];
+    bool wanted = options.camera_name.empty() ? !camera_found : (cam.name == options.camera_name || n.name == options.camera_name);
+    if (wanted && cam.type == "perspective") {
+      scene.camera.name = cam.name.empty() ? n.name : cam.name;
+      scene.camera.position = glm::vec3(world[3]);
+      scene.camera.forward = glm::normalize(-glm::vec3(world[2]));
+      scene.camera.up = glm::normalize(glm::vec3(world[1]));
+      scene.camera.yfov = (float)cam.perspective.yfov;
+      camera_found = true;
+    }
+  }
+  for (int c : n.children) visit(c, world, depth + 1);
+}
+
+void Loader::run() {
+  image_used.assign(model.images.size(), false);
+  load_materials();
+  std::vector<int> roots;
+  int scene_index = model.defaultScene >= 0 ? model.defaultScene : 0;
+  if (scene_index < (int)model.scenes.size()) {
+    roots = model.scenes[scene_index].nodes;
+  } else {
+    std::vector<bool> is_child(model.nodes.size(), false);
+    for (auto& n : model.nodes)
+      for (int c : n.children)
+        if (c >= 0 && c < (int)is_child.size()) is_child[c] = true;
+    for (size_t i = 0; i < model.nodes.size(); ++i)
+      if (!is_child[i]) roots.push_back((int)i);
+  }
+  glm::mat4 root = glm::scale(glm::mat4(1.0f), glm::vec3(options.scale));
+  for (int r : roots) visit(r, root, 0);
+  if (!options.camera_name.empty() && !camera_found) fail("no perspective camera named '" + options.camera_name + "'");
+  if (scene.instances.empty()) fail("the scene has no triangles");
+
+  for (auto& inst : scene.instances)
+    for (auto& p : scene.meshes[inst.mesh].primitives)
+      for (uint32_t i = 0; i < p.vertex_count; ++i) {
+        glm::vec3 w = glm::vec3(inst.transform * glm::vec4(glm::vec3(scene.vertices[p.vertex_offset + i].position_u), 1.0f));
+        if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z))
+          fail("mesh '" + scene.meshes[inst.mesh].name + "' has a non-finite world-space position");
+        scene.bounds_min = glm::min(scene.bounds_min, w);
+        scene.bounds_max = glm::max(scene.bounds_max, w);
+      }
+  scene.camera_from_file = camera_found;
+  if (!camera_found) scene.camera = frame_bounds(scene.bounds_min, scene.bounds_max, 0.7853982f);
+
+  load_images();
+}
+
+}  // namespace rfpt::gltf
 
 namespace rfpt {
 
 namespace {
-
-struct Loader {
-  const tinygltf::Model& model;
-  std::string source;
-  LoadOptions options;
-  Scene scene;
-  std::map<int, uint32_t> mesh_map;          // glTF mesh -> Scene mesh
-  std::map<std::pair<int, bool>, int> tex_map;  // (glTF texture, srgb) -> TextureBinding
-  std::vector<bool> image_used;
-
-  [[noreturn]] void fail(const std::string& what) const { throw InputError(source + ": " + what); }
-
-  // Bytes of one accessor element, after checking that the whole accessor lies inside its buffer.
-  struct View {
-    const uint8_t* data;
-    size_t stride;
-    size_t count;
-    int component_type;
-    int components;
-    bool normalized;
-  };
-
-  static int component_size(int type) {
-    switch (type) {
-      case TINYGLTF_COMPONENT_TYPE_BYTE:
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
-      case TINYGLTF_COMPONENT_TYPE_SHORT:
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
-      case TINYGLTF_COMPONENT_TYPE_INT:
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-      case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-      default: return 0;
-    }
-  }
-
-  View view(int accessor_index, const std::string& what) const {
-    if (accessor_index < 0 || accessor_index >= (int)model.accessors.size())
-      fail(what + " accessor " + std::to_string(accessor_index) + " out of range");
-    const auto& acc = model.accessors[accessor_index];
-    std::string name = what + " accessor " + std::to_string(accessor_index);
-    if (acc.sparse.isSparse) fail(name + " is sparse (unsupported)");
-    int comps = tinygltf::GetNumComponentsInType(acc.type);
-    int csize = component_size(acc.componentType);
-    if (comps <= 0 || csize <= 0) fail(name + " has an invalid type");
-    size_t elem = size_t(comps) * csize;
-    if (acc.bufferView < 0 || acc.bufferView >= (int)model.bufferViews.size())
-      fail(name + " has no valid bufferView");
-    const auto& bv = model.bufferViews[acc.bufferView];
-    if (bv.buffer < 0 || bv.buffer >= (int)model.buffers.size()) fail(name + ": bufferView " + std::to_string(acc.bufferView) + " names a missing buffer");
-    const auto& buf = model.buffers[bv.buffer];
-    // Offsets and counts come from the file as 64-bit values: every check is written so it cannot wrap.
-    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
-      fail("bufferView " + std::to_string(acc.bufferView) + " exceeds buffer " + std::to_string(bv.buffer) + " (byteOffset " +
-           std::to_string(bv.byteOffset) + " + byteLength " + std::to_string(bv.byteLength) + " > " + std::to_string(buf.data.size()) + " bytes)");
-    size_t stride = bv.byteStride ? bv.byteStride : elem;
-    if (stride < elem) fail(name + ": byteStride smaller than the element");
-    if (acc.byteOffset > bv.byteLength ||
-        (acc.count > 0 && (elem > bv.byteLength - acc.byteOffset || acc.count - 1 > (bv.byteLength - acc.byteOffset - elem) / stride)))
-      fail(name + " reads past the end of bufferView " + std::to_string(acc.bufferView));
-    return View{buf.data.data() + bv.byteOffset + acc.byteOffset, stride, acc.count, acc.componentType, comps, acc.normalized};
-  }
-
-  static float read_component(const uint8_t* p, int type, bool normalized) {
-    switch (type) {
-      case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return f; }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0f : p[0];
-      case TINYGLTF_COMPONENT_TYPE_BYTE: { int8_t v; std::memcpy(&v, p, 1); return normalized ? std::max(v / 127.0f, -1.0f) : v; }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t v; std::memcpy(&v, p, 2); return normalized ? v / 65535.0f : v; }
-      case TINYGLTF_COMPONENT_TYPE_SHORT: { int16_t v; std::memcpy(&v, p, 2); return normalized ? std::max(v / 32767.0f, -1.0f) : v; }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t v; std::memcpy(&v, p, 4); return float(v); }
-      default: return 0.0f;
-    }
-  }
-
-  std::vector<glm::vec4> read_floats(int accessor, int want_components, const std::string& what, bool allow_normalized_ints) const {
-    View v = view(accessor, what);
-    if (v.components != want_components) fail(what + " accessor " + std::to_string(accessor) + " has " + std::to_string(v.components) + " components, expected " + std::to_string(want_components));
-    if (v.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT && !(allow_normalized_ints && v.normalized))
-      fail(what + " accessor " + std::to_string(accessor) + " must be float" + (allow_normalized_ints ? " or normalized integers" : ""));
-    std::vector<glm::vec4> out(v.count, glm::vec4(0.0f));
-    int cs = component_size(v.component_type);
-    for (size_t i = 0; i < v.count; ++i)
-      for (int c = 0; c < v.components; ++c)
-        out[i][c] = read_component(v.data + i * v.stride + c * cs, v.component_type, v.normalized);
-    return out;
-  }
-
-  std::vector<uint32_t> read_indices(int accessor, const std::string& what) const {
-    View v = view(accessor, what);
-    if (v.components != 1) fail(what + " accessor must be SCALAR");
-    std::vector<uint32_t> out(v.count);
-    for (size_t i = 0; i < v.count; ++i) {
-      const uint8_t* p = v.data + i * v.stride;
-      switch (v.component_type) {
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out[i] = p[0]; break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t x; std::memcpy(&x, p, 2); out[i] = x; break; }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t x; std::memcpy(&x, p, 4); out[i] = x; break; }
-        default: fail(what + " accessor must be unsigned byte, short or int");
-      }
-    }
-    return out;
-  }
-
-  int texture(const tinygltf::TextureInfo& info, bool srgb, const std::string& what) { return texture_index(info.index, info.texCoord, srgb, what); }
-  int texture(const tinygltf::NormalTextureInfo& info, const std::string& what) { return texture_index(info.index, info.texCoord, false, what); }
-
-  int texture_index(int index, int texcoord, bool srgb, const std::string& what) {
-    if (index < 0) return RFPT_NO_TEXTURE;
-    if (index >= (int)model.textures.size()) fail(what + " texture " + std::to_string(index) + " out of range");
-    if (texcoord != 0) scene.warnings.push_back(source + ": " + what + " uses TEXCOORD_" + std::to_string(texcoord) + "; only TEXCOORD_0 is supported, using it");
-    auto key = std::make_pair(index, srgb);
-    auto it = tex_map.find(key);
-    if (it != tex_map.end()) return it->second;
-    const auto& tex = model.textures[index];
-    if (tex.source < 0 || tex.source >= (int)model.images.size()) fail(what + " texture " + std::to_string(index) + " has no valid image");
-    const auto& img = model.images[tex.source];
-    if (img.width <= 0 || img.height <= 0 || img.image.empty())
-      fail("image " + std::to_string(tex.source) + (img.uri.empty() ? "" : " ('" + img.uri + "')") + " could not be loaded");
-    TextureBinding b;
-    b.image = (uint32_t)tex.source;
-    b.srgb = srgb;
-    if (tex.sampler >= 0 && tex.sampler < (int)model.samplers.size()) {
-      b.repeat_u = model.samplers[tex.sampler].wrapS != TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
-      b.repeat_v = model.samplers[tex.sampler].wrapT != TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
-      b.nearest = model.samplers[tex.sampler].magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
-    }
-    image_used[tex.source] = true;
-    int slot = (int)scene.textures.size();
-    scene.textures.push_back(b);
-    tex_map[key] = slot;
-    return slot;
-  }
-
-  void load_materials() {
-    for (size_t i = 0; i < model.materials.size(); ++i) {
-      const auto& m = model.materials[i];
-      std::string what = "material " + std::to_string(i) + (m.name.empty() ? "" : " '" + m.name + "'");
-      gpu::Material g{};
-      const auto& pbr = m.pbrMetallicRoughness;
-      g.base_color = glm::vec4(pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2], pbr.baseColorFactor[3]);
-      g.metallic = (float)pbr.metallicFactor;
-      g.roughness = (float)pbr.roughnessFactor;
-      float strength = 1.0f;
-      auto es = m.extensions.find("KHR_materials_emissive_strength");
-      if (es != m.extensions.end() && es->second.Has("emissiveStrength"))
-        strength = (float)es->second.Get("emissiveStrength").GetNumberAsDouble();
-      g.emission = glm::vec4(m.emissiveFactor[0] * strength, m.emissiveFactor[1] * strength, m.emissiveFactor[2] * strength, 0.0f);
-      g.specular = glm::vec4(1.0f);
-      g.ior = 1.5f;
-      g.specular_tex = g.specular_color_tex = g.transmission_tex = RFPT_NO_TEXTURE;
-      auto sp = m.extensions.find("KHR_materials_specular");
-      if (sp != m.extensions.end()) {
-        if (sp->second.Has("specularFactor")) g.specular.w = (float)sp->second.Get("specularFactor").GetNumberAsDouble();
-        if (sp->second.Has("specularColorFactor")) {
-          const auto& c = sp->second.Get("specularColorFactor");
-          if (c.IsArray() && c.ArrayLen() == 3)
-            for (int k = 0; k < 3; ++k) g.specular[k] = (float)c.Get(k).GetNumberAsDouble();
-          else fail(what + ": specularColorFactor must be 3 numbers");
-        }
-        if (sp->second.Has("specularTexture") || sp->second.Has("specularColorTexture"))
-          scene.warnings.push_back(source + ": " + what + ": KHR_materials_specular textures are ignored (factors only)");
-      }
-      g.normal_scale = (float)m.normalTexture.scale;
-      g.alpha_cutoff = (float)m.alphaCutoff;
-      g.alpha_mode = m.alphaMode == "MASK" ? RFPT_ALPHA_MASK : (m.alphaMode == "BLEND" ? RFPT_ALPHA_BLEND : RFPT_ALPHA_OPAQUE);
-      if (g.alpha_mode == RFPT_ALPHA_BLEND) {
-        scene.warnings.push_back(source + ": " + what + ": alphaMode BLEND is rendered as OPAQUE");
-        g.alpha_mode = RFPT_ALPHA_OPAQUE;
-      }
-      g.double_sided = m.doubleSided ? 1u : 0u;
-      g.base_color_tex = texture(pbr.baseColorTexture, true, what + " baseColor");
-      g.metallic_roughness_tex = texture(pbr.metallicRoughnessTexture, false, what + " metallicRoughness");
-      g.normal_tex = texture(m.normalTexture, what + " normal");
-      g.emissive_tex = texture(m.emissiveTexture, true, what + " emissive");
-      for (float f : {g.metallic, g.roughness, g.base_color.x, g.base_color.y, g.base_color.z, g.emission.x, g.emission.y, g.emission.z})
-        if (!std::isfinite(f) || f < 0.0f) fail(what + " has a negative or non-finite factor");
-      scene.materials.push_back(g);
-    }
-    // Default material for primitives without one: white Lambert-plus-GGX, roughness 1 (glTF default).
-    gpu::Material d{};
-    d.base_color = glm::vec4(1.0f);
-    d.specular = glm::vec4(1.0f);
-    d.metallic = 1.0f;
-    d.roughness = 1.0f;
-    d.normal_scale = 1.0f;
-    d.alpha_cutoff = 0.5f;
-    d.ior = 1.5f;
-    d.base_color_tex = d.metallic_roughness_tex = d.normal_tex = d.emissive_tex = RFPT_NO_TEXTURE;
-    d.specular_tex = d.specular_color_tex = d.transmission_tex = RFPT_NO_TEXTURE;
-    scene.materials.push_back(d);
-  }
-
-  void load_primitive(const tinygltf::Primitive& p, const std::string& mesh_name, size_t prim_index, Mesh& mesh) {
-    std::string what = "mesh '" + mesh_name + "' primitive " + std::to_string(prim_index);
-    int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
-    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
-      scene.warnings.push_back(source + ": " + what + " has non-triangle mode " + std::to_string(mode) + "; skipped");
-      return;
-    }
-    auto pos_it = p.attributes.find("POSITION");
-    if (pos_it == p.attributes.end()) fail(what + " has no POSITION");
-    std::vector<glm::vec4> pos = read_floats(pos_it->second, 3, what + " POSITION", false);
-    for (auto& v : pos)
-      if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) fail(what + " has a NaN or Inf POSITION");
-    size_t n = pos.size();
-    auto optional = [&](const char* attr, int comps, bool norm_ints) {
-      auto it = p.attributes.find(attr);
-      if (it == p.attributes.end()) return std::vector<glm::vec4>();
-      auto v = read_floats(it->second, comps, what + " " + attr, norm_ints);
-      if (v.size() != n) fail(what + " " + attr + " count differs from POSITION count");
-      return v;
-    };
-    std::vector<glm::vec4> nrm = optional("NORMAL", 3, false);
-    std::vector<glm::vec4> uv = optional("TEXCOORD_0", 2, true);
-    std::vector<glm::vec4> tan = optional("TANGENT", 4, false);
-
-    std::vector<uint32_t> idx;
-    if (p.indices >= 0) {
-      idx = read_indices(p.indices, what + " indices");
-      for (uint32_t i : idx)
-        if (i >= n) fail(what + " index " + std::to_string(i) + " out of range (" + std::to_string(n) + " vertices)");
-    } else {
-      idx.resize(n);
-      for (size_t i = 0; i < n; ++i) idx[i] = (uint32_t)i;
-    }
-    std::vector<uint32_t> tri;
-    if (mode == TINYGLTF_MODE_TRIANGLES) {
-      tri.assign(idx.begin(), idx.begin() + (idx.size() / 3) * 3);
-    } else {
-      for (size_t i = 2; i < idx.size(); ++i) {
-        if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
-          if (i % 2 == 0) tri.insert(tri.end(), {idx[i - 2], idx[i - 1], idx[i]});
-          else tri.insert(tri.end(), {idx[i - 1], idx[i - 2], idx[i]});
-        } else {
-          tri.insert(tri.end(), {idx[0], idx[i - 1], idx[i]});
-        }
-      }
-    }
-    if (tri.empty()) {
-      scene.warnings.push_back(source + ": " + what + " has no triangles; skipped");
-      return;
-    }
-    uint32_t material = p.material >= 0 ? (uint32_t)p.material : (uint32_t)scene.materials.size() - 1;
-    if (p.material >= (int)model.materials.size()) fail(what + " material " + std::to_string(p.material) + " out of range");
-
-    // Without normals glTF asks for flat normals: give every triangle its own three vertices.
-    bool flat = nrm.empty();
-    std::vector<gpu::Vertex> verts;
-    std::vector<uint32_t> out_idx;
-    auto make_vertex = [&](uint32_t i) {
-      gpu::Vertex v{};
-      v.position_u = glm::vec4(glm::vec3(pos[i]), uv.empty() ? 0.0f : uv[i].x);
-      v.normal_v = glm::vec4(flat ? glm::vec3(0) : glm::vec3(nrm[i]), uv.empty() ? 0.0f : uv[i].y);
-      v.tangent = tan.empty() ? glm::vec4(0) : tan[i];
-      return v;
-    };
-    if (flat) {
-      for (size_t t = 0; t < tri.size(); t += 3) {
-        glm::vec3 a(pos[tri[t]]), b(pos[tri[t + 1]]), c(pos[tri[t + 2]]);
-        glm::vec3 ng = glm::cross(b - a, c - a);
-        float len = glm::length(ng);
-        ng = len > 0.0f ? ng / len : glm::vec3(0, 0, 1);
-        for (int k = 0; k < 3; ++k) {
-          gpu::Vertex v = make_vertex(tri[t + k]);
-          v.normal_v = glm::vec4(ng, v.normal_v.w);
-          out_idx.push_back((uint32_t)verts.size());
-          verts.push_back(v);
-        }
-      }
-    } else {
-      for (size_t i = 0; i < n; ++i) verts.push_back(make_vertex((uint32_t)i));
-      out_idx = tri;
-      for (auto& v : verts) {
-        glm::vec3 nn(v.normal_v);
-        float len = glm::length(nn);
-        if (!std::isfinite(len) || len == 0.0f) nn = glm::vec3(0);  // the shader falls back to the geometric normal
-        else nn /= len;
-        v.normal_v = glm::vec4(nn, v.normal_v.w);
-      }
-    }
-    // Tangents derived from texcoords where the file has none and a normal map needs them.
-    const gpu::Material& mat = scene.materials[material];
-    if (tan.empty() && mat.normal_tex != RFPT_NO_TEXTURE && !uv.empty()) derive_tangents(verts, out_idx);
-
-    Primitive prim;
-    prim.first_index = (uint32_t)scene.indices.size();
-    prim.index_count = (uint32_t)out_idx.size();
-    prim.vertex_offset = (uint32_t)scene.vertices.size();
-    prim.vertex_count = (uint32_t)verts.size();
-    prim.material = material;
-    scene.indices.insert(scene.indices.end(), out_idx.begin(), out_idx.end());
-    scene.vertices.insert(scene.vertices.end(), verts.begin(), verts.end());
-    mesh.primitives.push_back(prim);
-  }
-
-  static void derive_tangents(std::vector<gpu::Vertex>& verts, const std::vector<uint32_t>& idx) {
-    std::vector<glm::vec3> t(verts.size(), glm::vec3(0)), b(verts.size(), glm::vec3(0));
-    for (size_t i = 0; i + 2 < idx.size(); i += 3) {
-      const auto &v0 = verts[idx[i]], &v1 = verts[idx[i + 1]], &v2 = verts[idx[i + 2]];
-      glm::vec3 e1 = glm::vec3(v1.position_u) - glm::vec3(v0.position_u);
-      glm::vec3 e2 = glm::vec3(v2.position_u) - glm::vec3(v0.position_u);
-      glm::vec2 d1(v1.position_u.w - v0.position_u.w, v1.normal_v.w - v0.normal_v.w);
-      glm::vec2 d2(v2.position_u.w - v0.position_u.w, v2.normal_v.w - v0.normal_v.w);
-      float det = d1.x * d2.y - d2.x * d1.y;
-      if (std::fabs(det) < 1e-20f) continue;
-      float r = 1.0f / det;
-      glm::vec3 tt = (e1 * d2.y - e2 * d1.y) * r;
-      glm::vec3 bb = (e2 * d1.x - e1 * d2.x) * r;
-      for (int k = 0; k < 3; ++k) {
-        t[idx[i + k]] += tt;
-        b[idx[i + k]] += bb;
-      }
-    }
-    for (size_t i = 0; i < verts.size(); ++i) {
-      glm::vec3 nn(verts[i].normal_v);
-      glm::vec3 tt = t[i] - nn * glm::dot(nn, t[i]);
-      float len = glm::length(tt);
-      if (!(len > 1e-20f)) continue;  // w stays 0: the shader builds an arbitrary frame
-      tt /= len;
-      // glTF texcoord v runs down the image while normal-map +Y points up it, so the bitangent
-      // cross(n, t) * w must follow -dP/dv (b holds +dP/dv).
-      float w = glm::dot(glm::cross(nn, tt), b[i]) > 0.0f ? -1.0f : 1.0f;
-      verts[i].tangent = glm::vec4(tt, w);
-    }
-  }
-
-  uint32_t load_mesh(int index) {
-    auto it = mesh_map.find(index);
-    if (it != mesh_map.end()) return it->second;
-    const auto& m = model.meshes[index];
-    Mesh mesh;
-    mesh.name = m.name.empty() ? "#" + std::to_string(index) : m.name;
-    for (size_t i = 0; i < m.primitives.size(); ++i) load_primitive(m.primitives[i], mesh.name, i, mesh);
-    uint32_t id = (uint32_t)scene.meshes.size();
-    scene.meshes.push_back(std::move(mesh));
-    mesh_map[index] = id;
-    return id;
-  }
-
-  static glm::mat4 local_matrix(const tinygltf::Node& n) {
-    if (n.matrix.size() == 16) {
-      glm::mat4 m;
-      for (int i = 0; i < 16; ++i) glm::value_ptr(m)[i] = (float)n.matrix[i];  // column-major, like glTF
-      return m;
-    }
-    glm::mat4 m(1.0f);
-    if (n.translation.size() == 3) m = glm::translate(m, glm::vec3(n.translation[0], n.translation[1], n.translation[2]));
-    if (n.rotation.size() == 4) m = m * glm::mat4_cast(glm::quat((float)n.rotation[3], (float)n.rotation[0], (float)n.rotation[1], (float)n.rotation[2]));
-    if (n.scale.size() == 3) m = glm::scale(m, glm::vec3(n.scale[0], n.scale[1], n.scale[2]));
-    return m;
-  }
-
-  bool camera_found = false;
-  void visit(int node_index, const glm::mat4& parent, int depth) {
-    if (node_index < 0 || node_index >= (int)model.nodes.size()) fail("node " + std::to_string(node_index) + " out of range");
-    if (depth > 256) fail("node hierarchy deeper than 256 levels (a cycle?)");
-    const auto& n = model.nodes[node_index];
-    glm::mat4 world = parent * local_matrix(n);
-    if (n.mesh >= 0) {
-      if (n.mesh >= (int)model.meshes.size()) fail("node " + std::to_string(node_index) + " mesh " + std::to_string(n.mesh) + " out of range");
-      Instance inst;
-      inst.mesh = load_mesh(n.mesh);
-      inst.transform = world;
-      if (!scene.meshes[inst.mesh].primitives.empty()) scene.instances.push_back(inst);
-    }
-    if (n.camera >= 0 && n.camera < (int)model.cameras.size()) {
-      const auto& cam = model.cameras[n.camera];
-      bool wanted = options.camera_name.empty() ? !camera_found : (cam.name == options.camera_name || n.name == options.camera_name);
-      if (wanted && cam.type == "perspective") {
-        scene.camera.name = cam.name.empty() ? n.name : cam.name;
-        scene.camera.position = glm::vec3(world[3]);
-        scene.camera.forward = glm::normalize(-glm::vec3(world[2]));
-        scene.camera.up = glm::normalize(glm::vec3(world[1]));
-        scene.camera.yfov = (float)cam.perspective.yfov;
-        camera_found = true;
-      }
-    }
-    for (int c : n.children) visit(c, world, depth + 1);
-  }
-
-  void run() {
-    image_used.assign(model.images.size(), false);
-    load_materials();
-    std::vector<int> roots;
-    int scene_index = model.defaultScene >= 0 ? model.defaultScene : 0;
-    if (scene_index < (int)model.scenes.size()) {
-      roots = model.scenes[scene_index].nodes;
-    } else {
-      std::vector<bool> is_child(model.nodes.size(), false);
-      for (auto& n : model.nodes)
-        for (int c : n.children)
-          if (c >= 0 && c < (int)is_child.size()) is_child[c] = true;
-      for (size_t i = 0; i < model.nodes.size(); ++i)
-        if (!is_child[i]) roots.push_back((int)i);
-    }
-    glm::mat4 root = glm::scale(glm::mat4(1.0f), glm::vec3(options.scale));
-    for (int r : roots) visit(r, root, 0);
-    if (!options.camera_name.empty() && !camera_found) fail("no perspective camera named '" + options.camera_name + "'");
-    if (scene.instances.empty()) fail("the scene has no triangles");
-
-    for (auto& inst : scene.instances)
-      for (auto& p : scene.meshes[inst.mesh].primitives)
-        for (uint32_t i = 0; i < p.vertex_count; ++i) {
-          glm::vec3 w = glm::vec3(inst.transform * glm::vec4(glm::vec3(scene.vertices[p.vertex_offset + i].position_u), 1.0f));
-          if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z))
-            fail("mesh '" + scene.meshes[inst.mesh].name + "' has a non-finite world-space position");
-          scene.bounds_min = glm::min(scene.bounds_min, w);
-          scene.bounds_max = glm::max(scene.bounds_max, w);
-        }
-    scene.camera_from_file = camera_found;
-    if (!camera_found) scene.camera = frame_bounds(scene.bounds_min, scene.bounds_max, 0.7853982f);
-
-    scene.images.resize(model.images.size());
-    for (size_t i = 0; i < model.images.size(); ++i) {
-      if (!image_used[i]) continue;
-      const auto& img = model.images[i];
-      Image out;
-      out.width = img.width;
-      out.height = img.height;
-      out.name = img.uri.empty() ? img.name : img.uri;
-      size_t texels = size_t(img.width) * img.height;
-      int comps = img.component;
-      int bytes = img.bits == 16 ? 2 : 1;
-      if (comps < 1 || comps > 4 || img.image.size() < texels * comps * bytes) fail("image " + std::to_string(i) + " has an unexpected pixel layout");
-      out.rgba8.resize(texels * 4);
-      for (size_t t = 0; t < texels; ++t) {
-        uint8_t c[4] = {0, 0, 0, 255};
-        for (int k = 0; k < comps; ++k) c[k] = bytes == 2 ? img.image[(t * comps + k) * 2 + 1] : img.image[t * comps + k];
-        if (comps == 1) c[1] = c[2] = c[0];
-        if (comps == 2) { c[3] = c[1]; c[1] = c[2] = c[0]; }
-        std::memcpy(&out.rgba8[t * 4], c, 4);
-      }
-      scene.images[i] = std::move(out);
-    }
-  }
-};
 
 // tinygltf's image loader, called with the model being parsed as user data: tinygltf hands an
 // image's bufferView to the decoder as &buffer.data[byteOffset] and byteLength without checking
@@ -545,7 +421,7 @@ Scene load_scene(const std::string& source, const LoadOptions& options) {
     ok = glb ? gltf.LoadBinaryFromFile(&model, &err, &warn, source) : gltf.LoadASCIIFromFile(&model, &err, &warn, source);
   }
   if (!ok || !err.empty()) throw InputError(source + ": " + first_line(err.empty() ? "tinygltf could not parse the file" : err));
-  Loader loader{model, source, options, Scene{}, {}, {}, {}};
+  gltf::Loader loader(model, source, options);
   loader.scene.source = source;
   if (!warn.empty()) loader.scene.warnings.push_back(source + ": " + first_line(warn));
   loader.run();

@@ -1,0 +1,63 @@
+#pragma once
+// Internal to the glTF loader: the Loader that the loader files share. gltf_loader.cpp reads
+// accessors, meshes and the node hierarchy and drives the load; gltf_materials.cpp reads
+// materials, textures and images. A file that reads something attached to nodes (lights, say)
+// registers a NodeHook before the hierarchy is visited and gets every node with its world matrix.
+#include <tiny_gltf.h>
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "scene/scene.h"
+
+namespace rfpt::gltf {
+
+// Called once per visited node (every instance of it in the hierarchy), parents before children.
+using NodeHook = std::function<void(int node_index, const tinygltf::Node& node, const glm::mat4& world)>;
+
+struct Loader {
+  Loader(const tinygltf::Model& m, std::string src, LoadOptions opt) : model(m), source(std::move(src)), options(std::move(opt)) {}
+
+  const tinygltf::Model& model;
+  std::string source;
+  LoadOptions options;
+  Scene scene;
+  std::vector<NodeHook> node_hooks;
+
+  // Throws one InputError line: "<source>: <what>".
+  [[noreturn]] void fail(const std::string& what) const;
+  void warn(const std::string& what) { scene.warnings.push_back(source + ": " + what); }
+
+  void run();
+
+  // --- geometry and nodes (gltf_loader.cpp) ---
+  struct View {
+    const uint8_t* data;
+    size_t stride;
+    size_t count;
+    int component_type;
+    int components;
+    bool normalized;
+  };
+  View view(int accessor_index, const std::string& what) const;
+  std::vector<glm::vec4> read_floats(int accessor, int want_components, const std::string& what, bool allow_normalized_ints) const;
+  std::vector<uint32_t> read_indices(int accessor, const std::string& what) const;
+  void load_primitive(const tinygltf::Primitive& p, const std::string& mesh_name, size_t prim_index, Mesh& mesh);
+  uint32_t load_mesh(int index);
+  void visit(int node_index, const glm::mat4& parent, int depth);
+  std::map<int, uint32_t> mesh_map;  // glTF mesh -> Scene mesh
+  bool camera_found = false;
+
+  // --- materials, textures, images (gltf_materials.cpp) ---
+  // Fills scene.materials (one per glTF material, then the default material) and scene.textures.
+  void load_materials();
+  // Decodes the images that some texture binding uses into scene.images (called after load_materials).
+  void load_images();
+  std::vector<bool> image_used;
+};
+
+}  // namespace rfpt::gltf
