@@ -49,7 +49,7 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
     g.specular = vec4(0.0, 0.0, 0.0, float(RFPT_GBUFFER_BACKGROUND));
   } else {
     SurfaceHit h = r.primary;
-    vec4 spec = materials[h.material].specular;
+    vec4 spec = h.specular;
     // Pixel footprint: the pixel's solid angle times distance^2, over the cosine at the surface.
     float cos_cam = dot(dir, fc.camera_forward.xyz);
     float omega = 4.0 * length(fc.camera_right.xyz) * length(fc.camera_up.xyz) / float(fc.width * fc.height) * cos_cam * cos_cam * cos_cam;

@@ -122,7 +122,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
     vec3 t, b;
     make_basis(h.ns, t, b);
     vec3 wo_l = vec3(dot(wo, t), dot(wo, b), dot(wo, h.ns));
-    vec4 spec = materials[h.material].specular;
+    vec4 spec = h.specular;
     BsdfParams bp = make_bsdf(h.base_color, h.metallic, h.roughness, spec.rgb, spec.w);
 
     vec2 u_light = depth == 0u ? primary_light_u : rng_next2(rng);

@@ -2,6 +2,7 @@
 #define RFPT_SCENE_GLSL
 // Scene buffers, hit reconstruction, material lookup and alpha-tested ray queries.
 #include "shared.h"
+#include "common/random.glsl"
 #include "common/sampling.glsl"
 
 layout(set = 0, binding = RFPT_BINDING_TLAS) uniform accelerationStructureEXT tlas;
@@ -34,23 +35,39 @@ uvec3 triangle_indices(GeometryInfo g, uint prim) {
 
 vec2 vertex_uv(uint i) { return vec2(vertices[i].position_u.w, vertices[i].normal_v.w); }
 
-// Alpha of a MASK material at barycentrics of a candidate triangle.
-bool alpha_passes(GeometryInfo g, uint prim, vec2 bary) {
+// A uniform number in [0, 1) for a candidate hit, from the ray (origin and direction bits), the
+// geometry and the primitive: the same every time this ray meets this triangle, independent across
+// rays, so neighbouring pixels, frames and shadow rays all draw their own.
+float alpha_random(rayQueryEXT q, uint gi, uint prim) {
+  vec3 o = rayQueryGetWorldRayOriginEXT(q);
+  vec3 d = rayQueryGetWorldRayDirectionEXT(q);
+  uint h = pcg_hash(floatBitsToUint(o.x) ^ pcg_hash(floatBitsToUint(o.y) ^ pcg_hash(floatBitsToUint(o.z))));
+  h = pcg_hash(h ^ floatBitsToUint(d.x)) ^ pcg_hash(floatBitsToUint(d.y) + 0x9e3779b9u * floatBitsToUint(d.z));
+  h = pcg_hash(h ^ pcg_hash(gi * 0x2c1b3c6du + prim));
+  return float(h >> 8u) * (1.0 / 16777216.0);
+}
+
+// Whether a candidate (non-opaque) triangle stops the ray: MASK compares alpha with the cutoff,
+// BLEND is stochastic opacity, accepted with probability alpha. Opaque materials never get here.
+bool alpha_passes(rayQueryEXT q, GeometryInfo g, uint gi, uint prim, vec2 bary) {
   Material m = materials[g.material];
-  if (m.alpha_mode != RFPT_ALPHA_MASK) return true;
+  if (m.alpha_mode == RFPT_ALPHA_OPAQUE) return true;
   uvec3 tri = triangle_indices(g, prim);
   vec2 uv = vertex_uv(tri.x) * (1.0 - bary.x - bary.y) + vertex_uv(tri.y) * bary.x + vertex_uv(tri.z) * bary.y;
   float a = m.base_color.a * sample_texture(m.base_color_tex, uv).a;
-  return a >= m.alpha_cutoff;
+  if (m.alpha_mode == RFPT_ALPHA_MASK) return a >= m.alpha_cutoff;
+  return alpha_random(q, gi, prim) < a;
 }
 
-// Runs a query to completion, confirming alpha-masked candidates that pass the test.
+// Runs a query to completion, confirming the alpha-tested candidates that pass. Camera, bounce
+// and shadow rays (visible()) all come through here, so they see the same surfaces.
 void trace_query(rayQueryEXT q) {
   while (rayQueryProceedEXT(q)) {
     if (rayQueryGetIntersectionTypeEXT(q, false) == gl_RayQueryCandidateIntersectionTriangleEXT) {
       uint gi = uint(rayQueryGetIntersectionInstanceCustomIndexEXT(q, false) + rayQueryGetIntersectionGeometryIndexEXT(q, false));
       uint prim = uint(rayQueryGetIntersectionPrimitiveIndexEXT(q, false));
-      if (alpha_passes(geometries[gi], prim, rayQueryGetIntersectionBarycentricsEXT(q, false)))
+      // Without the feature no geometry is non-opaque; confirm whatever comes as a safe default.
+      if (!has_feature(RFPT_FEATURE_ALPHA) || alpha_passes(q, geometries[gi], gi, prim, rayQueryGetIntersectionBarycentricsEXT(q, false)))
         rayQueryConfirmIntersectionEXT(q);
     }
   }
@@ -78,6 +95,8 @@ struct SurfaceHit {
   float metallic;
   float roughness;
   vec3 emission;
+  vec4 specular;       // KHR_materials_specular after texture lookup: rgb specularColor, w specularFactor
+  float transmission;  // KHR_materials_transmission after texture lookup (0 without the feature)
 };
 
 SurfaceHit committed_hit(rayQueryEXT q, vec3 ray_dir) {
@@ -116,6 +135,12 @@ SurfaceHit committed_hit(rayQueryEXT q, vec3 ray_dir) {
   h.roughness = m.roughness * mr.g;
   h.metallic = m.metallic * mr.b;
   h.emission = m.emission.rgb * sample_texture(m.emissive_tex, h.uv).rgb;
+  h.specular = m.specular;
+  if (has_feature(RFPT_FEATURE_SPECULAR_TEXTURES)) {
+    h.specular.rgb *= sample_texture(m.specular_color_tex, h.uv).rgb;  // sRGB texture: linear after the lookup
+    h.specular.w *= sample_texture(m.specular_tex, h.uv).a;
+  }
+  h.transmission = has_feature(RFPT_FEATURE_TRANSMISSION) ? m.transmission * sample_texture(m.transmission_tex, h.uv).r : 0.0;
   h.emitter = g.emitter_offset == RFPT_NO_EMITTER ? RFPT_NO_EMITTER : g.emitter_offset + prim;
   if (m.normal_tex >= 0) {
     vec3 t_obj = v0.tangent.xyz * b.x + v1.tangent.xyz * b.y + v2.tangent.xyz * b.z;
