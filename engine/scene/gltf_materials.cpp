@@ -169,6 +169,7 @@ gpu::Material default_material() {
   d.normal_scale = 1.0f;
   d.alpha_cutoff = 0.5f;
   d.ior = 1.5f;
+  d.attenuation = glm::vec4(1.0f, 1.0f, 1.0f, 0.0f);  // KHR_materials_volume defaults: white, no distance
   d.base_color_tex = d.metallic_roughness_tex = d.normal_tex = d.emissive_tex = RFPT_NO_TEXTURE;
   d.specular_tex = d.specular_color_tex = d.transmission_tex = RFPT_NO_TEXTURE;
   return d;
@@ -234,8 +235,6 @@ gpu::Material read_material(Loader& L, const tinygltf::Material& m, const std::s
       if (!(distance > 0.0f)) r.fail("KHR_materials_volume attenuationDistance must be > 0");
     }
     g.attenuation = glm::vec4(color, distance);
-  } else {
-    g.attenuation = glm::vec4(1.0f, 1.0f, 1.0f, 0.0f);
   }
   return g;
 }
