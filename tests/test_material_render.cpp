@@ -230,5 +230,55 @@ TEST_F(AlphaBlendRender, ShadowRaysSeeTheSameOpacity) {
   EXPECT_NEAR(ratio, 0.7, 4.0 * se + 1e-4);
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// KHR_materials_specular textures
+
+// A grey dielectric quad under a big emitter behind the camera. `textured`: specularFactor 1 and
+// specularColorFactor 1 times a 1x1 texture (RGB sRGB (188, 150, 220), A 128); otherwise the
+// factors are the texture's values themselves; `plain`: no KHR_materials_specular at all.
+std::string specular_scene(const std::string& name, bool textured, bool plain) {
+  GltfWriter w;
+  std::string spec;
+  if (textured) {
+    int img = w.image_data_uri(png_bytes(1, 1, 4, {188, 150, 220, 128}));
+    w.texture("{\"source\":" + std::to_string(img) + "}");
+    spec = R"("KHR_materials_specular":{"specularTexture":{"index":0},"specularColorTexture":{"index":0}})";
+  } else if (!plain) {
+    spec = "\"KHR_materials_specular\":{\"specularFactor\":" + std::to_string(128.0 / 255.0) + ",\"specularColorFactor\":" +
+           vec_json({srgb_to_linear(188), srgb_to_linear(150), srgb_to_linear(220)}) + "}";
+  }
+  int mat = w.material(R"({"pbrMetallicRoughness":{"baseColorFactor":[0.3,0.3,0.3,1],"metallicFactor":0,"roughnessFactor":0.4},
+      "extensions":{)" + spec + "}}");
+  int light = w.material(std::string("{") + kBlack + ",\"emissiveFactor\":[1,1,1]}");
+  add_node(w, quad_mesh(w, {0, 0, 0}, {1.5f, 0, 0}, {0, 1.5f, 0}, mat));
+  add_node(w, quad_mesh(w, {0, 0, 4}, {0, 3, 0}, {3, 0, 0}, light));  // faces -z, behind the camera
+  w.camera(R"({"type":"perspective","perspective":{"yfov":0.5,"znear":0.01}})");
+  w.root(w.node("{\"camera\":0,\"translation\":[0,0,3]}"));
+  return w.write_embedded(name);
+}
+
+class SpecularTextureRender : public GpuTest {};
+
+TEST_F(SpecularTextureRender, TexturesActLikeTheFactorsTheyHold) {
+  RenderSettings s;
+  s.width = s.height = 16;
+  FrameImage factors = render_scene(ctx(), specular_scene("spec_factors", false, false), s, 8);
+  FrameImage textured = render_scene(ctx(), specular_scene("spec_textured", true, false), s, 8);
+  FrameImage plain = render_scene(ctx(), specular_scene("spec_plain", false, true), s, 8);
+  double sum_f[3] = {0, 0, 0}, sum_t[3] = {0, 0, 0}, sum_p[3] = {0, 0, 0};
+  for (size_t i = 0; i < factors.mean.size(); ++i) {
+    sum_f[i % 3] += factors.mean[i];
+    sum_t[i % 3] += textured.mean[i];
+    sum_p[i % 3] += plain.mean[i];
+  }
+  for (int c = 0; c < 3; ++c) {
+    std::printf("[ specular textures ] channel %d: factors %.5f, textures %.5f, without the extension %.5f\n", c, sum_f[c], sum_t[c], sum_p[c]);
+    EXPECT_NEAR(sum_t[c], sum_f[c], 2e-3 * sum_f[c]) << "channel " << c;  // the same random numbers: nearly the same image
+  }
+  // ...and the extension visibly changes the image, so the comparison means something.
+  EXPECT_GT(std::fabs(sum_p[0] - sum_f[0]) + std::fabs(sum_p[1] - sum_f[1]), 0.05 * (sum_p[0] + sum_p[1]));
+}
+
 }  // namespace
 }  // namespace rfpt::test
