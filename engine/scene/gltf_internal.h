@@ -16,7 +16,10 @@
 
 namespace rfpt::gltf {
 
-// Called once per visited node (every instance of it in the hierarchy), parents before children.
+// Called once per visited node (every instance of it in the hierarchy), parents before children,
+// with the node's world matrix (LoadOptions::scale included). Register hooks in Loader::run()
+// before the hierarchy is visited, e.g. node_hooks.push_back(light_hook(*this)) from a
+// gltf_lights.cpp that also reads model.extensions.
 using NodeHook = std::function<void(int node_index, const tinygltf::Node& node, const glm::mat4& world)>;
 
 struct Loader {
