@@ -117,6 +117,15 @@ TEST(GltfMaterials, ExtensionDefaults) {
   EXPECT_EQ(s.features() & (RFPT_FEATURE_TRANSMISSION | RFPT_FEATURE_VOLUME | RFPT_FEATURE_SPECULAR_TEXTURES), 0u);
 }
 
+TEST(GltfMaterials, ExporterRoundingIsClampedNotRefused) {
+  GltfWriter w = material_scene(R"({"pbrMetallicRoughness":{"baseColorFactor":[1.0000001,1,1,1],"roughnessFactor":-0.0000001},
+      "extensions":{"KHR_materials_transmission":{"transmissionFactor":1.000001}}})");
+  Scene s = load_scene(w.write_gltf("mat_rounding"));
+  EXPECT_EQ(s.materials.at(0).base_color.x, 1.0f);
+  EXPECT_EQ(s.materials.at(0).roughness, 0.0f);
+  EXPECT_EQ(s.materials.at(0).transmission, 1.0f);
+}
+
 TEST(GltfMaterials, BadValuesAreOneLineErrors) {
   struct Case {
     const char* name;

@@ -2,6 +2,7 @@
 // _specular (factors and textures), _transmission, _ior and _volume, and KHR_texture_transform on
 // every texture slot. Every factor is checked (finite, within the range its specification gives);
 // the first bad one is one InputError line naming the file, the material and the value.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -43,12 +44,13 @@ struct MaterialReader {
     return buf;
   }
 
-  // A core factor (already parsed by tinygltf) that must lie in [lo, hi].
+  // A factor that must lie in [lo, hi]. Exporters' rounding (1.0000001) is clamped, not refused.
   float check(const char* name, double v, double lo, double hi) const {
     if (!std::isfinite(v)) fail(std::string(name) + " is not a finite number");
-    if (v < lo || v > hi)
+    const double slack = 1e-5;
+    if (v < lo - slack || v > hi + slack)
       fail(std::string(name) + " " + num(v) + " is outside [" + num(lo) + ", " + (std::isinf(hi) ? std::string("inf") : num(hi)) + "]");
-    return (float)v;
+    return (float)std::min(std::max(v, lo), hi);
   }
 
   // An extension's number: absent -> def; present -> a finite number in [lo, hi].
