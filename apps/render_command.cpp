@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "apps/args.h"
+#include "apps/scene_options.h"
+#include "scene/light_table.h"
 #include "apps/command_guard.h"
 #include "apps/commands.h"
 #include "io/image_io.h"
@@ -49,6 +51,7 @@ const char* render_usage() {
          "  --exposure E         PNG exposure multiplier (default 1)\n"
          "  --camera NAME        use the glTF camera with this name (default: the first camera node)\n"
          "  --scale S            scale the whole scene, camera included (default 1)\n"
+         RFPT_ENV_OPTIONS_USAGE
          "  --max-depth N        bounce cap, a guard only: Russian roulette ends paths (default 64, min 32)\n"
          "  --aov LIST           extra EXR layers, comma-separated: variance (of the mean, RGB), count,\n"
          "                       albedo (first-hit base colour), normal (world, X Y Z), depth (camera distance), and for rf:\n"
@@ -105,11 +108,11 @@ void check_writable(const std::string& path, const char* what) {
 }
 
 int run(int argc, char** argv) {
-  Args args(argc, argv, 2,
-            {"out", "png", "size", "spp", "seconds", "seed", "method", "stats", "exposure", "camera", "scale", "max-depth", "aov", "device",
+  std::set<std::string> value_options = scene_value_options();
+  value_options.insert({"out", "png", "size", "spp", "seconds", "seed", "method", "stats", "exposure", "max-depth", "aov", "device",
              "sampler", "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps", "atrous-iterations", "atrous-phi-color",
-             "atrous-phi-normal", "atrous-phi-depth"},
-            {"quiet", "validate", "help"});
+             "atrous-phi-normal", "atrous-phi-depth"});
+  Args args(argc, argv, 2, value_options, {"quiet", "validate", "help"});
   if (args.flag("help")) {
     std::fputs(render_usage(), stdout);
     return kExitOk;
@@ -183,10 +186,9 @@ int run(int argc, char** argv) {
   if ((aov_radius || aov_gathered || aov_rfvariance) && method != "rf") throw InputError("--aov radius, gathered and rfvariance need --method rf");
   bool quiet = args.flag("quiet");
 
-  LoadOptions lo;
-  lo.camera_name = args.get("camera");
-  lo.scale = (float)args.number("scale", 1.0);
+  LoadOptions lo = scene_load_options(args);
   Scene scene = load_scene(scene_path, lo);
+  if (!quiet) std::fprintf(stderr, "rfpt: %s: lights: %s\n", scene_path.c_str(), describe_lights(scene).c_str());
   if (!quiet)
     for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());
 
@@ -272,6 +274,7 @@ int run(int argc, char** argv) {
     js << "  \"rays\": " << st.rays << ",\n";
     js << "  \"rays_per_second\": " << double(st.rays) / wall << ",\n";
     js << "  \"dropped_samples\": " << st.dropped_samples << ",\n";
+    js << "  \"lights\": \"" << json_escape(describe_lights(scene)) << "\",\n";
     if (!img.rf_radius_px.empty()) {
       double sum = 0.0, mx = 0.0;
       for (float r : img.rf_radius_px) {

@@ -17,6 +17,8 @@
 #include <memory>
 
 #include "apps/args.h"
+#include "apps/scene_options.h"
+#include "scene/light_table.h"
 #include "apps/command_guard.h"
 #include "apps/commands.h"
 #include "display/camera_controller.h"
@@ -50,6 +52,7 @@ const char* view_usage() {
          "  --no-hud             start with the heads-up display hidden\n"
          "  --camera NAME        the glTF camera to start from (default: the first)\n"
          "  --scale S            scale the whole scene, camera included (default 1)\n"
+         RFPT_ENV_OPTIONS_USAGE
          "  --screenshot FILE    where screenshots go: FILE.exr (linear mean RGB + variance layer) and\n"
          "                       FILE.png (what the view shows, without the HUD); a .exr or .png suffix\n"
          "                       is dropped. Default: rfpt-view-NNN in the current directory\n"
@@ -473,10 +476,10 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
 }
 
 int run(int argc, char** argv) {
-  Args args(argc, argv, 2,
-            {"size", "method", "rf-threshold", "seed", "exposure", "view", "max-spp", "camera", "scale", "screenshot", "frames", "camera-path",
-             "device"},
-            {"no-hud", "validate", "quiet", "help"});
+  std::set<std::string> value_options = scene_value_options();
+  value_options.insert({"size", "method", "rf-threshold", "seed", "exposure", "view", "max-spp", "screenshot", "frames", "camera-path",
+             "device"});
+  Args args(argc, argv, 2, value_options, {"no-hud", "validate", "quiet", "help"});
   if (args.flag("help")) {
     std::fputs(view_usage(), stdout);
     return kExitOk;
@@ -511,10 +514,9 @@ int run(int argc, char** argv) {
     o.path = load_camera_path(args.get("camera-path"));
     o.has_path = true;
   }
-  LoadOptions lo;
-  lo.camera_name = args.get("camera");
-  lo.scale = (float)args.number("scale", 1.0);
+  LoadOptions lo = scene_load_options(args);
   Scene scene = load_scene(o.scene_path, lo);
+  if (!o.quiet) std::fprintf(stderr, "rfpt: %s: lights: %s\n", o.scene_path.c_str(), describe_lights(scene).c_str());
   if (!o.quiet)
     for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());
 

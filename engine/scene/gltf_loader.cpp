@@ -15,6 +15,8 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "scene/builtin_assets.h"
+#include "scene/environment.h"
+#include "scene/gltf_lights.h"
 #include "scene/scene.h"
 #include "util/errors.h"
 
@@ -398,6 +400,7 @@ struct Loader {
         camera_found = true;
       }
     }
+    load_node_light(model, n, node_index, world, source, options.scale, scene);
     for (int c : n.children) visit(c, world, depth + 1);
   }
 
@@ -549,6 +552,7 @@ Scene load_scene(const std::string& source, const LoadOptions& options) {
   loader.scene.source = source;
   if (!warn.empty()) loader.scene.warnings.push_back(source + ": " + first_line(warn));
   loader.run();
+  apply_environment(loader.scene, options.environment);
   return std::move(loader.scene);
 }
 

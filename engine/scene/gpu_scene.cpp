@@ -98,7 +98,6 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) {
   punctual_ = vk::upload_vector(ctx, lights.punctual, storage);
   env_texels_ = vk::upload_vector(ctx, lights.env_texels, storage);
   env_cdf_ = vk::upload_vector(ctx, lights.env_cdf, storage);
-  light_summary_ = lights.summary();
   features_ = scene.features();
   if (emitter_count_ == 0) features_ &= ~RFPT_FEATURE_EMISSIVE;
   if (lights.info.punctual_count == 0) features_ &= ~RFPT_FEATURE_PUNCTUAL;

@@ -3,8 +3,6 @@
 // estimation, one BLAS per mesh and a TLAS over the instances.
 #include <vector>
 
-#include <string>
-
 #include "scene/scene.h"
 #include "vk/accel.h"
 
@@ -26,8 +24,7 @@ class GpuScene {
   const vk::Buffer& env_cdf() const { return env_cdf_; }
   // RFPT_FEATURE_* bits the scene needs: the specialisation constant of its shaders.
   uint32_t features() const { return features_; }
-  // One line naming the scene's light sources (stats JSON, the first stderr line).
-  const std::string& light_summary() const { return light_summary_; }
+
   VkAccelerationStructureKHR tlas() const { return tlas_.get(); }
   uint32_t emitter_count() const { return emitter_count_; }
   double emitted_power() const { return total_power_; }
@@ -38,7 +35,6 @@ class GpuScene {
   vk::Buffer vertices_, indices_, geometries_, materials_, emitters_;
   vk::Buffer texture_transforms_, light_info_, punctual_, env_texels_, env_cdf_;
   uint32_t features_ = 0;
-  std::string light_summary_;
   std::vector<vk::AccelerationStructure> blas_;
   vk::AccelerationStructure tlas_;
   std::vector<vk::Texture> textures_;

@@ -1,5 +1,6 @@
 #include "scene/light_table.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -10,11 +11,25 @@ constexpr double kPi = 3.14159265358979323846;
 double luminance(const glm::vec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
 }  // namespace
 
-std::string LightTable::summary() const {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "lights: %u emissive triangles, %u punctual, environment %s", info.emitter_count, info.punctual_count,
-                info.env_width ? "on" : "none");
-  return buf;
+std::string describe_lights(const Scene& scene) {
+  size_t triangles = 0;
+  for (const Instance& inst : scene.instances)
+    for (const Primitive& p : scene.meshes[inst.mesh].primitives) {
+      const glm::vec4& e = scene.materials[p.material].emission;
+      if (e.x > 0.0f || e.y > 0.0f || e.z > 0.0f) triangles += p.index_count / 3;
+    }
+  size_t kinds[3] = {0, 0, 0};
+  for (const gpu::PunctualLight& l : scene.punctual_lights) ++kinds[std::min<uint32_t>((uint32_t)l.direction_type.w, 2u)];
+  std::string out;
+  auto add = [&](size_t n, const char* one, const char* many) {
+    if (n) out += (out.empty() ? "" : ", ") + std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+  add(triangles, "emissive triangle", "emissive triangles");
+  add(kinds[RFPT_LIGHT_POINT], "point light", "point lights");
+  add(kinds[RFPT_LIGHT_SPOT], "spot light", "spot lights");
+  add(kinds[RFPT_LIGHT_DIRECTIONAL], "directional light", "directional lights");
+  if (scene.environment.present) out += (out.empty() ? "" : ", ") + std::string("environment ") + scene.environment.source;
+  return out.empty() ? "none" : out;
 }
 
 LightTable build_light_table(const Scene& scene, uint32_t emitter_count, double triangle_power) {

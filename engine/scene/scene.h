@@ -89,9 +89,20 @@ struct Scene {
   uint32_t features() const;
 };
 
+// --env and its companions (notes/issue10-design.md).
+struct EnvironmentOptions {
+  std::string file;            // "" = none given (the default applies); "none" = no environment at all
+  bool constant = false;       // --env-color
+  glm::vec3 color{1.0f};
+  float strength = 1.0f;
+  float rotate_degrees = 0.0f;
+  bool visible = true;
+};
+
 struct LoadOptions {
   std::string camera_name;  // "" = the first camera node
   float scale = 1.0f;       // uniform scale of the whole scene (camera position included)
+  EnvironmentOptions environment;
 };
 
 // Loads a .gltf/.glb path or builtin:NAME. Throws InputError naming the file and the cause.
