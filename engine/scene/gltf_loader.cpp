@@ -12,7 +12,9 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "scene/builtin_assets.h"
+#include "scene/environment.h"
 #include "scene/gltf_internal.h"
+#include "scene/gltf_lights.h"
 #include "util/errors.h"
 
 namespace rfpt::gltf {
@@ -296,6 +298,9 @@ void Loader::visit(int node_index, const glm::mat4& parent, int depth) {
 void Loader::run() {
   image_used.assign(model.images.size(), false);
   load_materials();
+  node_hooks.push_back([this](int index, const tinygltf::Node& n, const glm::mat4& world) {
+    load_node_light(model, n, index, world, source, options.scale, scene);  // KHR_lights_punctual (gltf_lights.cpp)
+  });
   std::vector<int> roots;
   int scene_index = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (scene_index < (int)model.scenes.size()) {
@@ -425,6 +430,7 @@ Scene load_scene(const std::string& source, const LoadOptions& options) {
   loader.scene.source = source;
   if (!warn.empty()) loader.scene.warnings.push_back(source + ": " + first_line(warn));
   loader.run();
+  apply_environment(loader.scene, options.environment);
   return std::move(loader.scene);
 }
 
