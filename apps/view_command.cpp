@@ -516,7 +516,6 @@ int run(int argc, char** argv) {
   }
   LoadOptions lo = scene_load_options(args);
   Scene scene = load_scene(o.scene_path, lo);
-  if (!o.quiet) std::fprintf(stderr, "rfpt: %s: lights: %s\n", o.scene_path.c_str(), describe_lights(scene).c_str());
   if (!o.quiet)
     for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());
 
@@ -541,7 +540,9 @@ int run(int argc, char** argv) {
       glfwDestroyWindow);
   if (!window) throw DeviceError("rfpt view: cannot open a window (" + g_glfw_error + ")");
   auto ctx = std::make_unique<vk::Context>(co);
-  if (!o.quiet) std::fprintf(stderr, "rfpt: view %s on %s (%s)\n", o.scene_path.c_str(), ctx->device_name().c_str(), ctx->driver_name().c_str());
+  if (!o.quiet)
+    std::fprintf(stderr, "rfpt: view %s on %s (%s); lights: %s\n", o.scene_path.c_str(), ctx->device_name().c_str(), ctx->driver_name().c_str(),
+                 describe_lights(scene).c_str());
   int code = run_viewer(window.get(), *ctx, scene, o);
   // Counted after the context is gone: the layers report leaked objects while the device is destroyed.
   ctx.reset();

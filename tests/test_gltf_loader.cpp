@@ -165,11 +165,13 @@ TEST(GltfLoader, SameSceneFromExternalBinDataUriAndGlb) {
   int mesh = w.mesh(primitive({{"POSITION", pos}, {"TEXCOORD_0", uv}}, idx), "quad");
   w.root(w.node("{\"mesh\":" + std::to_string(mesh) + ",\"translation\":[0,0,-2]}"));
   std::vector<std::string> paths = {w.write_gltf("container_bin"), w.write_embedded("container_uri"), w.write_glb("container_glb")};
-  Scene ref = load_scene(paths[0]);
+  LoadOptions unlit;  // no default environment, whose warning this test does not count
+  unlit.environment.file = "none";
+  Scene ref = load_scene(paths[0], unlit);
   ASSERT_EQ(ref.vertices.size(), 6u);  // no normals: flat, three vertices per triangle
   for (auto& path : paths) {
     SCOPED_TRACE(path);
-    Scene s = load_scene(path);
+    Scene s = load_scene(path, unlit);
     ASSERT_EQ(s.vertices.size(), ref.vertices.size());
     ASSERT_EQ(s.indices, ref.indices);
     for (size_t i = 0; i < s.vertices.size(); ++i) {
@@ -261,7 +263,9 @@ TEST(GltfLoader, PointsAndLinesAreSkippedWithWarning) {
                     "mixed");
   w.root(w.node("{\"mesh\":" + std::to_string(mesh) + "}"));
   std::string path = w.write_gltf("points_lines");
-  Scene s = load_scene(path);
+  LoadOptions unlit;  // no default environment, whose warning this test does not count
+  unlit.environment.file = "none";
+  Scene s = load_scene(path, unlit);
   ASSERT_EQ(s.meshes.at(0).primitives.size(), 1u);
   EXPECT_EQ(s.triangle_count(), 1u);
   ASSERT_EQ(s.warnings.size(), 2u);
