@@ -5,9 +5,12 @@
 // to compare on a busy host (lavapipe's timestamps are wall time); until t = 64 frames the
 // default kernel bound keeps every pixel at its full tap budget, so --frames below that times the
 // heaviest filter frames.
-// Usage: rfpt_bench_passes [--scene S] [--size WxH] [--frames N] [--reps N] [--rf-taps N]
+// --all-features also times the trace shader compiled for every feature (RFPT_FEATURES_ALL)
+// instead of only those the scene uses, to show what the specialisation saves.
+// Usage: rfpt_bench_passes [--scene S] [--size WxH] [--frames N] [--reps N] [--rf-taps N] [--method rf|pt] [--all-features]
 #include <algorithm>
 #include <cstdio>
+#include <map>
 
 #include "apps/args.h"
 #include "render/renderer.h"
@@ -18,9 +21,11 @@ using namespace rfpt;
 
 int main(int argc, char** argv) {
   try {
-    Args args(argc, argv, 1, {"scene", "size", "frames", "reps", "rf-taps"}, {});
+    Args args(argc, argv, 1, {"scene", "size", "frames", "reps", "rf-taps", "method"}, {"all-features"});
     RenderSettings s;
-    s.method = Method::RadianceFiltering;
+    std::string method = args.get("method", "rf");
+    if (method != "rf" && method != "pt") throw InputError("--method must be rf or pt");
+    s.method = method == "rf" ? Method::RadianceFiltering : Method::PathTracing;
     if (args.has("size")) parse_size(args.get("size"), &s.width, &s.height);
     uint32_t frames = (uint32_t)args.count("frames", 8, 1, 1u << 16);
     uint32_t reps = (uint32_t)args.count("reps", 15, 1, 1000);
@@ -28,22 +33,37 @@ int main(int argc, char** argv) {
     std::string scene_name = args.get("scene", "builtin:cornell");
     Scene scene = load_scene(scene_name);
     vk::Context ctx(vk::ContextOptions{});
-    Renderer r(ctx, scene, s);
-    r.render(frames);
-    auto ms = r.time_passes(reps);
-    std::printf("device: %s, scene %s, %ux%u, frame %u, %u taps, %u reps\n", ctx.device_name().c_str(), scene_name.c_str(),
-                s.width, s.height, frames, s.rf.max_taps, reps);
     auto stat = [](std::vector<double> v, double q) {
       std::sort(v.begin(), v.end());
       return v[size_t(q * double(v.size() - 1) + 0.5)];
     };
-    for (auto& [pass, v] : ms) std::printf("%-12s min %8.2f ms  median %8.2f ms\n", pass.c_str(), stat(v, 0), stat(v, 0.5));
-    if (ms.count("filter") && ms.count("path_trace")) {
-      std::vector<double> share;
-      for (size_t i = 0; i < ms["filter"].size(); ++i) share.push_back(ms["filter"][i] / ms["path_trace"][i]);
-      std::printf("filter / trace: %.1f %% (of the minima), %.1f %% (median of the runs' ratios)\n",
-                  100.0 * stat(ms["filter"], 0) / stat(ms["path_trace"], 0), 100.0 * stat(share, 0.5));
+    std::printf("device: %s, scene %s, %s, %ux%u, frame %u, %u taps, %u reps, scene features 0x%x\n", ctx.device_name().c_str(),
+                scene_name.c_str(), method.c_str(), s.width, s.height, frames, s.rf.max_taps, reps, scene.features());
+    std::vector<uint32_t> variants = {0u};
+    if (args.flag("all-features")) variants.push_back(RFPT_FEATURES_ALL);
+    // Interleaved rounds: a change in the host's load hits both variants alike.
+    std::map<uint32_t, std::map<std::string, std::vector<double>>> all;
+    for (uint32_t round = 0; round < 3; ++round)
+      for (uint32_t features : variants) {
+        s.shader_features = features;
+        Renderer r(ctx, scene, s);
+        r.render(frames);
+        for (auto& [pass, v] : r.time_passes((reps + 2) / 3)) all[features][pass].insert(all[features][pass].end(), v.begin(), v.end());
+      }
+    for (uint32_t features : variants) {
+      auto& ms = all[features];
+      std::printf("%s:\n", features ? "shader compiled for every feature" : "shader specialised to the scene");
+      for (auto& [pass, v] : ms) std::printf("  %-12s min %8.2f ms  median %8.2f ms\n", pass.c_str(), stat(v, 0), stat(v, 0.5));
+      if (ms.count("filter") && ms.count("path_trace")) {
+        std::vector<double> share;
+        for (size_t i = 0; i < ms["filter"].size(); ++i) share.push_back(ms["filter"][i] / ms["path_trace"][i]);
+        std::printf("  filter / trace: %.1f %% (of the minima), %.1f %% (median of the runs' ratios)\n",
+                    100.0 * stat(ms["filter"], 0) / stat(ms["path_trace"], 0), 100.0 * stat(share, 0.5));
+      }
     }
+    if (variants.size() == 2)
+      std::printf("path_trace, every feature / specialised: %.3f (minima)\n",
+                  stat(all[RFPT_FEATURES_ALL]["path_trace"], 0) / stat(all[0]["path_trace"], 0));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rfpt_bench_passes: %s\n", e.what());

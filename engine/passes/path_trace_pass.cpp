@@ -2,7 +2,7 @@
 
 namespace rfpt {
 
-PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader) {
+PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader, uint32_t features) {
   const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   pipeline_ = vk::ComputePipeline(ctx, shader,
                                   {{RFPT_BINDING_TLAS, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR},
@@ -28,7 +28,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
                                    {RFPT_BINDING_ENV_CDF, SB},
                                    {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
                                     (uint32_t)scene.texture_descriptors().size()}},
-                                  sizeof(gpu::FrameConstants), scene.features());
+                                  sizeof(gpu::FrameConstants), features);
   set_ = vk::DescriptorSet(ctx, pipeline_);
   set_.acceleration_structure(RFPT_BINDING_TLAS, scene.tlas());
   set_.buffer(RFPT_BINDING_VERTICES, scene.vertices());

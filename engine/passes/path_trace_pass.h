@@ -20,7 +20,8 @@ class PathTracePass {
     const vk::Buffer& stats;         // radiance filtering: per-pixel running moments
     const vk::Buffer& gather;        // radiance filtering: the compact records neighbours gather
   };
-  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader = "path_trace");
+  // features: the shader's RFPT_FEATURE_* specialisation (normally scene.features()).
+  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader, uint32_t features);
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;
 
  private:

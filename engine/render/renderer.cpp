@@ -113,7 +113,8 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   pong_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
   atrous_out_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
   path_trace_ = std::make_unique<PathTracePass>(
-      ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_geometry_, gbuffer_material_, samples_, direct_, aux_, direct_accum_, stats_buf_, gather_}, settings.trace_shader);
+      ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_geometry_, gbuffer_material_, samples_, direct_, aux_, direct_accum_, stats_buf_, gather_}, settings.trace_shader,
+      settings.shader_features ? settings.shader_features : scene_->features());
   if (atrous) atrous_ = std::make_unique<AtrousPass>(ctx, AtrousPass::Buffers{accum_, direct_accum_, aux_, ping_, pong_, atrous_out_});
   if (rf) filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry_, gbuffer_material_, samples_, direct_, stats_buf_, accum_, counters_, aov_, gather_});
 

@@ -42,6 +42,9 @@ struct RenderSettings {
   Sampler sampler = Sampler::Sobol;
   uint32_t debug_flags = 0;    // RFPT_FLAG_* (tests)
   const char* trace_shader = "path_trace";  // bench_bare_rays in the benchmark
+  // The trace shader's RFPT_FEATURE_* specialisation: 0 = what the scene uses (the default);
+  // benchmarks set RFPT_FEATURES_ALL to measure what specialisation saves.
+  uint32_t shader_features = 0;
 };
 
 struct RenderStats {
