@@ -29,6 +29,7 @@ render failed on the device.
 import argparse
 import csv
 import hashlib
+import shlex
 import html
 import io
 import json
@@ -139,6 +140,9 @@ def make_parser():
     p.add_argument("--exposure", type=float, default=1.0, help="PNG exposure (default 1)")
     p.add_argument("--rfpt", help="the rfpt binary (default $RFPT_BINARY, else build/rfpt)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--render-args", default="",
+                   help="extra `rfpt render` options for every render, the reference's included, written with '=', "
+                        "e.g. --render-args='--env sky.hdr --env-strength 2' (part of the reference's cache key)")
     return p
 
 
@@ -262,6 +266,7 @@ def render(args, rfpt, scene, size, out_exr, stats, method, budget_kind, budget,
     cmd += ["--seconds", repr(float(budget))] if budget_kind == "seconds" else ["--spp", str(int(budget))]
     if aov:
         cmd += ["--aov", aov]
+    cmd += shlex.split(args.render_args)
     p, wall = run_rfpt(cmd)
     with_stats = None
     if p.returncode == 0:
@@ -316,6 +321,16 @@ def scene_digest(scene):
     return h.hexdigest()
 
 
+def render_args_digest(render_args):
+    """The extra render options, with the content of every file they name (an --env map)."""
+    h = hashlib.sha256(render_args.encode())
+    for word in shlex.split(render_args):
+        if os.path.isfile(word):
+            with open(word, "rb") as f:
+                h.update(f.read())
+    return h.hexdigest()
+
+
 def cache_dir(args):
     if args.cache_dir:
         return os.path.abspath(args.cache_dir)
@@ -344,7 +359,7 @@ def get_reference(args, mods, rfpt, size, out_dir):
             shutil.copyfile(args.reference, dst)
         return dst, f"given: {args.reference}"
     key_text = f"{CACHE_VERSION} scene={scene_digest(args.scene)} size={size[0]}x{size[1]} spp={args.reference_spp} " \
-               f"seed={args.reference_seed} method=pt aov=variance"
+               f"seed={args.reference_seed} method=pt aov=variance render_args={render_args_digest(args.render_args)}"
     key = hashlib.sha256(key_text.encode()).hexdigest()[:32]
     cdir = cache_dir(args)
     os.makedirs(cdir, exist_ok=True)
