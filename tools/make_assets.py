@@ -373,6 +373,25 @@ class GltfBuilder:
             "buffers": [],
         }
 
+    def use_extension(self, name):
+        """Adds NAME to extensionsUsed (never to extensionsRequired: every scene
+        still loads, without the feature, in a loader that lacks it)."""
+        if name not in self.doc["extensionsUsed"]:
+            self.doc["extensionsUsed"].append(name)
+
+    def light(self, name, kind, color, intensity, inner=None, outer=None):
+        """KHR_lights_punctual light; returns its index.  kind: point, spot,
+        directional; inner/outer: spot cone angles in radians."""
+        self.use_extension("KHR_lights_punctual")
+        ext = self.doc.setdefault("extensions", {}).setdefault("KHR_lights_punctual",
+                                                               {"lights": []})
+        lt = {"name": name, "type": kind, "color": [float(c) for c in color],
+              "intensity": float(intensity)}
+        if kind == "spot":
+            lt["spot"] = {"innerConeAngle": float(inner), "outerConeAngle": float(outer)}
+        ext["lights"].append(lt)
+        return len(ext["lights"]) - 1
+
     def _view(self, data, target):
         while len(self.blob) % 4:
             self.blob.append(0)
@@ -427,9 +446,13 @@ class GltfBuilder:
         return len(self.doc["textures"]) - 1
 
     def material(self, name, base, emissive_radiance=None, metallic=0.0, roughness=1.0,
-                 specular=0.0, base_tex=None):
+                 specular=0.0, base_tex=None, tex_transform=None, transmission=None,
+                 ior=None, volume=None):
         """specular: KHR_materials_specular.specularFactor, None = extension omitted
-        (glTF default 1).  base_tex: baseColorTexture index (TEXCOORD_0)."""
+        (glTF default 1).  base_tex: baseColorTexture index (TEXCOORD_0).
+        tex_transform: KHR_texture_transform dict of the baseColorTexture.
+        transmission / ior / volume: KHR_materials_transmission factor,
+        KHR_materials_ior ior, KHR_materials_volume dict (None = omitted)."""
         mat = {
             "name": name,
             "pbrMetallicRoughness": {
@@ -441,6 +464,20 @@ class GltfBuilder:
         }
         if base_tex is not None:
             mat["pbrMetallicRoughness"]["baseColorTexture"] = {"index": int(base_tex)}
+            if tex_transform is not None:
+                self.use_extension("KHR_texture_transform")
+                mat["pbrMetallicRoughness"]["baseColorTexture"]["extensions"] = {
+                    "KHR_texture_transform": dict(tex_transform)}
+        if transmission is not None:
+            self.use_extension("KHR_materials_transmission")
+            mat["extensions"]["KHR_materials_transmission"] = {
+                "transmissionFactor": float(transmission)}
+        if ior is not None:
+            self.use_extension("KHR_materials_ior")
+            mat["extensions"]["KHR_materials_ior"] = {"ior": float(ior)}
+        if volume is not None:
+            self.use_extension("KHR_materials_volume")
+            mat["extensions"]["KHR_materials_volume"] = dict(volume)
         if specular is not None:
             mat["extensions"]["KHR_materials_specular"] = {"specularFactor": float(specular)}
         if emissive_radiance is not None:
@@ -616,6 +653,352 @@ def build_checker():
     return g.finish(kids)
 
 
+# ---------------------------------------------------------------------------
+# issue 10 scenes: punctual lights, environment, glass, texture transform.
+# Every scene is open (no enclosing room) and has no emitter beyond the one
+# named, so what reaches the camera is that light's.  All non-glass materials
+# are Lambertian (metallic 0, specularFactor 0).  Geometry is baked in world
+# space unless a node transform is part of what is tested.
+# ---------------------------------------------------------------------------
+LIGHT_FLOOR = (0.7, 0.7, 0.7)
+LIGHT_WALL_BACK = (0.7, 0.5, 0.3)
+LIGHT_WALL_LEFT = (0.3, 0.6, 0.4)
+
+POINT_POS = (0.3, 0.9, -0.2)
+POINT_COLOR = (1.0, 0.85, 0.7)
+POINT_INTENSITY = 1.5                 # W/sr (used numerically)
+
+SPOT_POS = (0.0, 1.6, 0.2)
+SPOT_TARGET = (0.1, 0.0, -0.3)
+SPOT_OUTER = 0.45                     # rad
+SPOT_INNER = SPOT_OUTER - 0.001       # hard edge in both renderers
+SPOT_COLOR = (1.0, 1.0, 1.0)
+SPOT_INTENSITY = 8.0                  # W/sr
+
+SUN_DIR = (0.5, -1.0, -0.35)          # direction the light travels (node -Z)
+SUN_COLOR = (1.0, 0.95, 0.85)
+SUN_IRRADIANCE = 3.0                  # W/m^2
+SUN_BOX = ((-0.3, 0.0, -0.3), (0.3, 0.6, 0.3))
+
+# env_sun.gltf + env_sun.hdr / env_sun.exr: equirect sky, Mitsuba envmap
+# convention (notes/issue10-design.md): u = atan2(d.x, -d.z) / 2pi, v = acos(d.y) / pi,
+# row 0 = zenith; texel (row j, column i) covers theta in [j, j+1] pi / H and
+# phi in [i, i+1] 2pi / W.
+ENV_W, ENV_H = 128, 64
+ENV_ZENITH = (0.25, 0.45, 0.9)
+ENV_HORIZON = (0.8, 0.85, 0.95)
+ENV_GROUND = (0.12, 0.1, 0.08)        # every row below the horizon: constant
+ENV_SUN_ROWS = (15, 17)               # rows [15, 17): theta ~ 42..48 deg
+ENV_SUN_COLS = (37, 40)               # columns [37, 40): u ~ 0.29..0.31 (toward +X)
+ENV_SUN_RADIANCE = (600.0, 560.0, 500.0)
+ENV_FLOOR = (0.6, 0.6, 0.6)
+ENV_SPHERE = (0.8, 0.3, 0.2)
+ENV_BOX = (0.2, 0.5, 0.8)
+
+GLASS_IOR = 1.5
+GLASS_SPHERE_CENTER = (-0.45, 0.36, 0.0)
+GLASS_SPHERE_RADIUS = 0.35
+GLASS_SLAB = ((0.1, 0.05, -0.1), (0.9, 0.65, 0.05))   # 0.15 thick along z
+GLASS_SLAB_ATTENUATION_COLOR = (0.8, 0.5, 0.2)
+GLASS_SLAB_ATTENUATION_DISTANCE = 0.15
+GLASS_LIGHT_Y = 2.0
+GLASS_LIGHT_HALF = 0.8
+GLASS_LIGHT_RADIANCE = (4.0, 4.0, 4.0)
+
+TT_TEX = 8                            # 8x8 texels, NEAREST, REPEAT
+TT_TRANSFORM = {"offset": [0.15, -0.2], "rotation": 0.4, "scale": [1.7, 1.3]}
+TT_LIGHT_Y = 1.5
+TT_LIGHT_HALF = 0.5
+TT_LIGHT_RADIANCE = (3.0, 3.0, 3.0)
+
+
+def lambert(g, name, rgb):
+    return g.material(name, rgb)
+
+
+def baked_mesh(g, name, parts, material, uv=None):
+    pos, nrm, idx = merge(parts) if isinstance(parts, list) else parts
+    return g.mesh(name, g.geometry(pos, nrm, idx, UNSIGNED_SHORT, uv=uv), material)
+
+
+def floor_quad(half, y=0.0):
+    """Quad in the plane y, front +y, u along +x, v along -z."""
+    return quad((0.0, y, 0.0), (half, 0, 0), (0, 0, -half))
+
+
+def build_point_light():
+    g = GltfBuilder()
+    floor = lambert(g, "floor", LIGHT_FLOOR)
+    back = lambert(g, "back_wall", LIGHT_WALL_BACK)
+    left = lambert(g, "left_wall", LIGHT_WALL_LEFT)
+    kids = [g.node(name="floor", mesh=baked_mesh(g, "floor", floor_quad(1.0), floor)),
+            g.node(name="back_wall", mesh=baked_mesh(
+                g, "back_wall", quad((0, 1, -1), (1, 0, 0), (0, 1, 0)), back)),
+            g.node(name="left_wall", mesh=baked_mesh(
+                g, "left_wall", quad((-1, 1, 0), (0, 1, 0), (0, 0, 1)), left))]
+    li = g.light("point", "point", POINT_COLOR, POINT_INTENSITY)
+    kids.append(g.node(name="point_light", translation=list(POINT_POS),
+                       extensions={"KHR_lights_punctual": {"light": li}}))
+    eye, target = (0.0, 1.2, 2.8), (0.0, 0.4, -0.2)
+    cam = g.camera("camera", 40.0)
+    kids.append(g.node(name="camera", camera=cam, translation=list(eye),
+                       rotation=quat_look_at(eye, target)))
+    return g.finish(kids)
+
+
+def build_spot_light():
+    g = GltfBuilder()
+    floor = lambert(g, "floor", LIGHT_FLOOR)
+    back = lambert(g, "back_wall", LIGHT_WALL_BACK)
+    kids = [g.node(name="floor", mesh=baked_mesh(g, "floor", floor_quad(1.5), floor)),
+            g.node(name="back_wall", mesh=baked_mesh(
+                g, "back_wall", quad((0, 1, -1.5), (1.5, 0, 0), (0, 1, 0)), back))]
+    li = g.light("spot", "spot", SPOT_COLOR, SPOT_INTENSITY, SPOT_INNER, SPOT_OUTER)
+    # The light shines along the node's local -Z, as a camera looks: the same quaternion.
+    kids.append(g.node(name="spot_light", translation=list(SPOT_POS),
+                       rotation=quat_look_at(SPOT_POS, SPOT_TARGET, up=(0.0, 0.0, -1.0)),
+                       extensions={"KHR_lights_punctual": {"light": li}}))
+    eye, target = (0.0, 1.8, 2.8), (0.0, 0.0, -0.3)
+    cam = g.camera("camera", 45.0)
+    kids.append(g.node(name="camera", camera=cam, translation=list(eye),
+                       rotation=quat_look_at(eye, target)))
+    return g.finish(kids)
+
+
+def build_sun_light():
+    g = GltfBuilder()
+    floor = lambert(g, "floor", LIGHT_FLOOR)
+    boxm = lambert(g, "box", (0.8, 0.8, 0.8))
+    kids = [g.node(name="floor", mesh=baked_mesh(g, "floor", floor_quad(2.0), floor))]
+    lo, hi = SUN_BOX
+    kids.append(g.node(name="box", mesh=g.mesh("box", g.geometry(*box(lo, hi), UNSIGNED_SHORT), boxm),
+                       rotation=quat_axis_angle((0, 1, 0), 25)))
+    li = g.light("sun", "directional", SUN_COLOR, SUN_IRRADIANCE)
+    # position is irrelevant for a directional light: put it somewhere odd on purpose
+    kids.append(g.node(name="sun", translation=[5.0, 7.0, -3.0],
+                       rotation=quat_look_at((0, 0, 0), SUN_DIR, up=(0.0, 0.0, -1.0)),
+                       extensions={"KHR_lights_punctual": {"light": li}}))
+    eye, target = (0.0, 2.2, 3.0), (0.0, 0.2, 0.0)
+    cam = g.camera("camera", 40.0)
+    kids.append(g.node(name="camera", camera=cam, translation=list(eye),
+                       rotation=quat_look_at(eye, target)))
+    return g.finish(kids)
+
+
+def env_sky_image():
+    """(ENV_H, ENV_W, 3) float64 radiance, before RGBE quantisation: a sky
+    gradient in theta (with a gentle azimuthal term, so that a mirrored or
+    shifted u shows), a constant ground below the horizon and a sun block."""
+    j = np.arange(ENV_H)
+    i = np.arange(ENV_W)
+    theta = (j + 0.5) / ENV_H * math.pi
+    phi = (i + 0.5) / ENV_W * 2.0 * math.pi
+    dx = np.sin(theta)[:, None] * np.sin(phi)[None, :]          # d.x of the texel centre
+    t = np.clip(np.cos(theta), 0.0, 1.0)[:, None] ** 0.5          # 1 at the zenith, 0 at the horizon
+    sky = (np.asarray(ENV_HORIZON)[None, None, :] * (1 - t[..., None])
+           + np.asarray(ENV_ZENITH)[None, None, :] * t[..., None])
+    sky = sky * (1.0 + 0.3 * np.clip(-dx, 0.0, 1.0))[..., None]  # brighter toward -X
+    img = np.where((theta < math.pi / 2)[:, None, None], sky, np.asarray(ENV_GROUND)[None, None, :])
+    img = np.broadcast_to(img, (ENV_H, ENV_W, 3)).copy()
+    r0, r1 = ENV_SUN_ROWS
+    c0, c1 = ENV_SUN_COLS
+    img[r0:r1, c0:c1, :] = ENV_SUN_RADIANCE
+    return img
+
+
+def rgbe_encode(img):
+    """float (H, W, 3) -> uint8 (H, W, 4) RGBE as Radiance writes it; the
+    decoder is stb_image's: value = byte * 2^(e - 136) (no +0.5)."""
+    img = np.asarray(img, dtype=np.float64)
+    m = img.max(axis=2)
+    out = np.zeros(img.shape[:2] + (4,), dtype=np.uint8)
+    ok = m > 1e-32
+    mant, ex = np.frexp(m[ok])                    # m = mant * 2^ex, mant in [0.5, 1)
+    scale = 256.0 / np.ldexp(1.0, ex)             # byte = floor(v * 256 / 2^ex)
+    out[ok, :3] = np.clip(np.floor(img[ok] * scale[:, None]), 0, 255).astype(np.uint8)
+    out[ok, 3] = (ex + 128).astype(np.uint8)
+    return out
+
+
+def rgbe_decode(rgbe):
+    rgbe = np.asarray(rgbe)
+    e = rgbe[..., 3].astype(np.int32)
+    f = np.where(e > 0, np.ldexp(1.0, e - 136), 0.0)
+    return rgbe[..., :3].astype(np.float64) * f[..., None]
+
+
+def hdr_bytes(rgbe):
+    """Radiance .hdr with new-style RLE scanlines (literal runs only)."""
+    h, w, _ = rgbe.shape
+    assert 8 <= w < 32768
+    out = bytearray(b"#?RADIANCE\n# rfpt tools/make_assets.py (CC0-1.0)\n"
+                    b"FORMAT=32-bit_rle_rgbe\n\n" + f"-Y {h} +X {w}\n".encode("ascii"))
+    for y in range(h):
+        out += bytes([2, 2, w >> 8, w & 255])
+        for c in range(4):
+            row = rgbe[y, :, c].tobytes()
+            for k in range(0, w, 128):
+                chunk = row[k:k + 128]
+                out += bytes([len(chunk)]) + chunk
+    return bytes(out)
+
+
+def hdr_decode(data):
+    """Decoder for what hdr_bytes writes (self-check)."""
+    head, _, rest = data.partition(b"\n\n")
+    dims, _, body = rest.partition(b"\n")
+    _, h, _, w = dims.split()
+    h, w = int(h), int(w)
+    out = np.zeros((h, w, 4), dtype=np.uint8)
+    p = 0
+    for y in range(h):
+        assert body[p:p + 4] == bytes([2, 2, w >> 8, w & 255])
+        p += 4
+        for c in range(4):
+            x = 0
+            while x < w:
+                n = body[p]
+                assert 0 < n <= 128
+                out[y, x:x + n, c] = np.frombuffer(body[p + 1:p + 1 + n], dtype=np.uint8)
+                p += 1 + n
+                x += n
+    assert p == len(body)
+    return out
+
+
+def exr_bytes(img):
+    """OpenEXR 2.0, scanline, NO_COMPRESSION, channels B, G, R FLOAT; rows top first."""
+    img = np.ascontiguousarray(img, dtype="<f4")
+    h, w, _ = img.shape
+
+    def attr(name, type_, value):
+        return name.encode() + b"\0" + type_.encode() + b"\0" + struct.pack("<i", len(value)) + value
+    chl = b"".join(c.encode() + b"\0" + struct.pack("<iB3xii", 2, 0, 1, 1) for c in "BGR") + b"\0"
+    header = (b"\x76\x2f\x31\x01" + struct.pack("<I", 2)
+              + attr("channels", "chlist", chl)
+              + attr("compression", "compression", b"\0")
+              + attr("dataWindow", "box2i", struct.pack("<iiii", 0, 0, w - 1, h - 1))
+              + attr("displayWindow", "box2i", struct.pack("<iiii", 0, 0, w - 1, h - 1))
+              + attr("lineOrder", "lineOrder", b"\0")
+              + attr("pixelAspectRatio", "float", struct.pack("<f", 1.0))
+              + attr("screenWindowCenter", "v2f", struct.pack("<ff", 0.0, 0.0))
+              + attr("screenWindowWidth", "float", struct.pack("<f", 1.0))
+              + b"\0")
+    line = 8 + w * 3 * 4
+    first = len(header) + 8 * h
+    table = b"".join(struct.pack("<Q", first + y * line) for y in range(h))
+    blocks = b"".join(struct.pack("<ii", y, w * 12)
+                      + img[y, :, 2].tobytes() + img[y, :, 1].tobytes() + img[y, :, 0].tobytes()
+                      for y in range(h))
+    return header + table + blocks
+
+
+def exr_decode(data, w, h):
+    """Pixels of what exr_bytes writes (self-check; the header is not parsed)."""
+    line = 8 + w * 12
+    start = len(data) - h * line
+    out = np.zeros((h, w, 3), dtype=np.float32)
+    for y in range(h):
+        p = start + y * line
+        yy, n = struct.unpack("<ii", data[p:p + 8])
+        assert yy == y and n == w * 12
+        px = np.frombuffer(data[p + 8:p + 8 + n], dtype="<f4").reshape(3, w)
+        out[y] = px[::-1].T
+    return out
+
+
+def env_images():
+    """(hdr bytes, exr bytes, float32 image): the same radiance in both files
+    (the EXR holds the RGBE-decoded values, exact in float32)."""
+    rgbe = rgbe_encode(env_sky_image())
+    lin = rgbe_decode(rgbe).astype(np.float32)
+    assert np.array_equal(lin.astype(np.float64), rgbe_decode(rgbe))
+    return hdr_bytes(rgbe), exr_bytes(lin), lin
+
+
+def build_env_sun():
+    g = GltfBuilder()
+    floor = lambert(g, "floor", ENV_FLOOR)
+    sph = lambert(g, "sphere", ENV_SPHERE)
+    boxm = lambert(g, "box", ENV_BOX)
+    kids = [g.node(name="floor", mesh=baked_mesh(g, "floor", floor_quad(4.0), floor))]
+    spos, sidx = icosphere(2)
+    kids.append(g.node(name="sphere", mesh=g.mesh("icosphere_l2_flat", g.geometry(
+        spos, None, sidx, UNSIGNED_SHORT), sph), translation=[-0.5, 0.4, 0.0],
+        scale=[0.4, 0.4, 0.4]))
+    kids.append(g.node(name="box", mesh=g.mesh("box", g.geometry(
+        *box((-0.25, 0.0, -0.25), (0.25, 0.5, 0.25)), UNSIGNED_SHORT), boxm),
+        translation=[0.5, 0.0, 0.1], rotation=quat_axis_angle((0, 1, 0), 30)))
+    # Looks down enough that every ray leaving the 8x8 floor sees the constant
+    # ground of the environment (theta > 95 deg), none the sky gradient.
+    eye, target = (0.0, 1.6, 3.2), (0.0, 0.1, 0.0)
+    cam = g.camera("camera", 40.0)
+    kids.append(g.node(name="camera", camera=cam, translation=list(eye),
+                       rotation=quat_look_at(eye, target)))
+    return g.finish(kids)
+
+
+def build_glass():
+    g = GltfBuilder()
+    floor = lambert(g, "floor", (0.7, 0.7, 0.7))
+    wall = lambert(g, "back_wall", (0.7, 0.65, 0.5))
+    light = g.material("light", (0.0, 0.0, 0.0), GLASS_LIGHT_RADIANCE)
+    glass = g.material("glass_sphere", (1.0, 1.0, 1.0), roughness=0.0, specular=None,
+                       transmission=1.0, ior=GLASS_IOR,
+                       volume={"thicknessFactor": 2.0 * GLASS_SPHERE_RADIUS})
+    slab = g.material("glass_slab_absorbing", (1.0, 1.0, 1.0), roughness=0.0, specular=None,
+                      transmission=1.0, ior=GLASS_IOR,
+                      volume={"thicknessFactor": GLASS_SLAB[1][2] - GLASS_SLAB[0][2],
+                              "attenuationColor": list(GLASS_SLAB_ATTENUATION_COLOR),
+                              "attenuationDistance": GLASS_SLAB_ATTENUATION_DISTANCE})
+    kids = [g.node(name="floor", mesh=baked_mesh(g, "floor", floor_quad(2.0), floor)),
+            g.node(name="back_wall", mesh=baked_mesh(
+                g, "back_wall", quad((0, 1, -1.2), (2, 0, 0), (0, 1, 0)), wall)),
+            g.node(name="light", mesh=baked_mesh(
+                g, "light", quad((0, GLASS_LIGHT_Y, 0), (GLASS_LIGHT_HALF, 0, 0),
+                                 (0, 0, GLASS_LIGHT_HALF)), light))]
+    spos, sidx = icosphere(ICOSPHERE_LEVEL)   # flat facets: no shading-normal conventions involved
+    kids.append(g.node(name="glass_sphere", mesh=g.mesh("icosphere_l3_flat", g.geometry(
+        spos, None, sidx, UNSIGNED_SHORT), glass), translation=list(GLASS_SPHERE_CENTER),
+        scale=[GLASS_SPHERE_RADIUS] * 3))
+    kids.append(g.node(name="glass_slab", mesh=g.mesh("slab", g.geometry(
+        *box(*GLASS_SLAB), UNSIGNED_SHORT), slab)))
+    eye, target = (0.0, 0.9, 2.6), (0.0, 0.35, 0.0)
+    cam = g.camera("camera", 40.0)
+    kids.append(g.node(name="camera", camera=cam, translation=list(eye),
+                       rotation=quat_look_at(eye, target)))
+    return g.finish(kids)
+
+
+def tt_image():
+    """8x8 sRGB texels: red grows with the column, green with the row, blue
+    marks the top-left 2x2 corner and alternates; no symmetry survives a flip
+    or a transpose."""
+    j, i = np.mgrid[0:TT_TEX, 0:TT_TEX]
+    lin = np.zeros((TT_TEX, TT_TEX, 3))
+    lin[..., 0] = 0.05 + 0.9 * i / (TT_TEX - 1)
+    lin[..., 1] = 0.05 + 0.9 * j / (TT_TEX - 1)
+    lin[..., 2] = np.where((i < 2) & (j < 2), 0.9, np.where((i + j) % 2 == 0, 0.3, 0.05))
+    return srgb_encode(lin)
+
+
+def build_tex_transform():
+    g = GltfBuilder()
+    tex = g.texture_png("tt_8x8", png_rgb8(tt_image()))
+    plane = g.material("plane_textured", (1.0, 1.0, 1.0), base_tex=tex,
+                       tex_transform=TT_TRANSFORM)
+    light = g.material("light", (0.0, 0.0, 0.0), TT_LIGHT_RADIANCE)
+    kids = [g.node(name="plane", mesh=baked_mesh(g, "plane", floor_quad(1.0), plane, uv=quad_uv())),
+            g.node(name="light", mesh=baked_mesh(
+                g, "light", quad((0, TT_LIGHT_Y, 0), (TT_LIGHT_HALF, 0, 0),
+                                 (0, 0, TT_LIGHT_HALF)), light))]
+    eye, target = (0.0, 2.2, 1.6), (0.0, 0.0, 0.0)
+    cam = g.camera("camera", 45.0)
+    kids.append(g.node(name="camera", camera=cam, translation=list(eye),
+                       rotation=quat_look_at(eye, target)))
+    return g.finish(kids)
+
+
 def check(doc):
     """Self-test: every triangle's CCW normal agrees with the NORMAL attribute."""
     blob = base64.b64decode(doc["buffers"][0]["uri"].split(",", 1)[1])
@@ -644,6 +1027,8 @@ def check(doc):
         head, data = im["uri"].split(",", 1)
         assert head == "data:image/png;base64", im["name"]
         img = png_decode_rgb8(base64.b64decode(data))
+        if im["name"].startswith("tt_"):
+            assert np.array_equal(img, tt_image())
         if im["name"].startswith("checker"):
             assert img.shape == (CHECKER_TEX_SIZE, CHECKER_TEX_SIZE, 3)
             assert np.array_equal(img, checker_image())
@@ -666,7 +1051,10 @@ def main():
     os.makedirs(args.out_dir, exist_ok=True)
     for name, fn in (("cornell.gltf", build_cornell), ("furnace.gltf", build_furnace),
                      ("checker.gltf", build_checker), ("glossy.gltf", build_glossy),
-                     ("thin_shelf.gltf", build_thin_shelf)):
+                     ("thin_shelf.gltf", build_thin_shelf),
+                     ("point_light.gltf", build_point_light), ("spot_light.gltf", build_spot_light),
+                     ("sun_light.gltf", build_sun_light), ("env_sun.gltf", build_env_sun),
+                     ("glass.gltf", build_glass), ("tex_transform.gltf", build_tex_transform)):
         doc = fn()
         check(doc)
         path = os.path.join(args.out_dir, name)
@@ -680,6 +1068,14 @@ def main():
         print(f"wrote {os.path.normpath(path)}: {len(doc['nodes'])} nodes, "
               f"{len(doc['meshes'])} meshes ({ntri} triangles in mesh data), "
               f"{doc['buffers'][0]['byteLength']} buffer bytes")
+    hdr, exr, lin = env_images()
+    assert np.array_equal(rgbe_decode(hdr_decode(hdr)).astype(np.float32), lin)
+    assert np.array_equal(exr_decode(exr, ENV_W, ENV_H), lin)
+    for name, data in (("env_sun.hdr", hdr), ("env_sun.exr", exr)):
+        path = os.path.join(args.out_dir, name)
+        with open(path, "wb") as f:
+            f.write(data)
+        print(f"wrote {os.path.normpath(path)}: {ENV_W}x{ENV_H} equirect, {len(data)} bytes")
 
 
 if __name__ == "__main__":
