@@ -512,7 +512,9 @@ def check_conventions():
        v = j / (H - 1)), bilinear in both; there is no nearest mode.
     3. bitmap uv: uv (0, 0) is the image's top-left texel (glTF's convention),
        checked by eval and by rendering a PLY quad whose uv are glTF's, and
-       to_uv applies M * (u, v, 1)."""
+       to_uv applies M * (u, v, 1).
+    4. env_for_mitsuba keeps the irradiance and the integral of rfpt's
+       nearest-texel environment (quadrature of Mitsuba's envmap)."""
     import mitsuba as mi
     import drjit as dr
     results = []
@@ -637,6 +639,43 @@ def check_conventions():
                "top-right green, bottom-left blue)",
                tl[0] > 0.5 and tl[1] < 0.05 and tr[1] > 0.5 and tr[0] < 0.05 and bl[2] > 0.5 and bl[0] < 0.05,
                f"TL {np.round(tl, 3).tolist()} TR {np.round(tr, 3).tolist()} BL {np.round(bl, 3).tolist()}")
+    # 4. the nearest-texel emulation (env_for_mitsuba) keeps what the scene receives: the
+    #    irradiance on an upward plane and the integral of L over the sphere, by quadrature
+    #    of Mitsuba's envmap, against the analytic per-texel sums of rfpt's nearest texels.
+    rng = np.random.default_rng(7)
+    We, He = 32, 16
+    e = rng.uniform(0.1, 1.0, size=(He, We, 3))
+    e[4:6, 9:11] = 200.0                                  # a small bright sun
+    th = np.arange(He + 1) * math.pi / He
+    up_w = 0.5 * (np.sin(np.minimum(th[1:], math.pi / 2)) ** 2
+                  - np.sin(np.minimum(th[:-1], math.pi / 2)) ** 2)
+    all_w = np.cos(th[:-1]) - np.cos(th[1:])
+    e_up = (e * up_w[:, None, None]).sum(axis=(0, 1)) * 2 * math.pi / We
+    e_all = (e * all_w[:, None, None]).sum(axis=(0, 1)) * 2 * math.pi / We
+    nt, nph = 1024, 2048
+    t = (np.arange(nt) + 0.5) / nt * math.pi
+    ph = (np.arange(nph) + 0.5) / nph * 2 * math.pi
+    tt, pp = np.meshgrid(t, ph, indexing="ij")
+    d = np.stack([np.sin(tt) * np.sin(pp), np.cos(tt), -np.sin(tt) * np.cos(pp)], -1).reshape(-1, 3)
+    dw = (math.pi / nt) * (2 * math.pi / nph) * np.sin(tt).reshape(-1)
+    cos_up = np.maximum(np.cos(tt).reshape(-1), 0.0)
+    for k in (1, 16):
+        bmp = e.astype(np.float32) if k == 1 else env_for_mitsuba(e, k)
+        em2 = mi.load_dict({"type": "envmap", "bitmap": mi.Bitmap(bmp)})
+        si = dr.zeros(mi.SurfaceInteraction3f, d.shape[0])
+        si.wi = mi.Vector3f(-d[:, 0], -d[:, 1], -d[:, 2])
+        lv = np.array(em2.eval(si))
+        lv = lv.T if lv.shape[0] == 3 else lv.reshape(-1, 3)
+        m_up = (lv * (dw * cos_up)[:, None]).sum(0)
+        m_all = (lv * dw[:, None]).sum(0)
+        r_up = float(np.max(np.abs(m_up / e_up - 1))); r_all = float(np.max(np.abs(m_all / e_all - 1)))
+        if k == 1:
+            print(f"[info] the image given to envmap as is: irradiance off by {r_up:.2%}, "
+                  f"integral by {r_all:.2%}")
+        else:
+            report(f"env_for_mitsuba (k = {k}) keeps the irradiance on an upward plane and the "
+                   "integral of L of rfpt's nearest texels", r_up < 2e-4 and r_all < 2e-4,
+                   f"relative errors {r_up:.1e}, {r_all:.1e}")
     return all(results)
 
 
