@@ -191,6 +191,17 @@ TEST(MitsubaAgreementEnv, EnvironmentAgreesWithMitsuba) {
   expect_agrees("env_sun.gltf --env env_sun.hdr", img.mean.rgb, img.variance, ref);
 }
 
+TEST(MitsubaAgreementEnv, RotatedEnvironmentAgreesWithMitsuba) {
+  // --env-rotate 90 (about +Y, +Z turning toward +X: Mitsuba's to_world = rotate(+Y, 90)) moves
+  // the sun from +X to -Z; --env-strength 0.5 is Mitsuba's envmap scale.
+  RefImage ref = load_ref("tests/reference/env_sun_rot90_64");
+  CliImage img = render_env("assets/env_sun.hdr", kSpp, 12, "hdr_rot90_1024",
+                            {"--env-rotate", "90", "--env-strength", "0.5"});
+  ASSERT_EQ(img.run.exit_code, 0) << img.run;
+  ASSERT_EQ(img.mean.width, int(kSize));
+  expect_agrees("env_sun.gltf --env env_sun.hdr --env-rotate 90 --env-strength 0.5", img.mean.rgb, img.variance, ref);
+}
+
 TEST(MitsubaAgreementEnv, EnvironmentExrAndHdrRenderTheSame) {
   // assets/env_sun.exr holds exactly the values stb_image decodes from env_sun.hdr.
   CliImage a = render_env("assets/env_sun.hdr", 4, 3, "hdr_4");
