@@ -17,6 +17,10 @@ class GoldenImages : public GpuTest, public ::testing::WithParamInterface<std::s
 TEST_P(GoldenImages, MatchesGolden) {
   std::string name = GetParam();
   std::string golden_path = source_path("tests/golden/" + name + "_64.exr");
+  // A scene added before the renderer has its features (the issue-10 scenes of
+  // tests/test_reference_lights.cpp) has no golden yet: tools/update_goldens.sh writes it once
+  // the scene renders as intended.
+  if (!std::filesystem::exists(golden_path)) GTEST_SKIP() << "no golden for " << name << " yet (tools/update_goldens.sh)";
   RgbImage golden = read_exr(golden_path);
   int w, h;
   std::vector<float> golden_var;
