@@ -668,9 +668,9 @@ POINT_POS = (0.3, 0.9, -0.2)
 POINT_COLOR = (1.0, 0.85, 0.7)
 POINT_INTENSITY = 1.5                 # W/sr (used numerically)
 
-SPOT_POS = (0.0, 1.6, 0.2)
-SPOT_TARGET = (0.1, 0.0, -0.3)
-SPOT_OUTER = 0.45                     # rad
+SPOT_POS = (0.2, 1.7, 0.6)
+SPOT_TARGET = (-0.2, 0.2, -1.5)       # toward the floor-wall corner
+SPOT_OUTER = 0.5                      # rad
 SPOT_INNER = SPOT_OUTER - 0.001       # hard edge in both renderers
 SPOT_COLOR = (1.0, 1.0, 1.0)
 SPOT_INTENSITY = 8.0                  # W/sr
@@ -747,29 +747,44 @@ def build_point_light():
 
 
 def build_spot_light():
+    """The cone covers the floor-wall corner, so the hard edge crosses both and
+    every point in view gets indirect light from a directly lit surface (not
+    only by rare long paths, which would make per-pixel variance estimates
+    unreliable)."""
     g = GltfBuilder()
     floor = lambert(g, "floor", LIGHT_FLOOR)
     back = lambert(g, "back_wall", LIGHT_WALL_BACK)
+    left = lambert(g, "left_wall", LIGHT_WALL_LEFT)
     kids = [g.node(name="floor", mesh=baked_mesh(g, "floor", floor_quad(1.5), floor)),
             g.node(name="back_wall", mesh=baked_mesh(
-                g, "back_wall", quad((0, 1, -1.5), (1.5, 0, 0), (0, 1, 0)), back))]
+                g, "back_wall", quad((0, 1.5, -1.5), (1.5, 0, 0), (0, 1.5, 0)), back)),
+            g.node(name="left_wall", mesh=baked_mesh(
+                g, "left_wall", quad((-1.5, 1.5, 0), (0, 1.5, 0), (0, 0, 1.5)), left))]
     li = g.light("spot", "spot", SPOT_COLOR, SPOT_INTENSITY, SPOT_INNER, SPOT_OUTER)
     # The light shines along the node's local -Z, as a camera looks: the same quaternion.
     kids.append(g.node(name="spot_light", translation=list(SPOT_POS),
                        rotation=quat_look_at(SPOT_POS, SPOT_TARGET, up=(0.0, 0.0, -1.0)),
                        extensions={"KHR_lights_punctual": {"light": li}}))
-    eye, target = (0.0, 1.8, 2.8), (0.0, 0.0, -0.3)
-    cam = g.camera("camera", 45.0)
+    eye, target = (0.3, 1.6, 3.0), (-0.1, 0.5, -0.5)
+    cam = g.camera("camera", 50.0)
     kids.append(g.node(name="camera", camera=cam, translation=list(eye),
                        rotation=quat_look_at(eye, target)))
     return g.finish(kids)
 
 
 def build_sun_light():
+    """A back wall (facing +z) and a right wall (facing -x) that the sun lights
+    directly, so every floor point gets frequent indirect light."""
     g = GltfBuilder()
     floor = lambert(g, "floor", LIGHT_FLOOR)
     boxm = lambert(g, "box", (0.8, 0.8, 0.8))
-    kids = [g.node(name="floor", mesh=baked_mesh(g, "floor", floor_quad(2.0), floor))]
+    back = lambert(g, "back_wall", LIGHT_WALL_BACK)
+    right = lambert(g, "right_wall", LIGHT_WALL_LEFT)
+    kids = [g.node(name="floor", mesh=baked_mesh(g, "floor", floor_quad(2.0), floor)),
+            g.node(name="back_wall", mesh=baked_mesh(
+                g, "back_wall", quad((0, 1, -2), (2, 0, 0), (0, 1, 0)), back)),
+            g.node(name="right_wall", mesh=baked_mesh(
+                g, "right_wall", quad((2, 1, 0), (0, 0, 2), (0, 1, 0)), right))]
     lo, hi = SUN_BOX
     kids.append(g.node(name="box", mesh=g.mesh("box", g.geometry(*box(lo, hi), UNSIGNED_SHORT), boxm),
                        rotation=quat_axis_angle((0, 1, 0), 25)))
@@ -778,8 +793,8 @@ def build_sun_light():
     kids.append(g.node(name="sun", translation=[5.0, 7.0, -3.0],
                        rotation=quat_look_at((0, 0, 0), SUN_DIR, up=(0.0, 0.0, -1.0)),
                        extensions={"KHR_lights_punctual": {"light": li}}))
-    eye, target = (0.0, 2.2, 3.0), (0.0, 0.2, 0.0)
-    cam = g.camera("camera", 40.0)
+    eye, target = (-0.6, 2.0, 3.4), (0.2, 0.4, -0.5)
+    cam = g.camera("camera", 45.0)
     kids.append(g.node(name="camera", camera=cam, translation=list(eye),
                        rotation=quat_look_at(eye, target)))
     return g.finish(kids)
