@@ -45,6 +45,7 @@ ARRAY_BUFFER = 34962
 ELEMENT_ARRAY_BUFFER = 34963
 TRIANGLES = 4
 NEAREST = 9728
+LINEAR = 9729
 REPEAT = 10497
 
 EXTENSIONS = ["KHR_materials_specular", "KHR_materials_emissive_strength"]
@@ -705,7 +706,7 @@ GLASS_LIGHT_Y = 2.0
 GLASS_LIGHT_HALF = 0.8
 GLASS_LIGHT_RADIANCE = (4.0, 4.0, 4.0)
 
-TT_TEX = 8                            # 8x8 texels, NEAREST, REPEAT
+TT_TEX = 8                            # 8x8 texels, LINEAR (no mipmaps), REPEAT
 TT_TRANSFORM = {"offset": [0.15, -0.2], "rotation": 0.4, "scale": [1.7, 1.3]}
 TT_LIGHT_Y = 1.5
 TT_LIGHT_HALF = 0.5
@@ -986,20 +987,29 @@ def build_glass():
 
 
 def tt_image():
-    """8x8 sRGB texels: red grows with the column, green with the row, blue
-    marks the top-left 2x2 corner and alternates; no symmetry survives a flip
-    or a transpose."""
+    """8x8 texels of bytes 0 or 255 only: R where the column is >= 4 or
+    (column + 2 row) % 3 == 0, G where the row is >= 4, B on a checkerboard and
+    the top-left 2x2 corner; no symmetry survives a flip or a transpose.  Only
+    0 and 255 because those decode exactly everywhere: lavapipe's sRGB texture
+    decoding of intermediate bytes is off by 0.1-0.4 %, enough to fail a
+    4-standard-error image-mean test at 1024 spp (measured with this scene
+    without its transform against Mitsuba: -4.6 sigma with the earlier ramp
+    texture, +0.8 sigma with this one; +0.5 sigma with LINEAR filtering)."""
     j, i = np.mgrid[0:TT_TEX, 0:TT_TEX]
-    lin = np.zeros((TT_TEX, TT_TEX, 3))
-    lin[..., 0] = 0.05 + 0.9 * i / (TT_TEX - 1)
-    lin[..., 1] = 0.05 + 0.9 * j / (TT_TEX - 1)
-    lin[..., 2] = np.where((i < 2) & (j < 2), 0.9, np.where((i + j) % 2 == 0, 0.3, 0.05))
-    return srgb_encode(lin)
+    img = np.zeros((TT_TEX, TT_TEX, 3), dtype=np.uint8)
+    img[..., 0] = np.where((i >= 4) | ((i + 2 * j) % 3 == 0), 255, 0)
+    img[..., 1] = np.where(j >= 4, 255, 0)
+    img[..., 2] = np.where(((i + j) % 2 == 0) | ((i < 2) & (j < 2)), 255, 0)
+    return img
 
 
 def build_tex_transform():
     g = GltfBuilder()
-    tex = g.texture_png("tt_8x8", png_rgb8(tt_image()))
+    # LINEAR, not NEAREST: with nearest texels, a pixel that overlaps a black texel's neighbour
+    # by a tiny fraction gets light in that channel only by rare pixel-jitter events, which
+    # 1024 samples often miss (a Mitsuba-vs-Mitsuba z-test had 17 values beyond 5 sigma);
+    # bilinear filtering makes every value a continuous function of the sample position.
+    tex = g.texture_png("tt_8x8", png_rgb8(tt_image()), mag=LINEAR, min_=LINEAR)
     plane = g.material("plane_textured", (1.0, 1.0, 1.0), base_tex=tex,
                        tex_transform=TT_TRANSFORM)
     light = g.material("light", (0.0, 0.0, 0.0), TT_LIGHT_RADIANCE)
