@@ -7,8 +7,9 @@
 // 4 standard errors, and few values may lie beyond 5 sigma.
 //
 // Scenes that need only the glTF go through the library (render_scene, validation on). The
-// environment scenes go through `rfpt render --env FILE`, the interface fixed by
-// notes/issue10-design.md, and read the EXR it writes (main layer + "variance" AOV).
+// environment scenes go through `rfpt render --env FILE` (or no --env: the default
+// environment), the interface fixed by notes/issue10-design.md, and read the EXR it writes
+// (main layer + "variance" AOV).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -160,13 +161,13 @@ CliImage render_env(const std::string& env_file, uint32_t spp, uint32_t seed, co
   std::string out = output_path("mitsuba_env_" + tag + ".exr");
   std::remove(out.c_str());
   std::vector<std::string> args{"render",   source_path("assets/env_sun.gltf"),
-                                "--env",    source_path(env_file),
                                 "--size",   std::to_string(kSize) + "x" + std::to_string(kSize),
                                 "--spp",    std::to_string(spp),
                                 "--seed",   std::to_string(seed),
                                 "--sampler", "independent",
                                 "--aov",    "variance",
                                 "--validate", "--out", out};
+  if (!env_file.empty()) args.insert(args.end(), {"--env", source_path(env_file)});  // else: the default
   args.insert(args.end(), extra.begin(), extra.end());
   r.run = run_rfpt(args, {}, 600.0);
   if (r.run.exit_code != 0) return r;
@@ -200,6 +201,20 @@ TEST(MitsubaAgreementEnv, RotatedEnvironmentAgreesWithMitsuba) {
   ASSERT_EQ(img.run.exit_code, 0) << img.run;
   ASSERT_EQ(img.mean.width, int(kSize));
   expect_agrees("env_sun.gltf --env env_sun.hdr --env-rotate 90 --env-strength 0.5", img.mean.rgb, img.variance, ref);
+}
+
+TEST(MitsubaAgreementEnv, DefaultEnvironmentAgreesWithMitsuba) {
+  // env_sun.gltf has no light at all, so without --env rfpt uses its default environment, a
+  // uniform white sky of radiance 1 (notes/issue10-design.md), and says so on stderr; Mitsuba's
+  // reference is a `constant` emitter of radiance 1. The camera sees it beyond the floor: those
+  // values are noise-free in both and must be exactly 1.
+  RefImage ref = load_ref("tests/reference/env_sun_white_64");
+  CliImage img = render_env("", kSpp, 13, "default_1024");
+  ASSERT_EQ(img.run.exit_code, 0) << img.run;
+  EXPECT_NE(img.run.err.find("environment"), std::string::npos) << "no stderr line about the default environment:\n"
+                                                               << img.run.err;
+  ASSERT_EQ(img.mean.width, int(kSize));
+  expect_agrees("env_sun.gltf, default environment", img.mean.rgb, img.variance, ref);
 }
 
 TEST(MitsubaAgreementEnv, EnvironmentExrAndHdrRenderTheSame) {
