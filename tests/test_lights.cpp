@@ -231,7 +231,7 @@ TEST_F(Lights, SpotLightFollowsTheSpecFalloff) {
         glm::dvec3 p(f.x0 + (f.x1 - f.x0) * (i + 0.5) / n, 0.0, f.z0 + (f.z1 - f.z0) * (j + 0.5) / n);
         glm::dvec3 to_p = p - glm::dvec3(0, h, 0);
         double d = glm::length(to_p);
-        double s = std::clamp((glm::dot(glm::dvec3(axis), to_p / d) - co) / std::max(1e-3, ci - co), 0.0, 1.0);
+        double s = std::clamp((glm::dot(glm::dvec3(axis), to_p / d) - co) / std::max(ci - co, 1e-9), 0.0, 1.0);
         sum += intensity * s * s / (d * d) * (h / d);
       }
     return kAlbedo / kPi * sum / (n * n);

@@ -125,15 +125,17 @@ def srgb_to_linear(b):
 
 def texture_transform_matrix(ext):
     """KHR_texture_transform as a 3x3 row-major matrix acting on (u, v, 1):
-    M = T(offset) * R(rotation) * S(scale) with the spec's GLSL
-    rotation = mat3(cos, sin, 0, -sin, cos, 0, 0, 0, 1) (column-major), i.e.
-    u' = c*su*u - s*sv*v + ou,  v' = s*su*u + c*sv*v + ov."""
+    M = T(offset) * R(rotation) * S(scale) with the rotation the Khronos sample model
+    TextureTransformTest checks (its arrows point at the green markers only with it), and
+    rfpt's engine/scene/gltf_materials.cpp:
+    u' = c*su*u + s*sv*v + ou,  v' = -s*su*u + c*sv*v + ov.
+    The GLSL listing in the extension's README has the transpose (KhronosGroup/glTF#1563)."""
     ox, oy = ext.get("offset", [0.0, 0.0])
     r = float(ext.get("rotation", 0.0))
     sx, sy = ext.get("scale", [1.0, 1.0])
     c, s = math.cos(r), math.sin(r)
     t = np.array([[1, 0, ox], [0, 1, oy], [0, 0, 1]], dtype=np.float64)
-    rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]], dtype=np.float64)
+    rot = np.array([[c, s, 0], [-s, c, 0], [0, 0, 1]], dtype=np.float64)
     sc = np.diag([sx, sy, 1.0])
     return t @ rot @ sc
 

@@ -190,7 +190,10 @@ vec3 sample_punctual_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 
     }
     if (type == RFPT_LIGHT_SPOT) {
       float cd = dot(l.direction_type.xyz, -wi);
-      float s = clamp((cd - l.cone.x) / max(1e-3, l.cone.y - l.cone.x), 0.0, 1.0);
+      // The spec's sample code floors the denominator at 1e-3, which for a narrow band (inner =
+      // outer - 0.001 rad at 30 degrees spans 5e-4 in cos) moves the edge inward; the floor here
+      // only keeps inner == outer (a hard edge) from dividing by zero.
+      float s = clamp((cd - l.cone.x) / max(l.cone.y - l.cone.x, 1e-9), 0.0, 1.0);
       li *= s * s;
     }
   }
