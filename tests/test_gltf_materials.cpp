@@ -232,6 +232,18 @@ TEST(GltfMaterials, TextureTransformTexCoordOverrideWarns) {
   EXPECT_FALSE(binding(s, s.materials.at(0).emissive_tex).has_transform());  // texCoord alone moves nothing
 }
 
+TEST(GltfMaterials, TextureWithoutSourceIsUntexturedWithAWarning) {
+  // glTF allows a texture without "source" (an extension such as KHR_texture_basisu supplies it).
+  GltfWriter w = material_scene(R"({"pbrMetallicRoughness":{"baseColorTexture":{"index":1}}})");
+  w.texture("{}");
+  std::string path = w.write_gltf("mat_texture_no_source");
+  Scene s = load_scene(path);
+  EXPECT_EQ(s.materials.at(0).base_color_tex, RFPT_NO_TEXTURE);
+  bool warned = false;
+  for (auto& msg : s.warnings) warned = warned || (contains(msg, "texture 1 has no image source") && msg.rfind(path, 0) == 0);
+  EXPECT_TRUE(warned);
+}
+
 TEST(GltfMaterials, BlendAndMaskNeedTheAlphaFeature) {
   GltfWriter w = material_scene(R"({"alphaMode":"BLEND","pbrMetallicRoughness":{"baseColorFactor":[1,1,1,0.3]}})");
   Scene s = load_scene(w.write_gltf("mat_blend"));

@@ -129,7 +129,13 @@ int texture(Loader& L, const MaterialReader& r, const TextureRef& ref, bool srgb
   std::string what = r.what + " " + slot;
   if (ref.index >= (int)model.textures.size()) L.fail(what + " texture " + std::to_string(ref.index) + " out of range");
   const auto& tex = model.textures[ref.index];
-  if (tex.source < 0 || tex.source >= (int)model.images.size()) L.fail(what + " texture " + std::to_string(ref.index) + " has no valid image");
+  // glTF lets a texture omit its source when an extension supplies one (KHR_texture_basisu,
+  // EXT_texture_webp); without a source rfpt can read, the slot reads as untextured.
+  if (tex.source < 0) {
+    L.warn(what + " texture " + std::to_string(ref.index) + " has no image source rfpt can read; the slot is untextured");
+    return RFPT_NO_TEXTURE;
+  }
+  if (tex.source >= (int)model.images.size()) L.fail(what + " texture " + std::to_string(ref.index) + " has no valid image");
   const auto& img = model.images[tex.source];
   if (img.width <= 0 || img.height <= 0 || img.image.empty())
     L.fail("image " + std::to_string(tex.source) + (img.uri.empty() ? "" : " ('" + img.uri + "')") + " could not be loaded");
