@@ -165,11 +165,13 @@ TEST(GltfLoader, SameSceneFromExternalBinDataUriAndGlb) {
   int mesh = w.mesh(primitive({{"POSITION", pos}, {"TEXCOORD_0", uv}}, idx), "quad");
   w.root(w.node("{\"mesh\":" + std::to_string(mesh) + ",\"translation\":[0,0,-2]}"));
   std::vector<std::string> paths = {w.write_gltf("container_bin"), w.write_embedded("container_uri"), w.write_glb("container_glb")};
-  Scene ref = load_scene(paths[0]);
+  LoadOptions unlit;  // no default environment, whose warning this test does not count
+  unlit.environment.file = "none";
+  Scene ref = load_scene(paths[0], unlit);
   ASSERT_EQ(ref.vertices.size(), 6u);  // no normals: flat, three vertices per triangle
   for (auto& path : paths) {
     SCOPED_TRACE(path);
-    Scene s = load_scene(path);
+    Scene s = load_scene(path, unlit);
     ASSERT_EQ(s.vertices.size(), ref.vertices.size());
     ASSERT_EQ(s.indices, ref.indices);
     for (size_t i = 0; i < s.vertices.size(); ++i) {
@@ -261,7 +263,9 @@ TEST(GltfLoader, PointsAndLinesAreSkippedWithWarning) {
                     "mixed");
   w.root(w.node("{\"mesh\":" + std::to_string(mesh) + "}"));
   std::string path = w.write_gltf("points_lines");
-  Scene s = load_scene(path);
+  LoadOptions unlit;  // no default environment, whose warning this test does not count
+  unlit.environment.file = "none";
+  Scene s = load_scene(path, unlit);
   ASSERT_EQ(s.meshes.at(0).primitives.size(), 1u);
   EXPECT_EQ(s.triangle_count(), 1u);
   ASSERT_EQ(s.warnings.size(), 2u);
@@ -454,10 +458,8 @@ TEST(GltfLoader, MaterialFactorsAndExtensions) {
   EXPECT_VEC4_NEAR(s.materials[2].specular, glm::vec4(0.5f, 0.6f, 0.7f, 1.0f), kEps);  // specularFactor defaults to 1
   EXPECT_VEC4_NEAR(s.materials[3].specular, glm::vec4(1.0f, 1.0f, 1.0f, 0.2f), kEps);  // specularColorFactor defaults to 1
   EXPECT_VEC_NEAR(s.materials[3].emission, glm::vec3(1, 2, 3), kEps);                  // no strength extension: x1
-  EXPECT_EQ(s.materials[4].alpha_mode, RFPT_ALPHA_OPAQUE);                              // BLEND is not supported...
-  bool blend_warned = false;
-  for (auto& wmsg : s.warnings) blend_warned = blend_warned || (contains(wmsg, "BLEND") && wmsg.rfind(path, 0) == 0);
-  EXPECT_TRUE(blend_warned);  // ...and says so
+  EXPECT_EQ(s.materials[4].alpha_mode, RFPT_ALPHA_BLEND);  // stochastic opacity in the shaders
+  for (auto& wmsg : s.warnings) EXPECT_FALSE(contains(wmsg, "BLEND")) << wmsg;
 
   const gpu::Material& def = s.materials[5];  // for primitives without a material
   EXPECT_VEC4_NEAR(def.base_color, glm::vec4(1), kEps);
