@@ -50,6 +50,10 @@ TEST_P(FurnaceGlass, EnergyAndNoNaN) {
   s.width = s.height = 32;
   s.seed = 11;
   s.sampler = Sampler::Independent;
+  // The default 64-bounce guard (the Mitsuba references' max_depth) truncates light trapped near
+  // the critical angle at the rim: 0.24 % of the smooth ior-1.5 sphere's energy, 0.7 % at ior 2.4.
+  // Energy conservation is a property of the BSDF and the path logic, so it is tested without it.
+  s.max_depth = 1024;
   Renderer r(ctx(), scene, s);
   const uint32_t spp = 64;
   for (uint32_t done = 0; done < spp; done += 16) r.render(16);
