@@ -84,7 +84,7 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
   gbuffer_material[index].wo = g.wo;
   samples[index].direction_pdf = rs.direction_pdf;
   samples[index].radiance = rs.radiance;
-  vec3 direct_total = r.direct + r.weight0 * r.emitted1;
+  vec3 direct_total = r.direct + r.weight0 * (r.emitted1 + r.caustic);  // caustics stay per pixel too
   direct[index] = vec4(direct_total, 0.0);
   bool gatherable = r.hit && !r.invalid && g.specular.w == float(RFPT_GBUFFER_FILTER);
   uvec4 pn = uvec4(RFPT_GATHER_NONE), td = uvec4(0u);
@@ -134,7 +134,7 @@ void main() {
     write_radiance_sample(index, dir, r);
     return;
   }
-  vec3 L = r.direct + r.weight0 * (r.emitted1 + r.incident);
+  vec3 L = r.direct + r.weight0 * (r.emitted1 + r.incident + r.caustic);
   if ((fc.flags & RFPT_FLAG_INJECT_NAN) != 0u && index == 0u) L.x = uintBitsToFloat(0x7fc00000u);
   atomicAdd(counters.rays, r.rays);
   if (r.invalid || !is_finite(L)) {

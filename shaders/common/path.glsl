@@ -2,7 +2,7 @@
 #define RFPT_PATH_GLSL
 // Unidirectional path tracing with next-event estimation of every light (common/lights.glsl),
 // combined with BSDF sampling by the power heuristic (delta lights: NEE alone). The result is split at the primary hit so radiance
-// filtering can reuse the first indirect bounce: L = direct + weight0 * (emitted1 + incident).
+// filtering can reuse the first indirect bounce: L = direct + weight0 * (emitted1 + incident + caustic).
 // emitted1, the MIS-weighted emission found by the first BSDF sample, is direct light: it pairs
 // with the primary hit's own NEE, so it stays per pixel and only `incident` is filtered.
 //
@@ -23,6 +23,8 @@ struct PathResult {
   vec3 direct;        // emission seen by the camera + NEE at the primary hit
   vec3 emitted1;      // MIS-weighted emission of the first bounce's hit (direct light via BSDF sampling)
   vec3 incident;      // indirect radiance arriving along the first bounce (the rest of the path, its own NEE/MIS included)
+  vec3 caustic;       // the part of it that went on through a delta lobe or a surface at the first bounce's hit
+                      // (caustics, light seen in glass): it varies too fast to share, so it stays per pixel
   vec3 weight0;       // f * cos / pdf of the first indirect direction (0 when the path ended)
   vec3 wi0;           // first indirect direction (world)
   float pdf0;
@@ -51,6 +53,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
   PathResult r;
   r.direct = vec3(0.0);
   r.incident = vec3(0.0);
+  r.caustic = vec3(0.0);
   r.emitted1 = vec3(0.0);
   r.weight0 = vec3(0.0);
   r.wi0 = vec3(0.0);
@@ -63,6 +66,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
   vec3 tr0 = vec3(1.0);   // transmittance of the camera ray's segment (a camera inside a volume)
   float eta_scale = 1.0;  // the product of eta^2 over the volume boundaries crossed
   float prev_pdf = 0.0;
+  bool caustic = false;  // the first bounce's hit continued through a delta lobe or its surface
   bool prev_no_mis = false;  // the last bounce was a delta lobe or a transmission: emission takes the full weight
   vec3 prev_p = origin;
   for (uint depth = 0u; depth < max_depth; ++depth) {
@@ -79,7 +83,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
         } else {
           float w = prev_no_mis ? 1.0 : power_heuristic(prev_pdf, environment_pdf(dir));
           if (depth == 1u) r.emitted1 += beta * le * w;
-          else r.incident += beta * le * w;
+          else if (caustic) r.caustic += beta * le * w; else r.incident += beta * le * w;
         }
       }
       break;
@@ -98,7 +102,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
         w = power_heuristic(prev_pdf, light_pdf(h.emitter, prev_p, h.p, h.ng));
       if (depth == 0u) r.direct += le;
       else if (depth == 1u) r.emitted1 += beta * le * w;
-      else r.incident += beta * le * w;
+      else if (caustic) r.caustic += beta * le * w; else r.incident += beta * le * w;
     }
     // Shade on the side the ray arrived from.
     if (!h.front) { h.ng = -h.ng; h.ns = -h.ns; }
@@ -114,7 +118,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
     vec2 u_light = depth == 0u ? primary_light_u : rng_next2(rng);
     if (!bsdf_is_delta(bp)) {
       vec3 ld = sample_direct(h, wo_l, bp, t, b, emitter_count, u_light, r.rays);
-      if (depth == 0u) r.direct += ld; else r.incident += beta * ld;
+      if (depth == 0u) r.direct += ld; else if (caustic) r.caustic += beta * ld; else r.incident += beta * ld;
     }
 
     BsdfSample s = bsdf_sample(bp, wo_l, vec3(rng_next2(rng), rng_next(rng)));
@@ -146,6 +150,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
     // NEE samples only directions above the geometric surface: below it the BSDF sample is the
     // only strategy.
     prev_no_mis = s.delta || side < 0.0;
+    if (depth == 1u) caustic = prev_no_mis;
     prev_p = h.p;
     origin = offset_ray(h.p, side < 0.0 ? -h.ng : h.ng);
     dir = wi;
@@ -164,7 +169,8 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
   r.direct *= tr0;
   r.emitted1 *= tr0;
   r.incident *= tr0;
-  r.invalid = !is_finite(r.direct) || !is_finite(r.incident) || !is_finite(r.emitted1) || !is_finite(r.weight0);
+  r.caustic *= tr0;
+  r.invalid = !is_finite(r.direct) || !is_finite(r.incident) || !is_finite(r.caustic) || !is_finite(r.emitted1) || !is_finite(r.weight0);
   return r;
 }
 #endif
