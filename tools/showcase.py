@@ -46,6 +46,11 @@ def main():
         extra = shlex.split(opts)
         with tempfile.TemporaryDirectory() as tmp:
             results, images = {}, []
+            # A 1-spp warm-up per method first: lavapipe compiles and caches the pipelines on
+            # first use, which would otherwise eat into the first timed budget.
+            for method in ("pt", "rf"):
+                subprocess.run([args.rfpt, "render", model, "--out", os.path.join(tmp, "warm.exr"), "--size", "16x16", "--spp", "1",
+                                "--method", method, "--quiet"] + extra, capture_output=True)
             for method in ("pt", "rf"):
                 png = os.path.join(tmp, method + ".png")
                 st = render(args.rfpt, model, extra, method, args.seconds, args.size, png, os.path.join(tmp, method + ".json"))
