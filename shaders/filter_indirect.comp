@@ -83,6 +83,7 @@ struct TapContext {
   float plane_limit;   // |ng . (x_j - x)| bound (thin walls), huge without the surface tests
   float normal_limit;  // 511 cos bound of the normal test, -huge without the surface tests
   float half_row;      // this row's reach in pixels (row_reach)
+  bool both_sides;     // a transmissive receiver: light from below its surface reaches it too
 };
 struct Tap {
   bool ok;   // this record counts
@@ -111,7 +112,7 @@ Tap read_tap(TapContext c, int ri, int dx, int dy) {
   t.lp = uintBitsToFloat(td.xyz);
   bool in_reach = float(abs(dx)) <= c.half_row;
   bool real = pn.w != RFPT_GATHER_NONE;
-  bool above = dot(wj_raw, c.ng) > 0.0;
+  bool above = dot(wj_raw, c.ng) > 0.0 || c.both_sides;
   bool weighty = t.w >= 1e-3;
   bool on_plane = abs(dot(c.ng, d)) <= c.plane_limit;
   bool aligned = dot(c.ng, normal_unpack10(pn.w)) >= c.normal_limit;
@@ -206,7 +207,8 @@ void main() {
         vec3 albedo_pi = s.bsdf.base_color * INV_PI;
         // The pixel's own sample enters with weight 1 from its float32 RadianceSample (y_self is
         // its f cos / p L); the loops skip the offset (0, 0). It always passes the tests: a traced
-        // direction lies above the geometric surface (the trace pass ends paths below it).
+        // direction lies above the geometric surface (the trace pass ends paths below it), or a
+        // transmissive pixel's below it, which its own test accepts.
         vec3 sum = y_self;
         float wsum = 1.0;
         float cnt = 1.0;
@@ -232,6 +234,7 @@ void main() {
         TapContext c;
         c.x = g.position.xyz;
         c.ng = g.normal.xyz;
+        c.both_sides = bsdf_has_transmission(s.bsdf);
         c.gauss2 = gauss2;
         c.plane_limit = surface_tests ? PLANE_EPS * radius : 1e30;
         c.normal_limit = surface_tests ? NORMAL_COS * 511.0 : -1e30;

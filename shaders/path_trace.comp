@@ -59,11 +59,10 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
     vec3 d = h.p - fc.camera_position.xyz;
     float area = omega * dot(d, d) / max(abs(dot(dir, h.ng)), 1e-3);
     BsdfParams bp = surface_bsdf(h);
-    // Transmissive surfaces pass through at every roughness: the filter's taps and hemisphere
-    // tests assume reflection (notes/issue10-design.md).
+    // Rough transmissive surfaces are filtered like the rest: their samples on the far side pass
+    // the hemisphere test of transmissive receivers only (filter_indirect.comp).
     bool lambertian = bsdf_is_lambertian(bp);
-    bool passthrough = max3(surface_emission(h)) > 0.0 || (!lambertian && h.roughness < fc.rf_roughness_threshold) ||
-                       bsdf_has_transmission(bp);
+    bool passthrough = max3(surface_emission(h)) > 0.0 || (!lambertian && h.roughness < fc.rf_roughness_threshold);
     g.wo.w = pack_interface(bp);
     g.position = vec4(h.p, area);
     g.normal = vec4(h.ng, h.metallic);

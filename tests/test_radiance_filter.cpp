@@ -486,13 +486,14 @@ namespace rfpt::test {
 namespace {
 
 // A glass block in front of diffuse walls: builtin:cornell with its large box made of smooth
-// glass (ior 1.5, a closed volume) and then of rough glass (roughness 0.3). Transmissive
-// surfaces pass through the filter (their own path-traced estimate), and no wall pixel may take
-// light across the interface: per region (the glass pixels, the wall and floor pixels within 3
+// glass (ior 1.5, a closed volume) and then of rough glass (roughness 0.3). Smooth glass passes
+// through the filter (its own path-traced estimate), rough glass is filtered with its own BSDF
+// (its samples from inside the block pass only transmissive receivers' hemisphere test), and no
+// pixel may take light across the interface: per region (the glass pixels, the wall and floor pixels within 3
 // pixels of the glass, all the other pixels) RF's mean must agree with PT's at equal spp within
 // the standard errors (from the per-pixel variances with i.i.d. samples; RF's filtered pixels are
 // correlated over the kernel, so there one independent value per 49-pixel tap window counts, as
-// in FlatFurnace; its glass pixels pass through and are independent like PT's).
+// in FlatFurnace; its smooth glass pixels pass through and are independent like PT's).
 class GlassInFrontOfWall : public GpuTest, public ::testing::WithParamInterface<float> {};
 TEST_P(GlassInFrontOfWall, NoLeakAcrossTheInterface) {
   Scene scene = load_scene("builtin:cornell");
@@ -569,12 +570,21 @@ TEST_P(GlassInFrontOfWall, NoLeakAcrossTheInterface) {
       n += 3;
     }
     ASSERT_GT(n, 30u) << names[k];
-    double ma = sa / n, mb = sb / n, se_a = std::sqrt(va) / n, se_b = std::sqrt(vb * (k == 0 ? 1.0 : double(RFPT_RF_MAX_TAPS))) / n;
+    double ma = sa / n, mb = sb / n, se_a = std::sqrt(va) / n, se_b = std::sqrt(vb * (k == 0 && GetParam() < 0.1f ? 1.0 : double(RFPT_RF_MAX_TAPS))) / n;
     double se = std::hypot(se_a, se_b);
     std::printf("[ glass r=%.2f ] %-16s %4zu px: PT %.5f +- %.5f, RF %.5f +- %.5f, z %.2f\n", GetParam(), names[k], n / 3, ma, se_a, mb, se_b,
                 (mb - ma) / se);
     EXPECT_LT(std::fabs(mb - ma), 4.0 * se) << names[k];
   }
+  // Smooth glass passes through (its own sample only); rough glass is filtered with its own BSDF.
+  double gathered = 0.0;
+  size_t n_glass = 0;
+  for (size_t i = 0; i < size * size; ++i)
+    if (region[i] == 0) gathered += b.rf_gathered[i], ++n_glass;
+  gathered /= n_glass;
+  std::printf("[ glass r=%.2f ] %.1f samples gathered per glass pixel\n", GetParam(), gathered);
+  if (GetParam() < 0.1f) EXPECT_LE(gathered, 1.0);
+  else EXPECT_GT(gathered, 2.0) << "rough glass should be filtered";
 }
 INSTANTIATE_TEST_SUITE_P(Roughness, GlassInFrontOfWall, ::testing::Values(0.0f, 0.3f),
                          [](const auto& info) { return info.param == 0.0f ? std::string("smooth") : std::string("rough"); });
