@@ -97,6 +97,7 @@ class GltfWriter {
   std::vector<std::string> buffer_views, accessors, meshes, nodes, materials, textures, images, samplers, cameras;
   std::vector<int> scene_nodes;  // roots of scene 0; empty = no "scenes" array at all
   std::vector<std::string> extensions_used;
+  std::vector<std::string> extensions_required;
   std::string buffer_extra;      // extra JSON members of buffer 0, written verbatim
   long long buffer_length = -1;  // byteLength written for buffer 0; -1 = the real size
 
@@ -173,6 +174,7 @@ class GltfWriter {
   std::string json(const std::string& buffer_uri) const {
     std::string s = "{\"asset\":{\"version\":\"2.0\",\"generator\":\"rfpt tests\"}";
     if (!extensions_used.empty()) s += ",\"extensionsUsed\":" + string_array(extensions_used);
+    if (!extensions_required.empty()) s += ",\"extensionsRequired\":" + string_array(extensions_required);
     if (!scene_nodes.empty()) {
       s += ",\"scene\":0,\"scenes\":[{\"nodes\":[";
       for (size_t i = 0; i < scene_nodes.size(); ++i) s += (i ? "," : "") + std::to_string(scene_nodes[i]);

@@ -943,3 +943,107 @@ TEST(GltfLoaderErrors, NodeCycle) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// extensionsRequired: what rfpt does not implement is named, before any data it encodes is read
+
+namespace {
+
+// A Draco-compressed triangle as an exporter writes it: the POSITION accessor has no bufferView,
+// the data lies in a bufferView the primitive's extension names.
+GltfWriter draco_triangle() {
+  GltfWriter w;
+  std::vector<uint8_t> blob(64, 0xd7);
+  int bv = w.view(blob);
+  w.accessors.push_back("{\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]}");
+  w.meshes.push_back("{\"name\":\"draco_mesh\",\"primitives\":[{\"attributes\":{\"POSITION\":0},\"extensions\":"
+                     "{\"KHR_draco_mesh_compression\":{\"bufferView\":" + std::to_string(bv) + ",\"attributes\":{\"POSITION\":0}}}}]}");
+  w.root(w.node("{\"mesh\":0}"));
+  w.extensions_used = {"KHR_draco_mesh_compression"};
+  w.extensions_required = {"KHR_draco_mesh_compression"};
+  return w;
+}
+
+}  // namespace
+
+TEST(GltfLoaderErrors, UnimplementedRequiredExtensionIsNamed) {
+  GltfWriter w = draco_triangle();
+  for (const std::string& path : {w.write_gltf("draco"), w.write_embedded("draco_embedded"), w.write_glb("draco")}) {
+    std::string m = expect_input_error(path, {"requires glTF extension KHR_draco_mesh_compression", "does not implement"});
+    EXPECT_FALSE(contains(m, "bufferView")) << m;
+  }
+  // Named even when tinygltf cannot read the buffers at all (here: the .bin is missing).
+  GltfWriter v = draco_triangle();
+  std::string path = v.write_gltf("draco_no_bin");
+  std::filesystem::remove(output_path("draco_no_bin.bin"));
+  expect_input_error(path, {"KHR_draco_mesh_compression"});
+}
+
+TEST(GltfLoaderErrors, SeveralUnimplementedRequiredExtensionsAreAllNamed) {
+  GltfWriter w = valid_triangle();
+  w.extensions_used = {"EXT_meshopt_compression", "KHR_texture_transform", "KHR_draco_mesh_compression"};
+  w.extensions_required = {"EXT_meshopt_compression", "KHR_texture_transform", "KHR_draco_mesh_compression", "EXT_meshopt_compression"};
+  std::string m = expect_input_error(w.write_gltf("meshopt_draco"), {"extensions EXT_meshopt_compression, KHR_draco_mesh_compression,"});
+  EXPECT_FALSE(contains(m, "KHR_texture_transform")) << m;
+}
+
+TEST(GltfLoaderErrors, MeshQuantizationIsNotImplemented) {
+  // KHR_mesh_quantization allows integer POSITION and NORMAL, which the loader does not read.
+  GltfWriter w = valid_triangle();
+  w.extensions_used = w.extensions_required = {"KHR_mesh_quantization"};
+  expect_input_error(w.write_glb("quantized"), {"KHR_mesh_quantization"});
+}
+
+TEST(GltfLoader, ImplementedRequiredExtensionsLoad) {
+  GltfWriter w = valid_triangle();
+  w.extensions_used = w.extensions_required = {"KHR_materials_emissive_strength", "KHR_materials_specular", "KHR_lights_punctual",
+                                               "KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_volume",
+                                               "KHR_texture_transform"};
+  Scene s = load_scene(w.write_gltf("required_implemented"));
+  EXPECT_EQ(s.triangle_count(), 1u);
+  // Only used (not required), an unimplemented extension is no error: the file has a fallback.
+  GltfWriter v = valid_triangle();
+  v.extensions_used = {"KHR_draco_mesh_compression"};
+  EXPECT_EQ(load_scene(v.write_glb("draco_used_only")).triangle_count(), 1u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// load_scene_from_memory (the fuzz target's entry point)
+
+TEST(GltfLoader, FromMemoryMatchesFromFile) {
+  GltfWriter w;
+  int mesh = unit_triangle_mesh(w, "mem_tri");
+  w.material("{\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0}}}");
+  w.texture("{\"source\":0}");
+  w.image_data_uri(tiny_png());
+  w.meshes[mesh] = "{\"name\":\"mem_tri\",\"primitives\":[" + primitive({{"POSITION", 0}, {"NORMAL", 1}}, -1, 0) + "]}";
+  w.root(w.node("{\"mesh\":0}"));
+  std::string text = w.json("data:application/octet-stream;base64," + base64(w.bin));
+  auto glb = w.glb_bytes();
+  Scene a = load_scene(w.write_embedded("mem_embedded"));
+  Scene b = load_scene_from_memory(reinterpret_cast<const uint8_t*>(text.data()), text.size(), "text");
+  Scene c = load_scene_from_memory(glb.data(), glb.size(), "binary");
+  for (const Scene* s : {&b, &c}) {
+    ASSERT_EQ(s->vertices.size(), a.vertices.size());
+    for (size_t i = 0; i < a.vertices.size(); ++i) EXPECT_VEC4_NEAR(s->vertices[i].position_u, a.vertices[i].position_u, 0.0f);
+    EXPECT_EQ(s->indices, a.indices);
+    ASSERT_EQ(s->images.size(), 1u);
+    EXPECT_EQ(s->images[0].rgba8, a.images[0].rgba8);
+  }
+}
+
+TEST(GltfLoaderErrors, FromMemoryReadsNoFiles) {
+  GltfWriter w = valid_triangle();
+  w.write_gltf("mem_external");  // the .bin exists next to the test output, but memory has no directory
+  std::string text = w.json(output_path("mem_external.bin"));
+  try {
+    load_scene_from_memory(reinterpret_cast<const uint8_t*>(text.data()), text.size(), "memory.gltf");
+    ADD_FAILURE() << "an external buffer was read from memory";
+  } catch (const InputError& e) {
+    std::string m = e.what();
+    EXPECT_EQ(m.rfind("memory.gltf: ", 0), 0u) << m;
+    EXPECT_TRUE(contains(m, "must embed")) << m;
+    EXPECT_FALSE(contains(m, "\n")) << m;
+  }
+  EXPECT_THROW(load_scene_from_memory(nullptr, 0, "empty"), InputError);
+}

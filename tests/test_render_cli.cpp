@@ -490,6 +490,15 @@ const char kBrokenGltf[] =
     "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
     "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":3}}]}]}";
 
+// A Draco-compressed mesh: an extension rfpt does not implement, required by the file.
+const char kDracoGltf[] =
+    "{\"asset\":{\"version\":\"2.0\"},\"extensionsUsed\":[\"KHR_draco_mesh_compression\"],"
+    "\"extensionsRequired\":[\"KHR_draco_mesh_compression\"],\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+    "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"extensions\":{\"KHR_draco_mesh_compression\":"
+    "{\"bufferView\":0,\"attributes\":{\"POSITION\":0}}}}]}],"
+    "\"accessors\":[{\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],"
+    "\"bufferViews\":[{\"buffer\":0,\"byteLength\":4}],\"buffers\":[{\"byteLength\":4,\"uri\":\"data:application/octet-stream;base64,AAAAAA==\"}]}";
+
 const std::vector<ErrorCase>& error_cases() {
   static const std::vector<ErrorCase> cases = {
       {"NoArguments", {}, "SCENE"},
@@ -518,6 +527,7 @@ const std::vector<ErrorCase>& error_cases() {
       {"NonexistentSceneFile", {"DIR/missing/nothing.gltf", "--out", "OUT", "--validate"}, "nothing.gltf"},
       {"MalformedGltf", {"DIR/malformed.gltf", "--out", "OUT", "--validate"}, "malformed.gltf"},
       {"BrokenGltf", {"DIR/broken.gltf", "--out", "OUT", "--validate"}, "broken.gltf"},
+      {"RequiredExtensionNotImplemented", {"DIR/draco.gltf", "--out", "OUT", "--validate"}, "KHR_draco_mesh_compression"},
       {"NotAGltfFile", {"DIR/scene.txt", "--out", "OUT", "--validate"}, "scene.txt"},
       {"UnknownBuiltin", {"builtin:teapot", "--out", "OUT", "--validate"}, "teapot"},
       {"OutIntoMissingDirectory", {"builtin:cornell", "--out", "DIR/missing/out.exr", "--validate"}, "missing"},
@@ -547,7 +557,8 @@ TEST_P(RenderCliUsageError, ExitsTwoWithOneLineAndWritesNothing) {
   write_file(path("malformed.gltf"), kMalformedGltf);
   write_file(path("broken.gltf"), kBrokenGltf);
   write_file(path("scene.txt"), "not a scene\n");
-  const std::vector<std::string> inputs{"broken.gltf", "malformed.gltf", "scene.txt"};
+  write_file(path("draco.gltf"), kDracoGltf);
+  const std::vector<std::string> inputs{"broken.gltf", "draco.gltf", "malformed.gltf", "scene.txt"};
 
   std::vector<std::string> args;
   bool has_out = false;

@@ -15,6 +15,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "scene/builtin_assets.h"
+#include "scene/gltf_extensions.h"
 #include "scene/scene.h"
 #include "util/errors.h"
 
@@ -497,6 +498,38 @@ std::string first_line(std::string s) {
   return s;
 }
 
+// What tinygltf parsed, checked and turned into a Scene. extensionsRequired is read before the
+// buffers, so an unimplemented one is reported even when tinygltf failed on the data it encodes.
+Scene build_scene(const tinygltf::Model& model, bool ok, const std::string& err, const std::string& warn, const std::string& source,
+                  const LoadOptions& options) {
+  auto missing = unimplemented_gltf_extensions(model.extensionsRequired);
+  if (!missing.empty()) {
+    std::string list;
+    for (auto& e : missing) list += (list.empty() ? "" : ", ") + e;
+    throw InputError(source + ": requires glTF extension" + (missing.size() > 1 ? "s " : " ") + first_line(list) +
+                     ", which rfpt does not implement");
+  }
+  if (!ok || !err.empty()) throw InputError(source + ": " + first_line(err.empty() ? "tinygltf could not parse the file" : err));
+  Loader loader{model, source, options, Scene{}, {}, {}, {}};
+  loader.scene.source = source;
+  if (!warn.empty()) loader.scene.warnings.push_back(source + ": " + first_line(warn));
+  loader.run();
+  return std::move(loader.scene);
+}
+
+// A scene held in memory has no directory: every external URI is refused (nothing is read from disk).
+// "Exists" is true so that tinygltf goes on to no_read, whose message says why.
+bool no_file_exists(const std::string&, void*) { return true; }
+std::string no_expand(const std::string& path, void*) { return path; }
+bool no_read(std::vector<unsigned char>*, std::string* err, const std::string& path, void*) {
+  if (err) *err += "external file '" + path + "' cannot be read: a scene loaded from memory must embed its buffers and images\n";
+  return false;
+}
+bool no_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "no file can be written\n";
+  return false;
+}
+
 }  // namespace
 
 Camera frame_bounds(const glm::vec3& lo, const glm::vec3& hi, float yfov) {
@@ -547,12 +580,22 @@ Scene load_scene(const std::string& source, const LoadOptions& options) {
     if (ends_with(source, ".glb") && !glb) throw InputError(source + ": not a binary glTF (bad magic)");
     ok = glb ? gltf.LoadBinaryFromFile(&model, &err, &warn, source) : gltf.LoadASCIIFromFile(&model, &err, &warn, source);
   }
-  if (!ok || !err.empty()) throw InputError(source + ": " + first_line(err.empty() ? "tinygltf could not parse the file" : err));
-  Loader loader{model, source, options, Scene{}, {}, {}, {}};
-  loader.scene.source = source;
-  if (!warn.empty()) loader.scene.warnings.push_back(source + ": " + first_line(warn));
-  loader.run();
-  return std::move(loader.scene);
+  return build_scene(model, ok, err, warn, source, options);
+}
+
+Scene load_scene_from_memory(const uint8_t* data, size_t size, const std::string& name, const LoadOptions& options) {
+  if (!(options.scale > 0.0f) || !std::isfinite(options.scale)) throw InputError(name + ": scene scale must be a positive finite number");
+  if (size > size_t(UINT32_MAX)) throw InputError(name + ": larger than 4 GiB");
+  if (size == 0 || data == nullptr) throw InputError(name + ": empty");
+  tinygltf::TinyGLTF gltf;
+  tinygltf::Model model;
+  gltf.SetImageLoader(load_image_checked, &model);
+  gltf.SetFsCallbacks(tinygltf::FsCallbacks{no_file_exists, no_expand, no_read, no_write, nullptr});
+  std::string err, warn;
+  bool glb = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+  bool ok = glb ? gltf.LoadBinaryFromMemory(&model, &err, &warn, data, (unsigned)size, "")
+                : gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data), (unsigned)size, "");
+  return build_scene(model, ok, err, warn, name, options);
 }
 
 }  // namespace rfpt

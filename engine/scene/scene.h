@@ -78,6 +78,11 @@ struct LoadOptions {
 // Loads a .gltf/.glb path or builtin:NAME. Throws InputError naming the file and the cause.
 Scene load_scene(const std::string& source, const LoadOptions& options = {});
 
+// Loads a .gltf (JSON) or .glb (it starts with the magic "glTF") held in memory; `name` stands for
+// the file in messages. Buffers and images must be embedded (data URIs or the GLB chunk): nothing is
+// read from disk. Throws InputError like load_scene.
+Scene load_scene_from_memory(const uint8_t* data, size_t size, const std::string& name, const LoadOptions& options = {});
+
 // The names accepted after "builtin:".
 std::vector<std::string> builtin_scene_names();
 
