@@ -10,7 +10,8 @@ export DEBIAN_FRONTEND=noninteractive
 
 PKGS=(libvulkan-dev vulkan-validationlayers vulkan-tools glslang-tools libglm-dev libglfw3-dev
       libtinygltf-dev libopenexr-dev libstb-dev googletest cmake ninja-build g++ pkg-config
-      xvfb xauth python3 python3-numpy)
+      xvfb xauth python3 python3-numpy
+      clang-14 libclang-rt-14-dev nlohmann-json3-dev)  # the last three: the fuzz target (tests/fuzz/)
 
 have_backports() {
   grep -rqs "bookworm-backports" /etc/apt/sources.list /etc/apt/sources.list.d/ 2>/dev/null

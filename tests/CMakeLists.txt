@@ -34,3 +34,40 @@ gtest_discover_tests(rfpt_tests
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
   DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 600)
+
+# The glTF loader's libFuzzer target (tests/fuzz/, its own CMake project because it needs clang;
+# the main build uses g++), built as an ExternalProject in build/fuzz, and a short run of it as a
+# CTest test: a sanitizer finding fails the suite. scripts/install-deps.sh installs what it needs.
+option(RFPT_BUILD_FUZZ "Build the glTF loader fuzz target (clang, libFuzzer, ASan, UBSan) and run it briefly in CTest" ON)
+if(RFPT_BUILD_FUZZ)
+  find_program(RFPT_FUZZ_CXX NAMES clang++-14 clang++)
+  set(fuzz_missing "")
+  if(NOT RFPT_FUZZ_CXX)
+    set(fuzz_missing "clang++ (Debian package clang-14)")
+  else()
+    execute_process(COMMAND ${RFPT_FUZZ_CXX} -print-file-name=libclang_rt.fuzzer-x86_64.a OUTPUT_VARIABLE fuzz_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(NOT IS_ABSOLUTE "${fuzz_rt}" OR NOT EXISTS "${fuzz_rt}")
+      set(fuzz_missing "libFuzzer's runtime libclang_rt.fuzzer (Debian package libclang-rt-14-dev)")
+    endif()
+  endif()
+  find_path(RFPT_NLOHMANN_JSON nlohmann/json.hpp)
+  if(NOT RFPT_NLOHMANN_JSON)
+    set(fuzz_missing "${fuzz_missing} nlohmann/json.hpp (Debian package nlohmann-json3-dev)")
+  endif()
+  if(fuzz_missing)
+    message(FATAL_ERROR "the fuzz target needs ${fuzz_missing}: run scripts/install-deps.sh, or configure with -DRFPT_BUILD_FUZZ=OFF")
+  endif()
+  include(ExternalProject)
+  ExternalProject_Add(rfpt_fuzz
+    SOURCE_DIR ${CMAKE_SOURCE_DIR}/tests/fuzz
+    BINARY_DIR ${CMAKE_BINARY_DIR}/fuzz
+    CMAKE_ARGS -DCMAKE_CXX_COMPILER=${RFPT_FUZZ_CXX} -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    CMAKE_GENERATOR ${CMAKE_GENERATOR}
+    BUILD_ALWAYS ON
+    INSTALL_COMMAND ""
+    BUILD_BYPRODUCTS ${CMAKE_BINARY_DIR}/fuzz/fuzz_gltf_loader)
+  add_test(NAME fuzz_gltf_loader_short
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/ctest_run.sh ${CMAKE_BINARY_DIR}/fuzz/fuzz_gltf_loader
+            ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus ${CMAKE_BINARY_DIR}/fuzz 100000 60)
+  set_tests_properties(fuzz_gltf_loader_short PROPERTIES TIMEOUT 300)
+endif()
