@@ -3,8 +3,9 @@
 // 2017): the image-filtering baseline the radiance-filtering paper argues against. It filters the
 // albedo-demodulated indirect light of the accumulated image with normal, camera-distance and
 // luminance edge stops (the luminance stop scaled by the propagated standard deviation), then
-// re-modulates and adds the unfiltered direct light. Three modes: PREPARE (demodulate), STEP (one
-// B3-spline iteration with spacing `step`), COMPOSE.
+// re-modulates and adds the unfiltered direct light. With fewer than 4 frames the variance comes from
+// a 7x7 neighbourhood (SVGF's spatial estimate), so 1 spp is filtered too. Three modes: PREPARE
+// (demodulate, variance), STEP (one B3-spline iteration with spacing `step`), COMPOSE.
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 #include "common/sampling.glsl"
@@ -38,6 +39,43 @@ vec3 normal_of(uint i) {
   return l > 0.0 ? n / l : vec3(0.0);
 }
 
+// The demodulated indirect light of pixel i, as PREPARE writes it.
+vec3 demod_indirect(uint i) { return (mean_of(accum[i]) - mean_of(direct_accum[i])) * demod(albedo_of(i)); }
+
+// With fewer frames than this the per-pixel variance is unknown (1 frame) or unreliable, and SVGF
+// estimates it spatially instead.
+const float SPATIAL_VARIANCE_FRAMES = 4.0;
+
+// SVGF's spatial variance estimate: the luminance moments of the demodulated indirect light over a
+// 7x7 neighbourhood, weighted by the normal and camera-distance edge stops of the filter (pixels
+// without albedo, which are never demodulated, are left out). Each neighbour's value is a mean of as
+// many samples as the centre's, so the spread of those means is the variance of the centre's mean
+// (plus whatever signal the edge stops let through).
+float spatial_variance(ivec2 pix, uint index) {
+  vec3 n = normal_of(index);
+  float z = distance_of(index);
+  float m1 = 0.0, m2 = 0.0, wsum = 0.0;
+  for (int dy = -3; dy <= 3; ++dy)
+    for (int dx = -3; dx <= 3; ++dx) {
+      ivec2 q = pix + ivec2(dx, dy);
+      if (q.x < 0 || q.y < 0 || q.x >= int(pc.width) || q.y >= int(pc.height)) continue;
+      uint qi = uint(q.y) * pc.width + uint(q.x);
+      float w = 1.0;
+      if (qi != index) {
+        vec3 albedo = albedo_of(qi);
+        if (max(albedo.r, max(albedo.g, albedo.b)) < ALBEDO_EPS) continue;
+        w = pow(max(0.0, dot(n, normal_of(qi))), pc.phi_normal) *
+            exp(-abs(z - distance_of(qi)) / (pc.phi_depth * max(z, 1e-6) * float(abs(dx) + abs(dy)) + 1e-12));
+      }
+      float l = luminance(demod_indirect(qi));
+      m1 += w * l;
+      m2 += w * l * l;
+      wsum += w;
+    }
+  m1 /= wsum;
+  return max(0.0, m2 / wsum - m1 * m1);
+}
+
 void main() {
   ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
   if (pix.x >= int(pc.width) || pix.y >= int(pc.height)) return;
@@ -48,8 +86,10 @@ void main() {
     AccumPixel d = direct_accum[index];
     vec3 indirect = mean_of(a) - mean_of(d);
     vec3 k = demod(albedo_of(index));
-    // The variance of the total stands in for the indirect part's (the direct part is the smoother).
-    float v = variance_of_mean(a, mean_of(a)) * luminance(k) * luminance(k);
+    // The variance of the total stands in for the indirect part's (the direct part is the smoother);
+    // while few frames exist it is estimated spatially.
+    float v = a.sum.w < SPATIAL_VARIANCE_FRAMES ? spatial_variance(pix, index)
+                                                : variance_of_mean(a, mean_of(a)) * luminance(k) * luminance(k);
     ping[index] = vec4(indirect * k, v);
     return;
   }

@@ -62,5 +62,30 @@ TEST_F(Atrous, DenoisesCornellWithoutMovingItsMean) {
   EXPECT_NEAR(m_at / m_pt, 1.0, 0.03);
 }
 
+// At 1 spp no pixel has a variance of its own; the spatial estimate (7x7 moments, as SVGF does
+// while the history is short) must still let the filter work: less error than the path-traced
+// image it filters, at 1 and at 2 spp, and the mean kept.
+TEST_F(Atrous, FiltersFromTheFirstFrame) {
+  RgbImage ref = read_exr(source_path("tests/reference/cornell_64.exr"));
+  for (uint32_t spp : {1u, 2u}) {
+    RenderSettings s;
+    s.width = s.height = 64;
+    s.seed = 5;
+    FrameImage pt = render_scene(ctx(), "builtin:cornell", s, spp);
+    s.method = Method::Atrous;
+    FrameImage at = render_scene(ctx(), "builtin:cornell", s, spp);
+    double e_pt = compare_images(pt.mean, ref.rgb).relmse, e_at = compare_images(at.mean, ref.rgb).relmse;
+    double m_pt = 0, m_at = 0;
+    for (size_t i = 0; i < pt.mean.size(); ++i) {
+      m_pt += pt.mean[i];
+      m_at += at.mean[i];
+    }
+    std::printf("[ atrous ] %u spp relMSE pt %.4f atrous %.4f; mean pt %.5f atrous %.5f\n", spp, e_pt, e_at, m_pt / pt.mean.size(),
+                m_at / at.mean.size());
+    EXPECT_LT(e_at, 0.5 * e_pt) << spp << " spp";
+    EXPECT_NEAR(m_at / m_pt, 1.0, 0.05) << spp << " spp";
+  }
+}
+
 }  // namespace
 }  // namespace rfpt::test
