@@ -1047,3 +1047,46 @@ TEST(GltfLoaderErrors, FromMemoryReadsNoFiles) {
   }
   EXPECT_THROW(load_scene_from_memory(nullptr, 0, "empty"), InputError);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Image headers are checked before decoding (found by reasoning about the fuzz target's slow inputs:
+// a 19-byte PNM header declaring 9000x9000 made stb_image allocate and zero-fill 243 MB, which
+// tinygltf and the loader copied twice more, and took 37 s under ASan)
+
+namespace {
+
+std::string image_scene(const std::vector<uint8_t>& image_bytes, const std::string& name) {
+  GltfWriter w;
+  w.material("{\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0}}}");
+  w.texture("{\"source\":0}");
+  w.image("{\"uri\":\"data:image/png;base64," + base64(image_bytes) + "\"}");
+  int pos = w.vec3s({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+  w.root(w.node("{\"mesh\":" + std::to_string(w.mesh(primitive({{"POSITION", pos}}, -1, 0))) + "}"));
+  return w.write_embedded(name);
+}
+
+}  // namespace
+
+TEST(GltfLoaderErrors, ImageThatIsNeitherPngNorJpeg) {
+  const std::string pnm = "P6 9000 9000 255\n";
+  expect_input_error(image_scene(std::vector<uint8_t>(pnm.begin(), pnm.end()), "image_pnm"), {"image 0", "neither PNG nor JPEG"});
+  std::vector<uint8_t> bmp(58, 0);  // a 1x1 24-bit BMP
+  const uint8_t head[] = {'B', 'M', 58, 0, 0, 0, 0, 0, 0, 0, 54, 0, 0, 0, 40, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 24, 0};
+  std::copy(std::begin(head), std::end(head), bmp.begin());
+  expect_input_error(image_scene(bmp, "image_bmp"), {"image 0", "neither PNG nor JPEG"});
+}
+
+TEST(GltfLoaderErrors, ImageHeaderBeyondTheSizeLimit) {
+  auto set_be32 = [](std::vector<uint8_t>& b, size_t at, uint32_t v) {
+    for (int k = 0; k < 4; ++k) b[at + k] = uint8_t(v >> (24 - 8 * k));
+  };
+  std::vector<uint8_t> wide = tiny_png();
+  set_be32(wide, 16, 20000);  // IHDR width
+  expect_input_error(image_scene(wide, "image_wide"), {"image 0", "20000x1", "beyond what rfpt loads"});
+  std::vector<uint8_t> big = tiny_png();
+  set_be32(big, 16, 10000);
+  set_be32(big, 20, 10000);
+  expect_input_error(image_scene(big, "image_big"), {"image 0", "10000x10000", "texels"});
+  // The loader still reads a PNG within the limits.
+  EXPECT_EQ(load_scene(image_scene(tiny_png(), "image_ok")).images.at(0).width, 1u);
+}

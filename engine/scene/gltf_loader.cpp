@@ -1,6 +1,7 @@
 // glTF 2.0 through tinygltf. Every accessor, buffer view and index is bounds-checked here before
 // anything reaches the GPU; the first problem found is thrown as one InputError line.
 #include <tiny_gltf.h>
+#include <stb_image.h>
 
 #include <algorithm>
 #include <cmath>
@@ -462,6 +463,25 @@ struct Loader {
   }
 };
 
+// glTF 2.0 images are PNG or JPEG; stb_image would also decode BMP, TGA, PSD, GIF, HDR, PIC and
+// PNM, whose headers can claim any size with no pixel data behind it. Sizes are checked from the
+// header before anything is decoded: at most kMaxImageSide (Vulkan's usual maxImageDimension2D) on
+// a side and kMaxImageTexels in all, so a small file cannot make the loader allocate gigabytes.
+constexpr int kMaxImageSide = 16384;
+constexpr long long kMaxImageTexels = 1ll << 26;  // 8192 x 8192: 256 MB as RGBA8
+std::string image_format_error(const unsigned char* bytes, int size) {
+  static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  bool is_png = size >= 8 && std::memcmp(bytes, png, 8) == 0;
+  bool is_jpeg = size >= 3 && bytes[0] == 0xff && bytes[1] == 0xd8 && bytes[2] == 0xff;
+  if (!is_png && !is_jpeg) return "is neither PNG nor JPEG (the image formats of glTF 2.0)";
+  int w = 0, h = 0, comp = 0;
+  if (!stbi_info_from_memory(bytes, size, &w, &h, &comp)) return std::string("has a broken ") + (is_png ? "PNG" : "JPEG") + " header";
+  if (w <= 0 || h <= 0 || w > kMaxImageSide || h > kMaxImageSide || (long long)w * h > kMaxImageTexels)
+    return "is " + std::to_string(w) + "x" + std::to_string(h) + ", beyond what rfpt loads (" + std::to_string(kMaxImageSide) +
+           " on a side, " + std::to_string(kMaxImageTexels) + " texels)";
+  return "";
+}
+
 // tinygltf's image loader, called with the model being parsed as user data: tinygltf hands an
 // image's bufferView to the decoder as &buffer.data[byteOffset] and byteLength without checking
 // either against the buffer, so check them here first (buffers and bufferViews are parsed by then).
@@ -483,6 +503,10 @@ bool load_image_checked(tinygltf::Image* image, const int index, std::string* er
       if (err) *err += "image " + std::to_string(index) + " " + bad + "\n";
       return false;
     }
+  }
+  if (std::string bad = image_format_error(bytes, size); !bad.empty()) {
+    if (err) *err += "image " + std::to_string(index) + (image->uri.rfind("data:", 0) == 0 || image->uri.empty() ? "" : " ('" + image->uri + "')") + " " + bad + "\n";
+    return false;
   }
   return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes, size, nullptr);
 }

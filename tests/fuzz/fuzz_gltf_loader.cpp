@@ -25,6 +25,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (const auto& t : scene.textures)
       if (t.image >= scene.images.size() || scene.images[t.image].rgba8.size() != size_t(scene.images[t.image].width) * scene.images[t.image].height * 4)
         std::abort();
+    for (const auto& m : scene.materials)
+      for (int t : {m.base_color_tex, m.metallic_roughness_tex, m.normal_tex, m.emissive_tex})
+        if (t != RFPT_NO_TEXTURE && (t < 0 || size_t(t) >= scene.textures.size())) std::abort();
+    if (std::getenv("RFPT_FUZZ_VERBOSE")) std::fprintf(stderr, "loaded: %zu triangles, %zu images\n", scene.triangle_count(), scene.images.size());
   } catch (const rfpt::InputError& e) {
     static const bool verbose = std::getenv("RFPT_FUZZ_VERBOSE") != nullptr;  // to see why a seed is rejected
     if (verbose) std::fprintf(stderr, "InputError: %s\n", e.what());
