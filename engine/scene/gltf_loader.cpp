@@ -379,9 +379,16 @@ struct Loader {
   }
 
   bool camera_found = false;
+  // glTF nodes form disjoint trees: a node reached twice is a cycle or a shared child, and shared
+  // children nested k deep would multiply into 2^k instances (a 2 KB file: 16 M instances).
+  std::vector<bool> reached;
   void visit(int node_index, const glm::mat4& parent, int depth) {
     if (node_index < 0 || node_index >= (int)model.nodes.size()) fail("node " + std::to_string(node_index) + " out of range");
     if (depth > 256) fail("node hierarchy deeper than 256 levels (a cycle?)");
+    if (reached.size() != model.nodes.size()) reached.assign(model.nodes.size(), false);
+    if (reached[node_index])
+      fail("node " + std::to_string(node_index) + " is reached twice: the node hierarchy must be a set of trees (a cycle, or a node with two parents)");
+    reached[node_index] = true;
     const auto& n = model.nodes[node_index];
     glm::mat4 world = parent * local_matrix(n);
     if (n.mesh >= 0) {
