@@ -1113,3 +1113,17 @@ TEST(GltfLoaderErrors, SharedChildrenAreRejectedNotMultiplied) {
   r.root(0);
   expect_input_error(r.write_gltf("root_twice"), {"node 0 is reached twice"});
 }
+
+// A camera the renderer cannot use (it would render NaN or nothing) is an input error.
+TEST(GltfLoaderErrors, DegenerateCamera) {
+  for (const char* bad : {"\"yfov\":0", "\"yfov\":-0.5", "\"yfov\":3.5"}) {
+    GltfWriter w = valid_triangle();
+    w.camera(std::string("{\"name\":\"cam\",\"type\":\"perspective\",\"perspective\":{") + bad + ",\"znear\":0.1}}");
+    w.root(w.node("{\"camera\":0,\"translation\":[0,0,3]}"));
+    expect_input_error(w.write_gltf("camera_bad_fov"), {"camera 'cam'", "yfov"});
+  }
+  GltfWriter w = valid_triangle();  // a zero scale makes the view direction 0/0
+  w.camera("{\"name\":\"flat\",\"type\":\"perspective\",\"perspective\":{\"yfov\":0.8,\"znear\":0.1}}");
+  w.root(w.node("{\"camera\":0,\"scale\":[0,0,0]}"));
+  expect_input_error(w.write_glb("camera_zero_scale"), {"camera 'flat'", "non-finite"});
+}
