@@ -4,7 +4,8 @@
 #                                                 go to build-fuzz/new/, findings to build-fuzz/artifacts/
 #   tests/fuzz/build_and_run.sh seed              regenerate the seeds (make_seeds.py) and merge them
 #                                                 into tests/fuzz/corpus/ (-merge=1 keeps what adds coverage)
-#   tests/fuzz/build_and_run.sh merge             merge build-fuzz/new/ into tests/fuzz/corpus/
+#   tests/fuzz/build_and_run.sh merge             minimise tests/fuzz/corpus/ + build-fuzz/new/ into
+#                                                 tests/fuzz/corpus/ (-merge=1 into an empty directory)
 #   tests/fuzz/build_and_run.sh build             only build
 # RFPT_FUZZ_BUILD overrides the build directory. The CTest suite runs its own short run (ctest -R fuzz).
 set -euo pipefail
@@ -30,9 +31,17 @@ case "$mode" in
     rm -rf "$build/seeds"
     python3 "$here/make_seeds.py" "$build/seeds"
     "$fuzzer" -merge=1 "${opts[@]}" "$corpus" "$build/seeds"
+    # The regression inputs of fixed findings stay whether or not they add coverage.
+    cp "$build/seeds"/regress_* "$corpus/"
     ;;
   merge)
-    "$fuzzer" -merge=1 "${opts[@]}" "$corpus" "$build/new"
+    # Minimise afresh: the smallest set of corpus + new inputs with all their features, plus the
+    # named regression inputs.
+    rm -rf "$build/min" && mkdir -p "$build/min"
+    "$fuzzer" -merge=1 "${opts[@]}" "$build/min" "$corpus" "$build/new"
+    cp "$corpus"/regress_* "$build/min/"
+    rm -rf "$corpus" && mv "$build/min" "$corpus"
+    echo "build_and_run: corpus $(ls "$corpus" | wc -l) files, $(du -sh "$corpus" | cut -f1)"
     ;;
   run)
     # New inputs go to the first directory (build-fuzz/new), never into the repository's corpus.

@@ -132,6 +132,15 @@ d = tri_doc(); d["extensionsRequired"] = ["EXT_meshopt_compression", "KHR_textur
 d = tri_doc(); d["images"][0] = {"uri": data_uri(b"\x89PNG\r\n\x1a\n garbage", "image/png")}; variants["bad_png"] = d
 d = tri_doc(); d["accessors"][0]["componentType"] = 5121; d["accessors"][0]["normalized"] = True; variants["quantized_pos"] = d
 d = tri_doc(); d["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = [-1, 0, 0, 1]; variants["neg_factor"] = d
+# Regression inputs of what the loader now refuses (notes/fuzzing.md): shared children 24 deep
+# (2^24 instances before), a PNM header declaring 9000x9000 as a texture (243 MB decoded before),
+# a PNG header of 10000x10000 (beyond the size limit), a camera with zero scale.
+d = tri_doc(); d["nodes"] = [{"children": [i + 1, i + 1]} for i in range(24)] + [{"mesh": 0}]; d["scenes"] = [{"nodes": [0]}]
+variants["regress_shared_children"] = d
+d = tri_doc(); d["images"][0] = {"uri": data_uri(b"P6 9000 9000 255\n", "image/png")}; variants["regress_pnm_header"] = d
+big = bytearray(png(2, 2, [1, 2, 3])); big[16:24] = struct.pack(">II", 10000, 10000)
+d = tri_doc(); d["images"][0] = {"uri": data_uri(bytes(big), "image/png")}; variants["regress_png_huge_header"] = d
+d = tri_doc(); d["nodes"][1] = {"camera": 0, "scale": [0, 0, 0]}; variants["regress_camera_zero_scale"] = d
 for k, v in variants.items():
     put(k + ".gltf", json.dumps(v))
 put("strip.glb", to_glb(variants["strip"]))
