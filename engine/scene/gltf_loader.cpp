@@ -409,7 +409,7 @@ struct Loader {
         scene.camera.yfov = (float)cam.perspective.yfov;
         const Camera& c = scene.camera;
         if (!(c.yfov > 0.0f && c.yfov < 3.14159f) || !std::isfinite(glm::dot(c.position + c.forward + c.up, glm::vec3(1.0f))))
-          fail("camera '" + c.name + "' (node " + std::to_string(node_index) + ") has a yfov outside (0, pi) or a degenerate or non-finite transform");
+          fail("camera " + (c.name.empty() ? "" : "'" + c.name + "' ") + "(node " + std::to_string(node_index) + ") has a yfov outside (0, pi) or a degenerate or non-finite transform");
         camera_found = true;
       }
     }
