@@ -2,7 +2,10 @@
 // The glTF extensions rfpt implements: the one list that decides whether a file's
 // `extensionsRequired` can be honoured. A required extension missing here (Draco or meshopt
 // compression, say) stops the load with a one-line error naming it, before anything reads the
-// data it changes. KHR_mesh_quantization is not listed: POSITION and NORMAL must be float here.
+// data it changes. The list is the set issue 10 implements (punctual lights, transmission, IOR,
+// volume and texture transform are being added to the loader alongside this check).
+// KHR_mesh_quantization is not listed: POSITION and NORMAL must be float here (read_floats takes
+// normalized integers for TEXCOORD_0 only).
 #include <string>
 #include <vector>
 
