@@ -1127,3 +1127,20 @@ TEST(GltfLoaderErrors, DegenerateCamera) {
   w.root(w.node("{\"camera\":0,\"scale\":[0,0,0]}"));
   expect_input_error(w.write_glb("camera_zero_scale"), {"camera 'flat'", "non-finite"});
 }
+
+// Found by the fuzz target's ASan build (stack-overflow in tinygltf::ParseJsonAsValue): 20000
+// nested arrays in "extras" (40 KB) recursed once per level. Such JSON is refused before parsing.
+TEST(GltfLoaderErrors, DeeplyNestedJsonIsRefusedBeforeParsing) {
+  const std::string deep = std::string(20000, '[') + std::string(20000, ']');
+  GltfWriter w = valid_triangle();
+  w.material("{\"extras\":" + deep + "}");
+  expect_input_error(w.write_gltf("deep_extras"), {"JSON nested deeper than 128 levels"});
+  expect_input_error(w.write_glb("deep_extras"), {"JSON nested deeper than 128 levels"});
+  std::string text = w.json("data:application/octet-stream;base64," + base64(w.bin));
+  EXPECT_THROW(load_scene_from_memory(reinterpret_cast<const uint8_t*>(text.data()), text.size(), "deep"), InputError);
+  // Brackets inside strings do not count, and 100 levels of extras are fine.
+  GltfWriter v = valid_triangle();
+  v.material("{\"name\":\"" + std::string(300, '[') + "\",\"extras\":" + std::string(100, '[') + std::string(100, ']') + "}");
+  EXPECT_EQ(load_scene(v.write_glb("nested_ok")).triangle_count(), 1u);
+  EXPECT_EQ(load_scene(v.write_gltf("nested_ok")).triangle_count(), 1u);
+}

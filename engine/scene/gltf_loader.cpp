@@ -532,6 +532,37 @@ std::string first_line(std::string s) {
   return s;
 }
 
+// tinygltf turns "extras" and "extensions" into tinygltf::Value by recursion, one stack frame per
+// nesting level: 20000 nested arrays (40 KB) overflow the stack (found under ASan). glTF itself
+// nests a few levels, so the JSON is scanned first and refused beyond kMaxJsonDepth.
+constexpr int kMaxJsonDepth = 128;
+std::string json_nesting_error(const char* text, size_t n) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < n; ++i) {
+    char c = text[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) return "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels";
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return "";
+}
+// The JSON chunk of a GLB (header: magic, version, length; chunk: length, "JSON", data), clipped
+// to the bytes present; a malformed header is left to tinygltf.
+std::pair<const char*, size_t> glb_json_chunk(const uint8_t* data, size_t size) {
+  if (size < 20) return {nullptr, 0};
+  uint32_t len;
+  std::memcpy(&len, data + 12, 4);
+  return {reinterpret_cast<const char*>(data + 20), std::min<size_t>(len, size - 20)};
+}
+
 // What tinygltf parsed, checked and turned into a Scene. extensionsRequired is read before the
 // buffers, so an unimplemented one is reported even when tinygltf failed on the data it encodes.
 Scene build_scene(const tinygltf::Model& model, bool ok, const std::string& err, const std::string& warn, const std::string& source,
@@ -612,6 +643,24 @@ Scene load_scene(const std::string& source, const LoadOptions& options) {
     if (!glb && !ends_with(source, ".gltf") && !ends_with(source, ".glb"))
       throw InputError(source + ": not a .gltf or .glb file");
     if (ends_with(source, ".glb") && !glb) throw InputError(source + ": not a binary glTF (bad magic)");
+    {
+      // Only the JSON (a GLB's first chunk) is read for the nesting check; tinygltf reads the file itself.
+      std::ifstream f(source, std::ios::binary);
+      std::vector<char> head(20, 0);
+      size_t json_size = SIZE_MAX, offset = 0;
+      if (glb) {  // the JSON chunk's length, clipped below to what the file holds
+        uint32_t len = 0;
+        if (f.read(head.data(), 20).gcount() == 20) std::memcpy(&len, head.data() + 12, 4);
+        json_size = len;
+        offset = 20;
+      }
+      std::vector<char> text;
+      f.clear();
+      f.seekg(std::streamoff(offset));
+      for (char buf[65536]; json_size > text.size() && f.read(buf, sizeof buf).gcount() > 0;)
+        text.insert(text.end(), buf, buf + std::min<size_t>(size_t(f.gcount()), json_size - text.size()));
+      if (std::string bad = json_nesting_error(text.data(), text.size()); !bad.empty()) throw InputError(source + ": " + bad);
+    }
     ok = glb ? gltf.LoadBinaryFromFile(&model, &err, &warn, source) : gltf.LoadASCIIFromFile(&model, &err, &warn, source);
   }
   return build_scene(model, ok, err, warn, source, options);
@@ -627,6 +676,8 @@ Scene load_scene_from_memory(const uint8_t* data, size_t size, const std::string
   gltf.SetFsCallbacks(tinygltf::FsCallbacks{no_file_exists, no_expand, no_read, no_write, nullptr});
   std::string err, warn;
   bool glb = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+  auto json = glb ? glb_json_chunk(data, size) : std::make_pair(reinterpret_cast<const char*>(data), size);
+  if (std::string bad = json_nesting_error(json.first, json.second); !bad.empty()) throw InputError(name + ": " + bad);
   bool ok = glb ? gltf.LoadBinaryFromMemory(&model, &err, &warn, data, (unsigned)size, "")
                 : gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data), (unsigned)size, "");
   return build_scene(model, ok, err, warn, name, options);

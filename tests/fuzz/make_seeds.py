@@ -134,13 +134,16 @@ d = tri_doc(); d["accessors"][0]["componentType"] = 5121; d["accessors"][0]["nor
 d = tri_doc(); d["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = [-1, 0, 0, 1]; variants["neg_factor"] = d
 # Regression inputs of what the loader now refuses (notes/fuzzing.md): shared children 24 deep
 # (2^24 instances before), a PNM header declaring 9000x9000 as a texture (243 MB decoded before),
-# a PNG header of 10000x10000 (beyond the size limit), a camera with zero scale.
+# a PNG header of 10000x10000 (beyond the size limit), a camera with zero scale, 20000 nested
+# arrays in "extras" (a stack overflow in tinygltf's recursive ParseJsonAsValue before).
 d = tri_doc(); d["nodes"] = [{"children": [i + 1, i + 1]} for i in range(24)] + [{"mesh": 0}]; d["scenes"] = [{"nodes": [0]}]
 variants["regress_shared_children"] = d
 d = tri_doc(); d["images"][0] = {"uri": data_uri(b"P6 9000 9000 255\n", "image/png")}; variants["regress_pnm_header"] = d
 big = bytearray(png(2, 2, [1, 2, 3])); big[16:24] = struct.pack(">II", 10000, 10000)
 d = tri_doc(); d["images"][0] = {"uri": data_uri(bytes(big), "image/png")}; variants["regress_png_huge_header"] = d
 d = tri_doc(); d["nodes"][1] = {"camera": 0, "scale": [0, 0, 0]}; variants["regress_camera_zero_scale"] = d
+regress_deep = json.dumps(tri_doc())[:-1] + ', "extras": ' + "[" * 20000 + "]" * 20000 + "}"  # stack overflow in tinygltf before
+put("regress_deep_extras.gltf", regress_deep)
 for k, v in variants.items():
     put(k + ".gltf", json.dumps(v))
 put("strip.glb", to_glb(variants["strip"]))
