@@ -1128,9 +1128,9 @@ TEST(GltfLoaderErrors, DegenerateCamera) {
   expect_input_error(w.write_glb("camera_zero_scale"), {"camera 'flat'", "non-finite"});
 }
 
-// Found with a hand-written input to the fuzz target (ASan: stack-overflow in tinygltf::ParseJsonAsValue;
-// the release rfpt segfaulted): 20000
-// nested arrays in "extras" (40 KB) recursed once per level. Such JSON is refused before parsing.
+// Found with a hand-written input to the fuzz target (ASan: stack-overflow in
+// tinygltf::ParseJsonAsValue; the release rfpt segfaulted): 20000 nested arrays in "extras" (40 KB)
+// recursed once per level. Such JSON is refused before parsing.
 TEST(GltfLoaderErrors, DeeplyNestedJsonIsRefusedBeforeParsing) {
   const std::string deep = std::string(20000, '[') + std::string(20000, ']');
   GltfWriter w = valid_triangle();
