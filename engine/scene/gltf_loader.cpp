@@ -533,8 +533,9 @@ std::string first_line(std::string s) {
 }
 
 // tinygltf turns "extras" and "extensions" into tinygltf::Value by recursion, one stack frame per
-// nesting level: 20000 nested arrays (40 KB) overflow the stack (found under ASan). glTF itself
-// nests a few levels, so the JSON is scanned first and refused beyond kMaxJsonDepth.
+// nesting level: 20000 nested arrays (40 KB) overflow the stack (ASan; the release build
+// segfaults). glTF itself nests a few levels, so the JSON is scanned first and refused beyond
+// kMaxJsonDepth.
 constexpr int kMaxJsonDepth = 128;
 std::string json_nesting_error(const char* text, size_t n) {
   int depth = 0;
