@@ -945,3 +945,205 @@ TEST(GltfLoaderErrors, NodeCycle) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// extensionsRequired: what rfpt does not implement is named, before any data it encodes is read
+
+namespace {
+
+// A Draco-compressed triangle as an exporter writes it: the POSITION accessor has no bufferView,
+// the data lies in a bufferView the primitive's extension names.
+GltfWriter draco_triangle() {
+  GltfWriter w;
+  std::vector<uint8_t> blob(64, 0xd7);
+  int bv = w.view(blob);
+  w.accessors.push_back("{\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]}");
+  w.meshes.push_back("{\"name\":\"draco_mesh\",\"primitives\":[{\"attributes\":{\"POSITION\":0},\"extensions\":"
+                     "{\"KHR_draco_mesh_compression\":{\"bufferView\":" + std::to_string(bv) + ",\"attributes\":{\"POSITION\":0}}}}]}");
+  w.root(w.node("{\"mesh\":0}"));
+  w.extensions_used = {"KHR_draco_mesh_compression"};
+  w.extensions_required = {"KHR_draco_mesh_compression"};
+  return w;
+}
+
+}  // namespace
+
+TEST(GltfLoaderErrors, UnimplementedRequiredExtensionIsNamed) {
+  GltfWriter w = draco_triangle();
+  for (const std::string& path : {w.write_gltf("draco"), w.write_embedded("draco_embedded"), w.write_glb("draco")}) {
+    std::string m = expect_input_error(path, {"requires glTF extension KHR_draco_mesh_compression", "does not implement"});
+    EXPECT_FALSE(contains(m, "bufferView")) << m;
+  }
+  // Named even when tinygltf cannot read the buffers at all (here: the .bin is missing).
+  GltfWriter v = draco_triangle();
+  std::string path = v.write_gltf("draco_no_bin");
+  std::filesystem::remove(output_path("draco_no_bin.bin"));
+  expect_input_error(path, {"KHR_draco_mesh_compression"});
+}
+
+TEST(GltfLoaderErrors, SeveralUnimplementedRequiredExtensionsAreAllNamed) {
+  GltfWriter w = valid_triangle();
+  w.extensions_used = {"EXT_meshopt_compression", "KHR_texture_transform", "KHR_draco_mesh_compression"};
+  w.extensions_required = {"EXT_meshopt_compression", "KHR_texture_transform", "KHR_draco_mesh_compression", "EXT_meshopt_compression"};
+  std::string m = expect_input_error(w.write_gltf("meshopt_draco"), {"extensions EXT_meshopt_compression, KHR_draco_mesh_compression,"});
+  EXPECT_FALSE(contains(m, "KHR_texture_transform")) << m;
+}
+
+TEST(GltfLoaderErrors, MeshQuantizationIsNotImplemented) {
+  // KHR_mesh_quantization allows integer POSITION and NORMAL, which the loader does not read.
+  GltfWriter w = valid_triangle();
+  w.extensions_used = w.extensions_required = {"KHR_mesh_quantization"};
+  expect_input_error(w.write_glb("quantized"), {"KHR_mesh_quantization"});
+}
+
+TEST(GltfLoader, ImplementedRequiredExtensionsLoad) {
+  GltfWriter w = valid_triangle();
+  w.extensions_used = w.extensions_required = {"KHR_materials_emissive_strength", "KHR_materials_specular", "KHR_lights_punctual",
+                                               "KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_volume",
+                                               "KHR_texture_transform"};
+  Scene s = load_scene(w.write_gltf("required_implemented"));
+  EXPECT_EQ(s.triangle_count(), 1u);
+  // Only used (not required), an unimplemented extension is no error: the file has a fallback.
+  GltfWriter v = valid_triangle();
+  v.extensions_used = {"KHR_draco_mesh_compression"};
+  EXPECT_EQ(load_scene(v.write_glb("draco_used_only")).triangle_count(), 1u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// load_scene_from_memory (the fuzz target's entry point)
+
+TEST(GltfLoader, FromMemoryMatchesFromFile) {
+  GltfWriter w;
+  int mesh = unit_triangle_mesh(w, "mem_tri");
+  w.material("{\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0}}}");
+  w.texture("{\"source\":0}");
+  w.image_data_uri(tiny_png());
+  w.meshes[mesh] = "{\"name\":\"mem_tri\",\"primitives\":[" + primitive({{"POSITION", 0}, {"NORMAL", 1}}, -1, 0) + "]}";
+  w.root(w.node("{\"mesh\":0}"));
+  std::string text = w.json("data:application/octet-stream;base64," + base64(w.bin));
+  auto glb = w.glb_bytes();
+  Scene a = load_scene(w.write_embedded("mem_embedded"));
+  Scene b = load_scene_from_memory(reinterpret_cast<const uint8_t*>(text.data()), text.size(), "text");
+  Scene c = load_scene_from_memory(glb.data(), glb.size(), "binary");
+  for (const Scene* s : {&b, &c}) {
+    ASSERT_EQ(s->vertices.size(), a.vertices.size());
+    for (size_t i = 0; i < a.vertices.size(); ++i) EXPECT_VEC4_NEAR(s->vertices[i].position_u, a.vertices[i].position_u, 0.0f);
+    EXPECT_EQ(s->indices, a.indices);
+    ASSERT_EQ(s->images.size(), 1u);
+    EXPECT_EQ(s->images[0].rgba8, a.images[0].rgba8);
+  }
+}
+
+TEST(GltfLoaderErrors, FromMemoryReadsNoFiles) {
+  GltfWriter w = valid_triangle();
+  w.write_gltf("mem_external");  // the .bin exists next to the test output, but memory has no directory
+  std::string text = w.json(output_path("mem_external.bin"));
+  try {
+    load_scene_from_memory(reinterpret_cast<const uint8_t*>(text.data()), text.size(), "memory.gltf");
+    ADD_FAILURE() << "an external buffer was read from memory";
+  } catch (const InputError& e) {
+    std::string m = e.what();
+    EXPECT_EQ(m.rfind("memory.gltf: ", 0), 0u) << m;
+    EXPECT_TRUE(contains(m, "must embed")) << m;
+    EXPECT_FALSE(contains(m, "\n")) << m;
+  }
+  EXPECT_THROW(load_scene_from_memory(nullptr, 0, "empty"), InputError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Image headers are checked before decoding (found by reasoning about the fuzz target's slow inputs:
+// a 19-byte PNM header declaring 9000x9000 made stb_image allocate and zero-fill 243 MB, which
+// tinygltf and the loader copied twice more, and took 37 s under ASan)
+
+namespace {
+
+std::string image_scene(const std::vector<uint8_t>& image_bytes, const std::string& name) {
+  GltfWriter w;
+  w.material("{\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0}}}");
+  w.texture("{\"source\":0}");
+  w.image("{\"uri\":\"data:image/png;base64," + base64(image_bytes) + "\"}");
+  int pos = w.vec3s({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+  w.root(w.node("{\"mesh\":" + std::to_string(w.mesh(primitive({{"POSITION", pos}}, -1, 0))) + "}"));
+  return w.write_embedded(name);
+}
+
+}  // namespace
+
+TEST(GltfLoaderErrors, ImageThatIsNeitherPngNorJpeg) {
+  const std::string pnm = "P6 9000 9000 255\n";
+  expect_input_error(image_scene(std::vector<uint8_t>(pnm.begin(), pnm.end()), "image_pnm"), {"image 0", "neither PNG nor JPEG"});
+  std::vector<uint8_t> bmp(58, 0);  // a 1x1 24-bit BMP
+  const uint8_t head[] = {'B', 'M', 58, 0, 0, 0, 0, 0, 0, 0, 54, 0, 0, 0, 40, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 24, 0};
+  std::copy(std::begin(head), std::end(head), bmp.begin());
+  expect_input_error(image_scene(bmp, "image_bmp"), {"image 0", "neither PNG nor JPEG"});
+}
+
+TEST(GltfLoaderErrors, ImageHeaderBeyondTheSizeLimit) {
+  auto set_be32 = [](std::vector<uint8_t>& b, size_t at, uint32_t v) {
+    for (int k = 0; k < 4; ++k) b[at + k] = uint8_t(v >> (24 - 8 * k));
+  };
+  std::vector<uint8_t> wide = tiny_png();
+  set_be32(wide, 16, 20000);  // IHDR width
+  expect_input_error(image_scene(wide, "image_wide"), {"image 0", "20000x1", "beyond what rfpt loads"});
+  std::vector<uint8_t> big = tiny_png();
+  set_be32(big, 16, 10000);
+  set_be32(big, 20, 10000);
+  expect_input_error(image_scene(big, "image_big"), {"image 0", "10000x10000", "texels"});
+  // The loader still reads a PNG within the limits.
+  EXPECT_EQ(load_scene(image_scene(tiny_png(), "image_ok")).images.at(0).width, 1u);
+}
+
+// Found by reasoning about the fuzz target (a hang: libFuzzer timeout, 1.2 GB): nodes that list the
+// same child twice, 24 deep, gave 2^24 instances of one mesh from a 2 KB file.
+TEST(GltfLoaderErrors, SharedChildrenAreRejectedNotMultiplied) {
+  GltfWriter w;
+  int mesh = unit_triangle_mesh(w);
+  const int depth = 24;
+  for (int i = 0; i < depth; ++i) w.node("{\"children\":[" + std::to_string(i + 1) + "," + std::to_string(i + 1) + "]}");
+  w.node("{\"mesh\":" + std::to_string(mesh) + "}");
+  w.root(0);
+  expect_input_error(w.write_gltf("shared_children"), {"node 24 is reached twice", "trees"});
+  GltfWriter v;  // two parents
+  int m2 = unit_triangle_mesh(v);
+  v.root(v.node("{\"children\":[2]}"));
+  v.root(v.node("{\"children\":[2]}"));
+  v.node("{\"mesh\":" + std::to_string(m2) + "}");
+  expect_input_error(v.write_glb("two_parents"), {"node 2 is reached twice"});
+  GltfWriter r;  // a root listed twice in the scene
+  int m3 = unit_triangle_mesh(r);
+  r.root(r.node("{\"mesh\":" + std::to_string(m3) + "}"));
+  r.root(0);
+  expect_input_error(r.write_gltf("root_twice"), {"node 0 is reached twice"});
+}
+
+// A camera the renderer cannot use (it would render NaN or nothing) is an input error.
+TEST(GltfLoaderErrors, DegenerateCamera) {
+  for (const char* bad : {"\"yfov\":0", "\"yfov\":-0.5", "\"yfov\":3.5"}) {
+    GltfWriter w = valid_triangle();
+    w.camera(std::string("{\"name\":\"cam\",\"type\":\"perspective\",\"perspective\":{") + bad + ",\"znear\":0.1}}");
+    w.root(w.node("{\"camera\":0,\"translation\":[0,0,3]}"));
+    expect_input_error(w.write_gltf("camera_bad_fov"), {"camera 'cam'", "yfov"});
+  }
+  GltfWriter w = valid_triangle();  // a zero scale makes the view direction 0/0
+  w.camera("{\"name\":\"flat\",\"type\":\"perspective\",\"perspective\":{\"yfov\":0.8,\"znear\":0.1}}");
+  w.root(w.node("{\"camera\":0,\"scale\":[0,0,0]}"));
+  expect_input_error(w.write_glb("camera_zero_scale"), {"camera 'flat'", "non-finite"});
+}
+
+// Found with a hand-written input to the fuzz target (ASan: stack-overflow in
+// tinygltf::ParseJsonAsValue; the release rfpt segfaulted): 20000 nested arrays in "extras" (40 KB)
+// recursed once per level. Such JSON is refused before parsing.
+TEST(GltfLoaderErrors, DeeplyNestedJsonIsRefusedBeforeParsing) {
+  const std::string deep = std::string(20000, '[') + std::string(20000, ']');
+  GltfWriter w = valid_triangle();
+  w.material("{\"extras\":" + deep + "}");
+  expect_input_error(w.write_gltf("deep_extras"), {"JSON nested deeper than 128 levels"});
+  expect_input_error(w.write_glb("deep_extras"), {"JSON nested deeper than 128 levels"});
+  std::string text = w.json("data:application/octet-stream;base64," + base64(w.bin));
+  EXPECT_THROW(load_scene_from_memory(reinterpret_cast<const uint8_t*>(text.data()), text.size(), "deep"), InputError);
+  // Brackets inside strings do not count, and 100 levels of extras are fine.
+  GltfWriter v = valid_triangle();
+  v.material("{\"name\":\"" + std::string(300, '[') + "\",\"extras\":" + std::string(100, '[') + std::string(100, ']') + "}");
+  EXPECT_EQ(load_scene(v.write_glb("nested_ok")).triangle_count(), 1u);
+  EXPECT_EQ(load_scene(v.write_gltf("nested_ok")).triangle_count(), 1u);
+}

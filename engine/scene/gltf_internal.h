@@ -54,6 +54,9 @@ struct Loader {
   void visit(int node_index, const glm::mat4& parent, int depth);
   std::map<int, uint32_t> mesh_map;  // glTF mesh -> Scene mesh
   bool camera_found = false;
+  // glTF nodes form disjoint trees: a node reached twice is a cycle or a shared child, and shared
+  // children nested k deep would multiply into 2^k instances (a 2 KB file: 16 M instances).
+  std::vector<bool> reached;
 
   // --- materials, textures, images (gltf_materials.cpp) ---
   // Fills scene.materials (one per glTF material, then the default material) and scene.textures.
