@@ -20,7 +20,7 @@ TEST_P(GoldenImages, MatchesGolden) {
   // A scene added before the renderer has its features (the issue-10 scenes of
   // tests/test_reference_lights.cpp) has no golden yet: tools/update_goldens.sh writes it once
   // the scene renders as intended.
-  if (!std::filesystem::exists(golden_path)) GTEST_SKIP() << "no golden for " << name << " yet (tools/update_goldens.sh)";
+  ASSERT_TRUE(std::filesystem::exists(golden_path)) << "no golden for " << name << " (tools/update_goldens.sh writes one)";
   RgbImage golden = read_exr(golden_path);
   int w, h;
   std::vector<float> golden_var;
