@@ -4,12 +4,10 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 
-#define STB_IMAGE_IMPLEMENTATION
-#define STB_IMAGE_STATIC
-#define STBI_ONLY_HDR
-#include <stb_image.h>
-
+#include "io/hdr_reader.h"
 #include "io/image_io.h"
 #include "util/errors.h"
 
@@ -55,16 +53,10 @@ Environment load_environment_image(const std::string& path) {
   Environment e;
   e.source = path;
   if (ends_with_ci(path, ".hdr")) {
-    FILE* f = std::fopen(path.c_str(), "rb");
+    std::ifstream f(path, std::ios::binary);
     if (!f) throw InputError(path + ": cannot open the environment image");
-    int w = 0, h = 0, comps = 0;
-    float* data = stbi_loadf_from_file(f, &w, &h, &comps, 3);
-    std::fclose(f);
-    if (!data) throw InputError(path + ": not a readable Radiance .hdr image (" + std::string(stbi_failure_reason()) + ")");
-    e.width = (uint32_t)w;
-    e.height = (uint32_t)h;
-    e.rgb.assign(data, data + size_t(w) * h * 3);
-    stbi_image_free(data);
+    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    e.rgb = decode_radiance_hdr(bytes.data(), bytes.size(), path, &e.width, &e.height);
   } else if (ends_with_ci(path, ".exr")) {
     RgbImage img = read_exr(path);
     e.width = (uint32_t)img.width;

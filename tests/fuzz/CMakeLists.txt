@@ -26,7 +26,8 @@ find_package(OpenEXR REQUIRED)
 set(RFPT_LOADER_SOURCES gltf_loader.cpp gltf_materials.cpp gltf_lights.cpp environment.cpp scene.cpp)
 list(TRANSFORM RFPT_LOADER_SOURCES PREPEND ${RFPT_ROOT}/engine/scene/)
 add_executable(fuzz_gltf_loader
-  fuzz_gltf_loader.cpp tinygltf_impl.cpp ${RFPT_LOADER_SOURCES} ${RFPT_ROOT}/engine/io/image_io.cpp ${RFPT_BUILTIN_CPP})
+  fuzz_gltf_loader.cpp tinygltf_impl.cpp ${RFPT_LOADER_SOURCES} ${RFPT_ROOT}/engine/io/image_io.cpp
+  ${RFPT_ROOT}/engine/io/hdr_reader.cpp ${RFPT_BUILTIN_CPP})
 target_include_directories(fuzz_gltf_loader PRIVATE ${RFPT_ROOT} ${RFPT_ROOT}/engine /usr/include/stb)
 target_compile_options(fuzz_gltf_loader PRIVATE -g -O1 -fsanitize=fuzzer-no-link ${SAN})
 target_link_options(fuzz_gltf_loader PRIVATE -fsanitize=fuzzer ${SAN})
