@@ -12,24 +12,11 @@
 namespace rfpt::test {
 namespace {
 
-struct Reference {
-  RgbImage mean;
-  std::vector<float> variance;  // of the mean, RGB
-};
-
-Reference load_reference(const std::string& prefix) {
-  Reference r;
-  r.mean = read_exr(source_path(prefix + ".exr"));
-  RgbImage v = read_exr(source_path(prefix + "_var.exr"));
-  r.variance = v.rgb;
-  return r;
-}
-
 class MitsubaReference : public GpuTest {};
 
 TEST_F(MitsubaReference, CornellAgreesWithMitsuba) {
-  Reference ref = load_reference("tests/reference/cornell_64");
-  ASSERT_EQ(ref.mean.width, 64);
+  StoredReference ref = load_stored_reference("tests/reference/cornell_64");
+  ASSERT_EQ(ref.width, 64);
   RenderSettings s;
   s.sampler = Sampler::Independent;  // the z-test needs unbiased per-pixel variances
   s.width = s.height = 64;
@@ -41,13 +28,13 @@ TEST_F(MitsubaReference, CornellAgreesWithMitsuba) {
   size_t n = 0, outliers = 0;
   for (size_t i = 0; i < img.mean.size(); ++i) {
     double v = img.variance[i] + ref.variance[i];
-    double d = img.mean[i] - ref.mean.rgb[i];
+    double d = img.mean[i] - ref.mean[i];
     sum_a += img.mean[i];
-    sum_b += ref.mean.rgb[i];
+    sum_b += ref.mean[i];
     var_sum += v;
     if (v <= 0.0) {
       // Noise-free in both (the light seen head-on): must agree to float precision.
-      EXPECT_NEAR(img.mean[i], ref.mean.rgb[i], 1e-4 * std::max(1.0f, ref.mean.rgb[i])) << "pixel value " << i;
+      EXPECT_NEAR(img.mean[i], ref.mean[i], 1e-4 * std::max(1.0f, ref.mean[i])) << "pixel value " << i;
       continue;
     }
     double z = d / std::sqrt(v);

@@ -32,18 +32,6 @@ namespace {
 constexpr uint32_t kSize = 64;
 constexpr uint32_t kSpp = 1024;  // the references have 64-96x as many samples
 
-struct RefImage {
-  RgbImage mean;
-  std::vector<float> variance;  // of the mean, RGB
-};
-
-RefImage load_ref(const std::string& prefix) {
-  RefImage r;
-  r.mean = read_exr(source_path(prefix + ".exr"));
-  r.variance = read_exr(source_path(prefix + "_var.exr")).rgb;
-  return r;
-}
-
 std::string read_text(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   std::stringstream ss;
@@ -66,8 +54,8 @@ double json_number(const std::string& text, const std::string& section, const st
 // The per-pixel comparison of CornellAgreesWithMitsuba. Values without noise in both images (the
 // background, a constant environment seen directly) must agree to float precision instead.
 void expect_agrees(const char* what, const std::vector<float>& mean, const std::vector<float>& variance,
-                   const RefImage& ref) {
-  ASSERT_EQ(mean.size(), ref.mean.rgb.size()) << what;
+                   const StoredReference& ref) {
+  ASSERT_EQ(mean.size(), ref.mean.size()) << what;
   ASSERT_EQ(variance.size(), ref.variance.size()) << what;
   double z2 = 0.0, sum_a = 0.0, sum_b = 0.0, var_sum = 0.0;
   size_t n = 0, outliers = 0, nonfinite = 0;
@@ -76,7 +64,7 @@ void expect_agrees(const char* what, const std::vector<float>& mean, const std::
       ++nonfinite;
       continue;
     }
-    double a = mean[i], b = ref.mean.rgb[i];
+    double a = mean[i], b = ref.mean[i];
     double v = double(variance[i]) + ref.variance[i];
     sum_a += a;
     sum_b += b;
@@ -108,9 +96,9 @@ class MitsubaAgreement : public GpuTest {
  protected:
   // The glTF through the library: 64x64, independent sampler, kSpp frames.
   void check_library_scene(const char* asset, const char* reference) {
-    RefImage ref = load_ref(reference);
-    ASSERT_EQ(ref.mean.width, int(kSize));
-    ASSERT_EQ(ref.mean.height, int(kSize));
+    StoredReference ref = load_stored_reference(reference);
+    ASSERT_EQ(ref.width, int(kSize));
+    ASSERT_EQ(ref.height, int(kSize));
     RenderSettings s;
     s.sampler = Sampler::Independent;  // the z-test needs unbiased per-pixel variances
     s.width = s.height = kSize;
@@ -185,7 +173,7 @@ CliImage render_env(const std::string& env_file, uint32_t spp, uint32_t seed, co
 TEST(MitsubaAgreementEnv, EnvironmentAgreesWithMitsuba) {
   // A 128x64 equirect sky with a small sun of 3x2 texels (radiance 600), Mitsuba's envmap
   // convention; the camera sees the environment's constant ground beyond the floor.
-  RefImage ref = load_ref("tests/reference/env_sun_64");
+  StoredReference ref = load_stored_reference("tests/reference/env_sun_64");
   CliImage img = render_env("assets/env_sun.hdr", kSpp, 11, "hdr_1024");
   ASSERT_EQ(img.run.exit_code, 0) << img.run;
   ASSERT_EQ(img.mean.width, int(kSize));
@@ -195,7 +183,7 @@ TEST(MitsubaAgreementEnv, EnvironmentAgreesWithMitsuba) {
 TEST(MitsubaAgreementEnv, RotatedEnvironmentAgreesWithMitsuba) {
   // --env-rotate 90 (about +Y, +Z turning toward +X: Mitsuba's to_world = rotate(+Y, 90)) moves
   // the sun from +X to -Z; --env-strength 0.5 is Mitsuba's envmap scale.
-  RefImage ref = load_ref("tests/reference/env_sun_rot90_64");
+  StoredReference ref = load_stored_reference("tests/reference/env_sun_rot90_64");
   CliImage img = render_env("assets/env_sun.hdr", kSpp, 12, "hdr_rot90_1024",
                             {"--env-rotate", "90", "--env-strength", "0.5"});
   ASSERT_EQ(img.run.exit_code, 0) << img.run;
@@ -208,7 +196,7 @@ TEST(MitsubaAgreementEnv, DefaultEnvironmentAgreesWithMitsuba) {
   // uniform white sky of radiance 1 (notes/issue10-design.md), and says so on stderr; Mitsuba's
   // reference is a `constant` emitter of radiance 1. The camera sees it beyond the floor: those
   // values are noise-free in both and must be exactly 1.
-  RefImage ref = load_ref("tests/reference/env_sun_white_64");
+  StoredReference ref = load_stored_reference("tests/reference/env_sun_white_64");
   CliImage img = render_env("", kSpp, 13, "default_1024");
   ASSERT_EQ(img.run.exit_code, 0) << img.run;
   EXPECT_NE(img.run.err.find("environment"), std::string::npos) << "no stderr line about the default environment:\n"
@@ -233,7 +221,7 @@ TEST(MitsubaAgreementEnv, EnvironmentSamplingNoiseWithinMitsubas) {
   // Importance sampling of the environment: at 16 spp, rfpt PT's relMSE on the sun scene is within
   // 1.5x of Mitsuba's at 16 spp. Mitsuba's figure (the mean over 16 seeds, against the same
   // high-spp reference) is stored in env_sun_64.json; both sides use i.i.d. samples.
-  RefImage ref = load_ref("tests/reference/env_sun_64");
+  StoredReference ref = load_stored_reference("tests/reference/env_sun_64");
   std::string js = read_text(source_path("tests/reference/env_sun_64.json"));
   double mitsuba = json_number(js, "relmse", "mean");
   double mitsuba_spp = json_number(js, "relmse", "spp");
@@ -244,7 +232,7 @@ TEST(MitsubaAgreementEnv, EnvironmentSamplingNoiseWithinMitsubas) {
   for (uint32_t seed : seeds) {
     CliImage img = render_env("assets/env_sun.hdr", 16, seed, "hdr_16_" + std::to_string(seed));
     ASSERT_EQ(img.run.exit_code, 0) << img.run;
-    ImageMetrics m = compare_images(img.mean.rgb, ref.mean.rgb);
+    ImageMetrics m = compare_images(img.mean.rgb, ref.mean);
     EXPECT_EQ(m.nonfinite, 0u);
     std::printf("[ mitsuba ] env_sun 16 spp seed %u: relMSE %.5f\n", seed, m.relmse);
     sum += m.relmse;

@@ -1,5 +1,9 @@
 #include "test_support.h"
 
+#include <stdexcept>
+
+#include "io/image_io.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -42,6 +46,13 @@ void image_mean(const FrameImage& img, double* mean, double* standard_error) {
   }
   *mean = sum / n;
   *standard_error = std::sqrt(var) / n;
+}
+
+StoredReference load_stored_reference(const std::string& prefix) {
+  RgbImage mean = read_exr(source_path(prefix + ".exr"));
+  RgbImage var = read_exr(source_path(prefix + "_var.exr"));
+  if (mean.width != var.width || mean.height != var.height) throw std::runtime_error(prefix + ": mean and variance sizes differ");
+  return StoredReference{mean.width, mean.height, std::move(mean.rgb), std::move(var.rgb)};
 }
 
 std::string source_path(const std::string& relative) { return std::string(RFPT_SOURCE_DIR) + "/" + relative; }

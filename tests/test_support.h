@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -29,6 +30,14 @@ FrameImage render_scene(const vk::Context& ctx, const std::string& source, const
 void image_mean(const FrameImage& img, double* mean, double* standard_error);
 
 std::string source_path(const std::string& relative);  // inside the repository
+
+// A stored reference image (tests/reference/PREFIX.exr) and the variance of its mean per value
+// (PREFIX_var.exr), as tools/mitsuba_reference.py writes them.
+struct StoredReference {
+  int width = 0, height = 0;
+  std::vector<float> mean, variance;  // RGB
+};
+StoredReference load_stored_reference(const std::string& prefix);
 std::string output_path(const std::string& name);       // build/test_output/NAME
 
 }  // namespace rfpt::test
