@@ -106,32 +106,7 @@ TEST_F(RadianceFilter, BeatsPathTracingAtEqualSppWithoutEnergyLoss) {
 
 TEST_F(RadianceFilter, ConsistentAsSppGrows) {
   RgbImage ref = read_exr(source_path("tests/reference/cornell_64.exr"));
-  RenderSettings s = rf_settings(64, 8);
-  Scene scene = load_scene("builtin:cornell");
-  Renderer rf(ctx(), scene, s);
-  RenderSettings p = s;
-  p.method = Method::PathTracing;
-  Renderer pt(ctx(), scene, p);
-  double previous = 1e30;
-  uint32_t done = 0;
-  for (uint32_t spp : {4u, 16u, 64u, 256u}) {
-    rf.render(spp - done);
-    pt.render(spp - done);
-    done = spp;
-    FrameImage a = rf.resolve(), b = pt.resolve();
-    double e_rf = compare_images(a.mean, ref.rgb).relmse, e_pt = compare_images(b.mean, ref.rgb).relmse;
-    double mean_radius = 0;
-    for (float r : a.rf_radius_px) mean_radius += r;
-    mean_radius /= a.rf_radius_px.size();
-    std::printf("[ consistency ] %3u spp: relMSE rf %.5f pt %.5f, mean kernel radius %.2f px\n", spp, e_rf, e_pt, mean_radius);
-    EXPECT_LT(e_rf, previous) << "error must fall as spp grows";
-    previous = e_rf;
-    if (spp == 256u) {
-      // "No worse than PT beyond noise": the relMSE of ~12k values has a relative spread of
-      // about sqrt(2/12288) ~ 1.3 %; allow 4 of those.
-      EXPECT_LT(e_rf, e_pt * (1.0 + 4.0 * std::sqrt(2.0 / a.mean.size())));
-    }
-  }
+  expect_rf_consistent(ctx(), load_scene("builtin:cornell"), rf_settings(64, 8), ref.rgb, "cornell");
 }
 
 // Constant incident radiance L = 1 on a flat Lambertian plane of albedo a: every radiance sample

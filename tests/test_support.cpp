@@ -1,12 +1,12 @@
 #include "test_support.h"
 
-#include <stdexcept>
-
-#include "io/image_io.h"
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
+
+#include "io/image_io.h"
+#include "io/metrics.h"
 
 namespace rfpt::test {
 
@@ -53,6 +53,34 @@ StoredReference load_stored_reference(const std::string& prefix) {
   RgbImage var = read_exr(source_path(prefix + "_var.exr"));
   if (mean.width != var.width || mean.height != var.height) throw std::runtime_error(prefix + ": mean and variance sizes differ");
   return StoredReference{mean.width, mean.height, std::move(mean.rgb), std::move(var.rgb)};
+}
+
+RenderStats expect_rf_consistent(const vk::Context& ctx, const Scene& scene, const RenderSettings& rf_settings,
+                                 const std::vector<float>& reference, const std::string& label) {
+  Renderer rf(ctx, scene, rf_settings);
+  RenderSettings p = rf_settings;
+  p.method = Method::PathTracing;
+  Renderer pt(ctx, scene, p);
+  double previous = 1e30;
+  uint32_t done = 0;
+  for (uint32_t spp : {4u, 16u, 64u, 256u}) {
+    rf.render(spp - done);
+    pt.render(spp - done);
+    done = spp;
+    FrameImage a = rf.resolve(), b = pt.resolve();
+    double e_rf = compare_images(a.mean, reference).relmse, e_pt = compare_images(b.mean, reference).relmse;
+    double mean_radius = 0;
+    for (float r : a.rf_radius_px) mean_radius += r;
+    mean_radius /= std::max<size_t>(a.rf_radius_px.size(), 1);
+    std::printf("[ consistency ] %s %3u spp: relMSE rf %.5f pt %.5f, mean kernel radius %.2f px\n", label.c_str(), spp, e_rf, e_pt,
+                mean_radius);
+    EXPECT_LT(e_rf, previous) << label << " " << spp << " spp: the error must fall as spp grows";
+    previous = e_rf;
+    // "No worse than PT beyond noise": the relMSE of n values has a relative spread of about
+    // sqrt(2 / n); allow 4 of those.
+    if (spp == 256u) EXPECT_LT(e_rf, e_pt * (1.0 + 4.0 * std::sqrt(2.0 / a.mean.size()))) << label;
+  }
+  return rf.stats();
 }
 
 std::string source_path(const std::string& relative) { return std::string(RFPT_SOURCE_DIR) + "/" + relative; }

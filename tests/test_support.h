@@ -31,6 +31,13 @@ void image_mean(const FrameImage& img, double* mean, double* standard_error);
 
 std::string source_path(const std::string& relative);  // inside the repository
 
+// Radiance filtering's consistency: RF (settings as given) and PT (the same settings, method PT)
+// render the scene side by side to 4, 16, 64 and 256 spp; against `reference` (RGB) RF's relMSE
+// must fall at every step and at 256 spp be no worse than PT's beyond the spread of a relMSE
+// estimate. Returns RF's renderer statistics.
+RenderStats expect_rf_consistent(const vk::Context& ctx, const Scene& scene, const RenderSettings& rf_settings,
+                                 const std::vector<float>& reference, const std::string& label);
+
 // A stored reference image (tests/reference/PREFIX.exr) and the variance of its mean per value
 // (PREFIX_var.exr), as tools/mitsuba_reference.py writes them.
 struct StoredReference {
