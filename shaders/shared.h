@@ -165,7 +165,7 @@ struct PunctualLight {
 struct LightInfo {
   vec4 category_cdf;     // cumulative probability of choosing: x emissive triangles, y + punctual lights, z + environment (1)
   vec4 env_tint;         // rgb strength (times --env-color for a constant environment), w = 1 if camera rays see it
-  vec4 env_rotation;     // x cos, y sin of the rotation about +Y; z = total environment power (diagnostics), w unused
+  vec4 env_rotation;     // x cos, y sin of the rotation about +Y; z, w unused
   uint env_width;
   uint env_height;
   uint punctual_count;

@@ -111,7 +111,7 @@ LightTable build_light_table(const Scene& scene, uint32_t emitter_count, double 
     t.info.env_height = h;
     t.info.env_tint = glm::vec4(env.tint, env.visible ? 1.0f : 0.0f);
     double a = env.rotate_degrees * kPi / 180.0;
-    t.info.env_rotation = glm::vec4((float)std::cos(a), (float)std::sin(a), (float)t.environment_power, 0.0f);
+    t.info.env_rotation = glm::vec4((float)std::cos(a), (float)std::sin(a), 0.0f, 0.0f);
   }
 
   double all = t.triangle_power + t.punctual_power + t.environment_power;
