@@ -15,8 +15,10 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
 include(cmake/EmbedShaders.cmake)
 
-# Every .comp in shaders/ becomes SPIR-V at build time and is embedded in the binary.
-file(GLOB RFPT_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.comp)
+# Every .comp in shaders/ becomes SPIR-V at build time and is embedded in the binary, and so does
+# every ray-tracing stage (.rgen .rchit .rahit .rmiss) of the pipeline backend.
+file(GLOB RFPT_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.comp ${CMAKE_SOURCE_DIR}/shaders/*.rgen
+     ${CMAKE_SOURCE_DIR}/shaders/*.rchit ${CMAKE_SOURCE_DIR}/shaders/*.rahit ${CMAKE_SOURCE_DIR}/shaders/*.rmiss)
 rfpt_embed_shaders(rfpt_shaders ${RFPT_SHADERS})
 
 # The scenes of assets/ that builtin:NAME serves, embedded so they need no files at run time.

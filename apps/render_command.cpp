@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "apps/args.h"
+#include "apps/backend_option.h"
 #include "apps/scene_options.h"
 #include "scene/light_table.h"
 #include "apps/command_guard.h"
@@ -58,6 +59,7 @@ const char* render_usage() {
          "                       radius (kernel radius, pixels), gathered (samples), rfvariance (variance estimate)\n"
          "  --validate           enable Vulkan validation layers; any message makes the exit code 3\n"
          "  --device N|NAME      pick a Vulkan device by index or name substring\n"
+         RFPT_BACKEND_OPTION_USAGE
          "\n"
          "exit codes: 0 success, 2 bad input or usage, 3 device or driver failure\n";
 }
@@ -111,7 +113,7 @@ int run(int argc, char** argv) {
   std::set<std::string> value_options = scene_value_options();
   value_options.insert({"out", "png", "size", "spp", "seconds", "seed", "method", "stats", "exposure", "max-depth", "aov", "device",
              "sampler", "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps", "atrous-iterations", "atrous-phi-color",
-             "atrous-phi-normal", "atrous-phi-depth"});
+             "atrous-phi-normal", "atrous-phi-depth", "backend"});
   Args args(argc, argv, 2, value_options, {"quiet", "validate", "help"});
   if (args.flag("help")) {
     std::fputs(render_usage(), stdout);
@@ -185,6 +187,7 @@ int run(int argc, char** argv) {
   }
   if ((aov_radius || aov_gathered || aov_rfvariance) && method != "rf") throw InputError("--aov radius, gathered and rfvariance need --method rf");
   bool quiet = args.flag("quiet");
+  settings.backend = parse_backend(args);
 
   LoadOptions lo = scene_load_options(args);
   Scene scene = load_scene(scene_path, lo);
@@ -195,8 +198,12 @@ int run(int argc, char** argv) {
   vk::ContextOptions co;
   co.validation = args.flag("validate");
   co.device = args.get("device");
+  co.backend = settings.backend;
   vk::Context ctx(co);
-  if (!quiet) std::fprintf(stderr, "rfpt: %s on %s (%s)\n", scene_path.c_str(), ctx.device_name().c_str(), ctx.driver_name().c_str());
+  const vk::TraceBackend backend = vk::resolve_backend(ctx, settings.backend);
+  if (!quiet)
+    std::fprintf(stderr, "rfpt: %s on %s (%s), %s backend\n", scene_path.c_str(), ctx.device_name().c_str(), ctx.driver_name().c_str(),
+                 vk::backend_name(backend));
 
   Renderer renderer(ctx, scene, settings);
   Progress progress(quiet);
@@ -249,6 +256,7 @@ int run(int argc, char** argv) {
     js << "  \"scene\": \"" << json_escape(scene_path) << "\",\n";
     js << "  \"method\": \"" << method << "\",\n";
     js << "  \"sampler\": \"" << sampler << "\",\n";
+    js << "  \"backend\": \"" << vk::backend_name(renderer.backend()) << "\",\n";
     js << "  \"width\": " << settings.width << ",\n  \"height\": " << settings.height << ",\n";
     js << "  \"spp\": " << st.frames << ",\n";
     js << "  \"seed\": " << settings.seed << ",\n";

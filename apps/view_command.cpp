@@ -17,6 +17,7 @@
 #include <memory>
 
 #include "apps/args.h"
+#include "apps/backend_option.h"
 #include "apps/scene_options.h"
 #include "scene/light_table.h"
 #include "apps/command_guard.h"
@@ -68,6 +69,7 @@ const char* view_usage() {
          "                       '#' starts a comment; entries apply before their frame renders\n"
          "  --validate           enable Vulkan validation layers; any message makes the exit code 3\n"
          "  --device N|NAME      pick a Vulkan device by index or name substring\n"
+         RFPT_BACKEND_OPTION_USAGE
          "  --quiet              no messages but errors and the summary line\n"
          "\n"
          "keys and mouse:\n"
@@ -478,7 +480,7 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
 int run(int argc, char** argv) {
   std::set<std::string> value_options = scene_value_options();
   value_options.insert({"size", "method", "rf-threshold", "seed", "exposure", "view", "max-spp", "screenshot", "frames", "camera-path",
-             "device"});
+             "device", "backend"});
   Args args(argc, argv, 2, value_options, {"no-hud", "validate", "quiet", "help"});
   if (args.flag("help")) {
     std::fputs(view_usage(), stdout);
@@ -494,6 +496,7 @@ int run(int argc, char** argv) {
   o.settings.rf.threshold = (float)args.number("rf-threshold", o.settings.rf.threshold);
   if (!(o.settings.rf.threshold > 0.0f)) throw InputError("--rf-threshold must be positive");
   o.settings.seed = (uint32_t)args.count("seed", 0, 0, 0xffffffffull);
+  o.settings.backend = parse_backend(args);
   o.display.exposure = (float)args.number("exposure", 1.0);
   if (!(o.display.exposure > 0.0f)) throw InputError("--exposure must be positive");
   if (args.has("view") && !parse_display_view(args.get("view"), &o.display.view))
@@ -527,6 +530,7 @@ int run(int argc, char** argv) {
   vk::ContextOptions co;
   co.validation = args.flag("validate");
   co.device = args.get("device");
+  co.backend = o.settings.backend;
   co.instance_extensions.assign(exts, exts + n_ext);
   std::atomic<uint32_t> messages{0};
   co.message_counter = &messages;
@@ -541,8 +545,8 @@ int run(int argc, char** argv) {
   if (!window) throw DeviceError("rfpt view: cannot open a window (" + g_glfw_error + ")");
   auto ctx = std::make_unique<vk::Context>(co);
   if (!o.quiet)
-    std::fprintf(stderr, "rfpt: view %s on %s (%s); lights: %s\n", o.scene_path.c_str(), ctx->device_name().c_str(), ctx->driver_name().c_str(),
-                 describe_lights(scene).c_str());
+    std::fprintf(stderr, "rfpt: view %s on %s (%s), %s backend; lights: %s\n", o.scene_path.c_str(), ctx->device_name().c_str(),
+                 ctx->driver_name().c_str(), vk::backend_name(vk::resolve_backend(*ctx, o.settings.backend)), describe_lights(scene).c_str());
   int code = run_viewer(window.get(), *ctx, scene, o);
   // Counted after the context is gone: the layers report leaked objects while the device is destroyed.
   ctx.reset();

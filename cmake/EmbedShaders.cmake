@@ -1,6 +1,7 @@
-# Compiles GLSL compute shaders to SPIR-V with glslangValidator (--vn emits a C array) and embeds
-# them in a static library. glslang's --depfile makes ninja rebuild a shader when any file it
-# #includes changes (shared.h, the .glsl headers).
+# Compiles GLSL shaders to SPIR-V with glslangValidator (--vn emits a C array) and embeds them in
+# a static library. glslang's --depfile makes ninja rebuild a shader when any file it #includes
+# changes (shared.h, the .glsl headers). A compute shader NAME.comp is embedded as "NAME", any
+# other stage as "NAME_EXT" (path_trace.rgen: "path_trace_rgen"), so stages may share a name.
 function(rfpt_embed_shaders target)
   set(gen_dir ${CMAKE_BINARY_DIR}/generated)
   file(MAKE_DIRECTORY ${gen_dir})
@@ -9,6 +10,11 @@ function(rfpt_embed_shaders target)
   set(entries "")
   foreach(src ${ARGN})
     get_filename_component(name ${src} NAME_WE)
+    get_filename_component(ext ${src} LAST_EXT)
+    if(NOT ext STREQUAL ".comp")
+      string(SUBSTRING ${ext} 1 -1 ext)
+      set(name ${name}_${ext})
+    endif()
     set(hdr ${gen_dir}/${name}.spv.h)
     set(cpp ${gen_dir}/${name}_spv.cpp)
     add_custom_command(
@@ -17,7 +23,7 @@ function(rfpt_embed_shaders target)
               --vn spv_${name}_data --depfile ${hdr}.d -o ${hdr} ${src}
       DEPENDS ${src}
       DEPFILE ${hdr}.d
-      COMMENT "glslang ${name}.comp"
+      COMMENT "glslang ${src}"
       VERBATIM)
     file(WRITE ${cpp}.in "#include <cstddef>\n#include <cstdint>\nnamespace rfpt {\n#include \"${name}.spv.h\"\nextern const uint32_t* const spv_${name} = spv_${name}_data;\nextern const size_t spv_${name}_words = sizeof(spv_${name}_data) / sizeof(uint32_t);\n}\n")
     configure_file(${cpp}.in ${cpp} COPYONLY)

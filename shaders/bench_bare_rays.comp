@@ -9,7 +9,7 @@
 #include "shared.h"
 #include "common/random.glsl"
 #include "common/offset_ray.glsl"
-#include "common/scene.glsl"
+#include "common/trace_query.glsl"
 
 layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FrameConstants fc; };
@@ -35,7 +35,7 @@ void main() {
     hits += 1.0;
     float t = rayQueryGetIntersectionTEXT(q, true);
     vec3 p = origin + t * dir;
-    SurfaceHit h = committed_hit(q, dir);
+    SurfaceHit h = committed_hit(committed_record(q), dir);
     vec3 n = h.front ? h.ng : -h.ng;
     vec3 tt, bb;
     make_basis(n, tt, bb);

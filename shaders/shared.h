@@ -42,6 +42,13 @@ using uint = uint32_t;
 #define RFPT_BINDING_ENV_TEXELS 20          // environment, vec4 per texel (rows from +Y down): rgb radiance, w = probability of the texel
 #define RFPT_BINDING_ENV_CDF 21             // environment sampling: marginal CDF over rows (H+1 floats), then per row a conditional CDF (W+1 floats)
 
+// The ray-tracing-pipeline backend (path_trace.rgen): payload locations and miss-shader indices
+// (their order in the shader binding table, engine/passes/path_trace_pass.cpp).
+#define RFPT_PAYLOAD_HIT 0                  // HitRecord, filled by the closest-hit shader
+#define RFPT_PAYLOAD_SHADOW 1               // uint: 1 when a shadow ray reached its end
+#define RFPT_MISS_HIT 0                     // trace_miss.rmiss: clears the HitRecord
+#define RFPT_MISS_SHADOW 1                  // trace_shadow.rmiss: marks the shadow ray unblocked
+
 // Specialisation constant 0 of the trace and filter shaders: what the scene uses, so a scene
 // pays in its shaders only for the features it has (RFPT_FEATURE_* bits; all on by default).
 #define RFPT_SPEC_FEATURES 0

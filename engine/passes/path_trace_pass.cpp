@@ -2,34 +2,56 @@
 
 namespace rfpt {
 
-PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader, uint32_t features) {
+namespace {
+
+std::vector<vk::BindingDesc> trace_bindings(const GpuScene& scene) {
   const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  pipeline_ = vk::ComputePipeline(ctx, shader,
-                                  {{RFPT_BINDING_TLAS, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR},
-                                   {RFPT_BINDING_VERTICES, SB},
-                                   {RFPT_BINDING_INDICES, SB},
-                                   {RFPT_BINDING_GEOMETRIES, SB},
-                                   {RFPT_BINDING_MATERIALS, SB},
-                                   {RFPT_BINDING_EMITTERS, SB},
-                                   {RFPT_BINDING_ACCUM, SB},
-                                   {RFPT_BINDING_COUNTERS, SB},
-                                   {RFPT_BINDING_GBUFFER, SB},
-                                   {RFPT_BINDING_SAMPLES, SB},
-                                   {RFPT_BINDING_DIRECT, SB},
-                                   {RFPT_BINDING_AUX, SB},
-                                   {RFPT_BINDING_DIRECT_ACCUM, SB},
-                                   {RFPT_BINDING_STATS, SB},
-                                   {RFPT_BINDING_GATHER, SB},
-                                   {RFPT_BINDING_GBUFFER_MATERIAL, SB},
-                                   {RFPT_BINDING_TEXTURE_TRANSFORMS, SB},
-                                   {RFPT_BINDING_LIGHT_INFO, SB},
-                                   {RFPT_BINDING_PUNCTUAL_LIGHTS, SB},
-                                   {RFPT_BINDING_ENV_TEXELS, SB},
-                                   {RFPT_BINDING_ENV_CDF, SB},
-                                   {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
-                                    (uint32_t)scene.texture_descriptors().size()}},
-                                  sizeof(gpu::FrameConstants), features);
-  set_ = vk::DescriptorSet(ctx, pipeline_);
+  return {{RFPT_BINDING_TLAS, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR},
+          {RFPT_BINDING_VERTICES, SB},
+          {RFPT_BINDING_INDICES, SB},
+          {RFPT_BINDING_GEOMETRIES, SB},
+          {RFPT_BINDING_MATERIALS, SB},
+          {RFPT_BINDING_EMITTERS, SB},
+          {RFPT_BINDING_ACCUM, SB},
+          {RFPT_BINDING_COUNTERS, SB},
+          {RFPT_BINDING_GBUFFER, SB},
+          {RFPT_BINDING_SAMPLES, SB},
+          {RFPT_BINDING_DIRECT, SB},
+          {RFPT_BINDING_AUX, SB},
+          {RFPT_BINDING_DIRECT_ACCUM, SB},
+          {RFPT_BINDING_STATS, SB},
+          {RFPT_BINDING_GATHER, SB},
+          {RFPT_BINDING_GBUFFER_MATERIAL, SB},
+          {RFPT_BINDING_TEXTURE_TRANSFORMS, SB},
+          {RFPT_BINDING_LIGHT_INFO, SB},
+          {RFPT_BINDING_PUNCTUAL_LIGHTS, SB},
+          {RFPT_BINDING_ENV_TEXELS, SB},
+          {RFPT_BINDING_ENV_CDF, SB},
+          {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+           (uint32_t)scene.texture_descriptors().size()}};
+}
+
+}  // namespace
+
+PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader, uint32_t features,
+                             vk::TraceBackend backend)
+    : backend_(backend) {
+  std::vector<vk::BindingDesc> bindings = trace_bindings(scene);
+  if (backend == vk::TraceBackend::Pipeline) {
+    if (std::string(shader) != "path_trace")
+      throw InputError(std::string("the ray-tracing-pipeline backend has no ") + shader + " shader (it has path_trace only)");
+    vk::RayTracingShaders rt;
+    rt.raygen = "path_trace_rgen";
+    rt.miss = {"trace_miss_rmiss", "trace_shadow_rmiss"};  // RFPT_MISS_HIT, RFPT_MISS_SHADOW
+    rt.closest_hit = "trace_closest_rchit";
+    // Without alpha-tested geometry every triangle is opaque and no any-hit shader would run.
+    if (features & RFPT_FEATURE_ALPHA) rt.any_hit = "trace_alpha_rahit";
+    tracing_ = vk::RayTracingPipeline(ctx, rt, bindings, sizeof(gpu::FrameConstants), features);
+    set_ = vk::DescriptorSet(ctx, tracing_.set_layout(), tracing_.bindings());
+  } else {
+    compute_ = vk::ComputePipeline(ctx, shader, bindings, sizeof(gpu::FrameConstants), features);
+    set_ = vk::DescriptorSet(ctx, compute_);
+  }
   set_.acceleration_structure(RFPT_BINDING_TLAS, scene.tlas());
   set_.buffer(RFPT_BINDING_VERTICES, scene.vertices());
   set_.buffer(RFPT_BINDING_INDICES, scene.indices());
@@ -55,7 +77,14 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
 }
 
 void PathTracePass::record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const {
-  pipeline_.dispatch(cmd, set_.get(), &fc, sizeof(fc), fc.width, fc.height, RFPT_WORKGROUP_X, RFPT_WORKGROUP_Y);
+  if (backend_ == vk::TraceBackend::Pipeline)
+    tracing_.trace(cmd, set_.get(), &fc, sizeof(fc), fc.width, fc.height);
+  else
+    compute_.dispatch(cmd, set_.get(), &fc, sizeof(fc), fc.width, fc.height, RFPT_WORKGROUP_X, RFPT_WORKGROUP_Y);
+}
+
+VkPipelineStageFlags PathTracePass::stage() const {
+  return backend_ == vk::TraceBackend::Pipeline ? VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
 }
 
 }  // namespace rfpt

@@ -1,7 +1,10 @@
 #pragma once
-// The path tracing compute pass: one path per pixel, accumulated into the per-pixel Kahan sums.
+// The path tracing pass: one path per pixel, accumulated into the per-pixel Kahan sums. The same
+// shader code (shaders/common/path_trace_pixel.glsl) runs as a compute shader with ray queries
+// or as the ray generation shader of a ray-tracing pipeline (vk::TraceBackend).
 #include "scene/gpu_scene.h"
 #include "vk/pipeline.h"
+#include "vk/rt_pipeline.h"
 
 namespace rfpt {
 
@@ -21,11 +24,20 @@ class PathTracePass {
     const vk::Buffer& gather;        // radiance filtering: the compact records neighbours gather
   };
   // features: the shader's RFPT_FEATURE_* specialisation (normally scene.features()).
-  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader, uint32_t features);
+  // backend: Query or Pipeline (resolve_backend() turns Auto into one); the pipeline backend has
+  // only "path_trace" (its stages path_trace_rgen, trace_closest_rchit, trace_alpha_rahit with
+  // RFPT_FEATURE_ALPHA, trace_miss_rmiss and trace_shadow_rmiss).
+  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader, uint32_t features,
+                vk::TraceBackend backend = vk::TraceBackend::Query);
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;
+  vk::TraceBackend backend() const { return backend_; }
+  // The pipeline stage its shaders run in, for the barriers around it.
+  VkPipelineStageFlags stage() const;
 
  private:
-  vk::ComputePipeline pipeline_;
+  vk::TraceBackend backend_;
+  vk::ComputePipeline compute_;     // Query
+  vk::RayTracingPipeline tracing_;  // Pipeline
   vk::DescriptorSet set_;
 };
 

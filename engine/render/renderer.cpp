@@ -84,7 +84,7 @@ bool fit_image_to_device(const vk::Context& ctx, RenderSettings& s) {
 }
 
 Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings)
-    : ctx_(ctx), settings_(settings), camera_(scene.camera), timer_(ctx) {
+    : ctx_(ctx), settings_(settings), backend_(vk::resolve_backend(ctx, settings.backend)), camera_(scene.camera), timer_(ctx) {
   if (std::string e = image_size_error(ctx, settings); !e.empty()) throw InputError(e);
   scene_ = std::make_unique<GpuScene>(ctx, scene);
   VkDeviceSize pixels = VkDeviceSize(settings.width) * settings.height;
@@ -114,7 +114,7 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   atrous_out_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
   path_trace_ = std::make_unique<PathTracePass>(
       ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_geometry_, gbuffer_material_, samples_, direct_, aux_, direct_accum_, stats_buf_, gather_}, settings.trace_shader,
-      settings.shader_features ? settings.shader_features : scene_->features());
+      settings.shader_features ? settings.shader_features : scene_->features(), backend_);
   if (atrous) atrous_ = std::make_unique<AtrousPass>(ctx, AtrousPass::Buffers{accum_, direct_accum_, aux_, ping_, pong_, atrous_out_});
   if (rf) filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry_, gbuffer_material_, samples_, direct_, stats_buf_, accum_, counters_, aov_, gather_});
 
@@ -163,9 +163,10 @@ gpu::FilterConstants Renderer::filter_constants(const gpu::FrameConstants& fc) c
 }
 
 void Renderer::record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, const gpu::FilterConstants& pc) {
+  // Both backends' trace pass and the compute passes read and write each other's buffers.
+  const VkPipelineStageFlags shaders = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | path_trace_->stage();
   auto barrier = [&]() {
-    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                       VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    vk::buffer_barrier(cmd, shaders, VK_ACCESS_SHADER_WRITE_BIT, shaders, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   };
   timer_.begin(cmd, "path_trace");
   path_trace_->record(cmd, fc);
@@ -209,8 +210,8 @@ void Renderer::render(uint32_t frames) {
     vkCmdFillBuffer(cmd, aux_.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, direct_accum_.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, gather_.get(), 0, VK_WHOLE_SIZE, RFPT_GATHER_NONE);  // the apron's empty records
-    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                       VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | path_trace_->stage(), VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     needs_clear_ = false;
   }
   gpu::FrameConstants fc = frame_constants();
@@ -221,8 +222,8 @@ void Renderer::render(uint32_t frames) {
     pc.frame = fc.frame_index;
     record_frame(cmd, fc, pc);
   }
-  vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
-                     VK_ACCESS_HOST_READ_BIT);
+  vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | path_trace_->stage(), VK_ACCESS_SHADER_WRITE_BIT,
+                     VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
   cmd_.end();
   cmd_.submit_and_wait(ctx_);
   timer_.collect(stats_.gpu_ms);

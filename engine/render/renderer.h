@@ -45,6 +45,9 @@ struct RenderSettings {
   // The trace shader's RFPT_FEATURE_* specialisation: 0 = what the scene uses (the default);
   // benchmarks set RFPT_FEATURES_ALL to measure what specialisation saves.
   uint32_t shader_features = 0;
+  // How the trace pass traces: Auto = ray queries where the device has them, else a ray-tracing
+  // pipeline. Either gives the same image (tests/test_backends.cpp).
+  vk::TraceBackend backend = vk::TraceBackend::Auto;
 };
 
 struct RenderStats {
@@ -100,6 +103,7 @@ class Renderer {
   FrameImage resolve();
   const RenderStats& stats() const { return stats_; }
   const RenderSettings& settings() const { return settings_; }
+  vk::TraceBackend backend() const { return backend_; }  // the one in use: Query or Pipeline
   const GpuScene& gpu_scene() const { return *scene_; }
   const Camera& camera() const { return camera_; }
   // Device buffers for passes that read the accumulation (display, image filters).
@@ -115,6 +119,7 @@ class Renderer {
 
   const vk::Context& ctx_;
   RenderSettings settings_;
+  vk::TraceBackend backend_;
   Camera camera_;
   std::unique_ptr<GpuScene> scene_;
   vk::Buffer accum_, counters_, aux_;

@@ -42,7 +42,7 @@ AccelerationStructure AccelerationStructure::build(const Context& ctx, VkAcceler
   submit_now(ctx, [&](VkCommandBuffer cmd) {
     ext.cmdBuildAS(cmd, 1, &info, &range_ptr);
     buffer_barrier(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR,
-                   VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                   VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | ctx.shader_stages(),
                    VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
   });
   VkAccelerationStructureDeviceAddressInfoKHR ai{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_DEVICE_ADDRESS_INFO_KHR};

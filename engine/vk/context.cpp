@@ -129,35 +129,69 @@ static int pick_queue_family(VkInstance instance, VkPhysicalDevice pd, const Con
   return -1;
 }
 
+const char* backend_name(TraceBackend b) {
+  switch (b) {
+    case TraceBackend::Query: return "query";
+    case TraceBackend::Pipeline: return "pipeline";
+    default: return "auto";
+  }
+}
+
 static const char* kRequiredExtensions[] = {
     VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME,
-    VK_KHR_RAY_QUERY_EXTENSION_NAME,
     VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME,
 };
 
-// Returns "" when usable, otherwise what is missing.
-static std::string missing_capabilities(VkPhysicalDevice pd) {
-  uint32_t n = 0;
-  vkEnumerateDeviceExtensionProperties(pd, nullptr, &n, nullptr);
-  std::vector<VkExtensionProperties> exts(n);
-  vkEnumerateDeviceExtensionProperties(pd, nullptr, &n, exts.data());
+// What a device can trace with: each needs its extension and its feature.
+struct Tracing {
+  bool query = false, pipeline = false;
+  std::string query_missing, pipeline_missing;  // why not, where not
+};
+
+static Tracing tracing_support(VkPhysicalDevice pd) {
+  Tracing t;
+  bool query_ext = has_device_extension(pd, VK_KHR_RAY_QUERY_EXTENSION_NAME);
+  bool pipeline_ext = has_device_extension(pd, VK_KHR_RAY_TRACING_PIPELINE_EXTENSION_NAME);
+  // Only the feature structures of extensions the device has go into the query.
+  VkPhysicalDeviceRayQueryFeaturesKHR rq{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
+  VkPhysicalDeviceRayTracingPipelineFeaturesKHR rtp{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
+  VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  if (query_ext) {
+    rq.pNext = f2.pNext;
+    f2.pNext = &rq;
+  }
+  if (pipeline_ext) {
+    rtp.pNext = f2.pNext;
+    f2.pNext = &rtp;
+  }
+  vkGetPhysicalDeviceFeatures2(pd, &f2);
+  t.query = query_ext && rq.rayQuery;
+  t.pipeline = pipeline_ext && rtp.rayTracingPipeline;
+  t.query_missing = !query_ext ? VK_KHR_RAY_QUERY_EXTENSION_NAME : t.query ? "" : "rayQuery feature";
+  t.pipeline_missing = !pipeline_ext ? VK_KHR_RAY_TRACING_PIPELINE_EXTENSION_NAME : t.pipeline ? "" : "rayTracingPipeline feature";
+  return t;
+}
+
+// Returns "" when usable for `backend`, otherwise what is missing.
+static std::string missing_capabilities(VkPhysicalDevice pd, TraceBackend backend) {
   std::string missing;
   auto add = [&](const std::string& s) { missing += (missing.empty() ? "" : ", ") + s; };
-  for (const char* want : kRequiredExtensions) {
-    bool found = std::any_of(exts.begin(), exts.end(), [&](auto& e) { return std::strcmp(e.extensionName, want) == 0; });
-    if (!found) add(want);
-  }
+  for (const char* want : kRequiredExtensions)
+    if (!has_device_extension(pd, want)) add(want);
   VkPhysicalDeviceProperties props;
   vkGetPhysicalDeviceProperties(pd, &props);
   if (props.apiVersion < VK_API_VERSION_1_2) add("Vulkan 1.2");
+  Tracing t = tracing_support(pd);
+  if (backend == TraceBackend::Query && !t.query) add(t.query_missing + ", which --backend query needs");
+  if (backend == TraceBackend::Pipeline && !t.pipeline) add(t.pipeline_missing + ", which --backend pipeline needs");
+  if (backend == TraceBackend::Auto && !t.query && !t.pipeline)
+    add("both " + t.query_missing + " and " + t.pipeline_missing + " (it needs one to trace rays)");
   if (!missing.empty()) return missing;
 
-  VkPhysicalDeviceRayQueryFeaturesKHR rq{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
-  VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, &rq};
+  VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR};
   VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &as};
   VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
   vkGetPhysicalDeviceFeatures2(pd, &f2);
-  if (!rq.rayQuery) add("rayQuery feature");
   if (!as.accelerationStructure) add("accelerationStructure feature");
   if (!v12.bufferDeviceAddress) add("bufferDeviceAddress feature");
   if (!v12.runtimeDescriptorArray) add("runtimeDescriptorArray feature");
@@ -195,7 +229,8 @@ void Context::pick_device(const ContextOptions& o) {
     candidates = devices;
   }
 
-  // Prefer discrete, then integrated, then virtual, then CPU; the device must have ray queries.
+  // Prefer discrete, then integrated, then virtual, then CPU; the device must be able to trace rays
+  // (with the backend asked for, if any).
   auto rank = [](VkPhysicalDeviceType t) {
     switch (t) {
       case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 0;
@@ -213,7 +248,7 @@ void Context::pick_device(const ContextOptions& o) {
   });
   std::string reasons;
   for (auto d : candidates) {
-    std::string missing = missing_capabilities(d);
+    std::string missing = missing_capabilities(d, o.backend);
     // One queue both computes and presents, so the viewer needs no queue-ownership transfers.
     if (missing.empty() && o.present_support) {
       if (!has_device_extension(d, VK_KHR_SWAPCHAIN_EXTENSION_NAME)) missing = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
@@ -234,6 +269,14 @@ void Context::pick_device(const ContextOptions& o) {
   VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &asp};
   vkGetPhysicalDeviceProperties2(physical_, &p2);
   driver_name_ = std::string(drv.driverName) + " " + drv.driverInfo;
+  Tracing tracing = tracing_support(physical_);
+  ray_query_ = tracing.query;
+  rt_pipeline_ = tracing.pipeline;
+  if (rt_pipeline_) {
+    VkPhysicalDeviceProperties2 rp{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &rt_props_};
+    vkGetPhysicalDeviceProperties2(physical_, &rp);
+    rt_props_.pNext = nullptr;
+  }
   as_scratch_alignment_ = std::max<uint32_t>(asp.minAccelerationStructureScratchOffsetAlignment, 1);
 
   uint32_t qn = 0;
@@ -254,9 +297,21 @@ void Context::create_device() {
   q.queueCount = 1;
   q.pQueuePriorities = &prio;
 
+  // Whichever of the two ways to trace the device has, both where it has both (--backend picks).
   VkPhysicalDeviceRayQueryFeaturesKHR rq{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
   rq.rayQuery = VK_TRUE;
-  VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, &rq};
+  VkPhysicalDeviceRayTracingPipelineFeaturesKHR rtp{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
+  rtp.rayTracingPipeline = VK_TRUE;
+  void* tracing_chain = nullptr;
+  if (ray_query_) {
+    rq.pNext = tracing_chain;
+    tracing_chain = &rq;
+  }
+  if (rt_pipeline_) {
+    rtp.pNext = tracing_chain;
+    tracing_chain = &rtp;
+  }
+  VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, tracing_chain};
   as.accelerationStructure = VK_TRUE;
   VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &as};
   v12.bufferDeviceAddress = VK_TRUE;
@@ -276,6 +331,8 @@ void Context::create_device() {
   ci.queueCreateInfoCount = 1;
   ci.pQueueCreateInfos = &q;
   std::vector<const char*> device_exts(std::begin(kRequiredExtensions), std::end(kRequiredExtensions));
+  if (ray_query_) device_exts.push_back(VK_KHR_RAY_QUERY_EXTENSION_NAME);
+  if (rt_pipeline_) device_exts.push_back(VK_KHR_RAY_TRACING_PIPELINE_EXTENSION_NAME);
   if (presentable_) device_exts.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
   ci.enabledExtensionCount = (uint32_t)device_exts.size();
   ci.ppEnabledExtensionNames = device_exts.data();
@@ -289,6 +346,11 @@ void Context::create_device() {
   LOAD(getASBuildSizes, "vkGetAccelerationStructureBuildSizesKHR");
   LOAD(cmdBuildAS, "vkCmdBuildAccelerationStructuresKHR");
   LOAD(getASAddress, "vkGetAccelerationStructureDeviceAddressKHR");
+  if (rt_pipeline_) {
+    LOAD(createRTPipelines, "vkCreateRayTracingPipelinesKHR");
+    LOAD(getRTGroupHandles, "vkGetRayTracingShaderGroupHandlesKHR");
+    LOAD(cmdTraceRays, "vkCmdTraceRaysKHR");
+  }
 #undef LOAD
 }
 
@@ -296,6 +358,19 @@ uint32_t Context::find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags wan
   for (uint32_t i = 0; i < mem_props_.memoryTypeCount; ++i)
     if ((type_bits & (1u << i)) && (mem_props_.memoryTypes[i].propertyFlags & wanted) == wanted) return i;
   throw DeviceError("no Vulkan memory type with the required properties");
+}
+
+TraceBackend resolve_backend(const Context& ctx, TraceBackend requested) {
+  if (requested == TraceBackend::Auto) return ctx.has_ray_query() ? TraceBackend::Query : TraceBackend::Pipeline;
+  if (requested == TraceBackend::Query && !ctx.has_ray_query())
+    throw DeviceError(ctx.device_name() + " lacks " VK_KHR_RAY_QUERY_EXTENSION_NAME ", which --backend query needs");
+  if (requested == TraceBackend::Pipeline && !ctx.has_ray_tracing_pipeline())
+    throw DeviceError(ctx.device_name() + " lacks " VK_KHR_RAY_TRACING_PIPELINE_EXTENSION_NAME ", which --backend pipeline needs");
+  return requested;
+}
+
+VkPipelineStageFlags Context::shader_stages() const {
+  return VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | (rt_pipeline_ ? VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR : 0);
 }
 
 void Context::wait_idle() const { check(vkDeviceWaitIdle(device_), "vkDeviceWaitIdle"); }

@@ -1,5 +1,6 @@
 #pragma once
-// Instance, optional validation, device selection and the one compute queue.
+// Instance, optional validation, device selection (ray queries and/or a ray-tracing pipeline)
+// and the one compute queue.
 #include <atomic>
 #include <functional>
 #include <string>
@@ -9,9 +10,22 @@
 
 namespace rfpt::vk {
 
+// How the trace pass traces rays: ray queries in a compute shader (Query), or a ray-tracing
+// pipeline (Pipeline: VK_KHR_ray_tracing_pipeline, for drivers without ray queries, such as
+// NVIDIA's on H100). Auto: queries where the device has them, else the pipeline.
+enum class TraceBackend { Auto, Query, Pipeline };
+const char* backend_name(TraceBackend b);  // "auto", "query", "pipeline"
+class Context;
+// The backend `requested` means on this device: Auto becomes Query where the device has ray
+// queries, else Pipeline. A backend the device lacks is a DeviceError naming both.
+TraceBackend resolve_backend(const Context& ctx, TraceBackend requested);
+
 struct ContextOptions {
   bool validation = false;
   std::string device;  // "" = best; a number = index in enumeration order; otherwise a name substring
+  // What the device must trace with: Auto accepts a device with ray queries or a ray-tracing
+  // pipeline (or both); Query or Pipeline only one that has that.
+  TraceBackend backend = TraceBackend::Auto;
   bool quiet = false;
   // Windowed use only (rfpt view); the defaults keep the context headless. Instance extensions the
   // window system needs (glfwGetRequiredInstanceExtensions), and a test of whether a queue family
@@ -31,6 +45,10 @@ struct Dispatch {
   PFN_vkGetAccelerationStructureBuildSizesKHR getASBuildSizes = nullptr;
   PFN_vkCmdBuildAccelerationStructuresKHR cmdBuildAS = nullptr;
   PFN_vkGetAccelerationStructureDeviceAddressKHR getASAddress = nullptr;
+  // Only where the device has VK_KHR_ray_tracing_pipeline (Context::has_ray_tracing_pipeline()).
+  PFN_vkCreateRayTracingPipelinesKHR createRTPipelines = nullptr;
+  PFN_vkGetRayTracingShaderGroupHandlesKHR getRTGroupHandles = nullptr;
+  PFN_vkCmdTraceRaysKHR cmdTraceRays = nullptr;
 };
 
 class Context {
@@ -53,6 +71,14 @@ class Context {
   bool timestamps_supported() const { return timestamps_; }
   uint32_t min_as_scratch_alignment() const { return as_scratch_alignment_; }
   uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags wanted) const;
+  // The tracing capabilities enabled on the device (at least one is).
+  bool has_ray_query() const { return ray_query_; }
+  bool has_ray_tracing_pipeline() const { return rt_pipeline_; }
+  // Valid where has_ray_tracing_pipeline(): shader group handle size and alignments.
+  const VkPhysicalDeviceRayTracingPipelinePropertiesKHR& rt_pipeline_properties() const { return rt_props_; }
+  // The pipeline stages trace-pass shaders run in: compute, and ray tracing where enabled (for
+  // barriers around work that either backend's trace pass reads or writes).
+  VkPipelineStageFlags shader_stages() const;
 
   // Validation messages (warnings and errors) seen so far; tests require zero.
   uint32_t validation_message_count() const { return validation_messages_.load(); }
@@ -83,6 +109,8 @@ class Context {
   std::string driver_name_;
   bool timestamps_ = false;
   uint32_t as_scratch_alignment_ = 256;
+  bool ray_query_ = false, rt_pipeline_ = false;
+  VkPhysicalDeviceRayTracingPipelinePropertiesKHR rt_props_{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_PROPERTIES_KHR};
   Dispatch ext_;
   std::atomic<uint32_t> validation_messages_{0};
 

@@ -15,46 +15,60 @@ const EmbeddedShader& find_shader(const std::string& name) {
 
 namespace rfpt::vk {
 
-ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader, const std::vector<BindingDesc>& bindings,
-                                 uint32_t push_bytes, uint32_t features)
-    : bindings_(bindings) {
+Unique<VkDescriptorSetLayout> make_set_layout(const Context& ctx, const std::vector<BindingDesc>& bindings, VkShaderStageFlags stages) {
   VkDevice dev = ctx.device();
   std::vector<VkDescriptorSetLayoutBinding> lb;
-  for (auto& b : bindings) lb.push_back({b.binding, b.type, b.count, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+  for (auto& b : bindings) lb.push_back({b.binding, b.type, b.count, stages, nullptr});
   VkDescriptorSetLayoutCreateInfo dci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   dci.bindingCount = (uint32_t)lb.size();
   dci.pBindings = lb.data();
   VkDescriptorSetLayout dsl;
   check(vkCreateDescriptorSetLayout(dev, &dci, nullptr, &dsl), "vkCreateDescriptorSetLayout");
-  set_layout_ = Unique<VkDescriptorSetLayout>(dsl, [dev](VkDescriptorSetLayout x) { vkDestroyDescriptorSetLayout(dev, x, nullptr); });
+  return Unique<VkDescriptorSetLayout>(dsl, [dev](VkDescriptorSetLayout x) { vkDestroyDescriptorSetLayout(dev, x, nullptr); });
+}
 
-  VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
+Unique<VkPipelineLayout> make_pipeline_layout(const Context& ctx, VkDescriptorSetLayout set_layout, uint32_t push_bytes,
+                                              VkShaderStageFlags stages) {
+  VkDevice dev = ctx.device();
+  VkPushConstantRange range{stages, 0, push_bytes};
   VkPipelineLayoutCreateInfo pci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   pci.setLayoutCount = 1;
-  pci.pSetLayouts = &dsl;
+  pci.pSetLayouts = &set_layout;
   pci.pushConstantRangeCount = push_bytes ? 1 : 0;
   pci.pPushConstantRanges = &range;
   VkPipelineLayout pl;
   check(vkCreatePipelineLayout(dev, &pci, nullptr, &pl), "vkCreatePipelineLayout");
-  layout_ = Unique<VkPipelineLayout>(pl, [dev](VkPipelineLayout x) { vkDestroyPipelineLayout(dev, x, nullptr); });
+  return Unique<VkPipelineLayout>(pl, [dev](VkPipelineLayout x) { vkDestroyPipelineLayout(dev, x, nullptr); });
+}
 
+Unique<VkShaderModule> make_shader_module(const Context& ctx, const std::string& shader) {
+  VkDevice dev = ctx.device();
   const EmbeddedShader& spv = find_shader(shader);
   VkShaderModuleCreateInfo sci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   sci.codeSize = spv.word_count * 4;
   sci.pCode = spv.words;
   VkShaderModule mod;
   check(vkCreateShaderModule(dev, &sci, nullptr, &mod), "vkCreateShaderModule");
-  Unique<VkShaderModule> module(mod, [dev](VkShaderModule x) { vkDestroyShaderModule(dev, x, nullptr); });
+  return Unique<VkShaderModule>(mod, [dev](VkShaderModule x) { vkDestroyShaderModule(dev, x, nullptr); });
+}
+
+ComputePipeline::ComputePipeline(const Context& ctx, const std::string& shader, const std::vector<BindingDesc>& bindings,
+                                 uint32_t push_bytes, uint32_t features)
+    : bindings_(bindings) {
+  VkDevice dev = ctx.device();
+  set_layout_ = make_set_layout(ctx, bindings, VK_SHADER_STAGE_COMPUTE_BIT);
+  layout_ = make_pipeline_layout(ctx, set_layout_, push_bytes, VK_SHADER_STAGE_COMPUTE_BIT);
+  Unique<VkShaderModule> module = make_shader_module(ctx, shader);
 
   VkComputePipelineCreateInfo cci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   cci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   cci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  cci.stage.module = mod;
+  cci.stage.module = module;
   cci.stage.pName = "main";
   VkSpecializationMapEntry entry{0 /* RFPT_SPEC_FEATURES */, 0, sizeof(uint32_t)};
   VkSpecializationInfo spec{1, &entry, sizeof(uint32_t), &features};
   cci.stage.pSpecializationInfo = &spec;
-  cci.layout = pl;
+  cci.layout = layout_;
   VkPipeline p;
   check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &cci, nullptr, &p), "vkCreateComputePipelines");
   pipeline_ = Unique<VkPipeline>(p, [dev](VkPipeline x) { vkDestroyPipeline(dev, x, nullptr); });
@@ -68,10 +82,10 @@ void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const v
   vkCmdDispatch(cmd, (width + group_x - 1) / group_x, (height + group_y - 1) / group_y, 1);
 }
 
-DescriptorSet::DescriptorSet(const Context& ctx, const ComputePipeline& pipeline)
+DescriptorSet::DescriptorSet(const Context& ctx, VkDescriptorSetLayout set_layout, const std::vector<BindingDesc>& bindings)
     : device_(ctx.device()), max_storage_range_(ctx.properties().limits.maxStorageBufferRange) {
   std::map<VkDescriptorType, uint32_t> counts;
-  for (auto& b : pipeline.bindings()) counts[b.type] += b.count;
+  for (auto& b : bindings) counts[b.type] += b.count;
   std::vector<VkDescriptorPoolSize> sizes;
   for (auto& [type, n] : counts) sizes.push_back({type, n});
   VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
@@ -82,7 +96,7 @@ DescriptorSet::DescriptorSet(const Context& ctx, const ComputePipeline& pipeline
   VkDevice dev = device_;
   check(vkCreateDescriptorPool(dev, &pci, nullptr, &pool), "vkCreateDescriptorPool");
   pool_ = Unique<VkDescriptorPool>(pool, [dev](VkDescriptorPool x) { vkDestroyDescriptorPool(dev, x, nullptr); });
-  VkDescriptorSetLayout dsl = pipeline.set_layout();
+  VkDescriptorSetLayout dsl = set_layout;
   VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
   ai.descriptorPool = pool;
   ai.descriptorSetCount = 1;

@@ -1,5 +1,5 @@
 #pragma once
-// A compute pipeline with its descriptor set layout, and descriptor sets for it.
+// A compute pipeline with its descriptor set layout, and descriptor sets for it (or for any layout).
 #include <string>
 #include <vector>
 
@@ -12,6 +12,14 @@ struct BindingDesc {
   VkDescriptorType type;
   uint32_t count = 1;
 };
+
+// What every kind of pipeline is made of (this file's compute pipeline, rt_pipeline.h's
+// ray-tracing pipeline): a set layout whose bindings `stages` see, a pipeline layout with one set
+// and `push_bytes` of push constants, shader modules of embedded shaders.
+Unique<VkDescriptorSetLayout> make_set_layout(const Context& ctx, const std::vector<BindingDesc>& bindings, VkShaderStageFlags stages);
+Unique<VkPipelineLayout> make_pipeline_layout(const Context& ctx, VkDescriptorSetLayout set_layout, uint32_t push_bytes,
+                                              VkShaderStageFlags stages);
+Unique<VkShaderModule> make_shader_module(const Context& ctx, const std::string& shader);
 
 class ComputePipeline {
  public:
@@ -39,7 +47,8 @@ class ComputePipeline {
 class DescriptorSet {
  public:
   DescriptorSet() = default;
-  DescriptorSet(const Context& ctx, const ComputePipeline& pipeline);
+  DescriptorSet(const Context& ctx, VkDescriptorSetLayout set_layout, const std::vector<BindingDesc>& bindings);
+  DescriptorSet(const Context& ctx, const ComputePipeline& pipeline) : DescriptorSet(ctx, pipeline.set_layout(), pipeline.bindings()) {}
   VkDescriptorSet get() const { return set_; }
   void buffer(uint32_t binding, const Buffer& b);
   void images(uint32_t binding, const std::vector<VkDescriptorImageInfo>& infos);

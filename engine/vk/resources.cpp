@@ -178,7 +178,7 @@ Texture::Texture(const Context& ctx, uint32_t width, uint32_t height, const uint
     region.imageExtent = {width, height, 1};
     vkCmdCopyBufferToImage(cmd, staging.get(), img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
     image_barrier(cmd, img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                  VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+                  VK_ACCESS_TRANSFER_WRITE_BIT, ctx.shader_stages(), VK_ACCESS_SHADER_READ_BIT);
   });
 }
 

@@ -5,6 +5,9 @@
 // (importance-sampled by luminance x sin(theta), MIS with BSDF sampling). One choice among the
 // three kinds, in proportion to their estimated power (LightInfo.category_cdf), precedes the
 // choice within a kind. Conventions: notes/issue10-design.md.
+#ifndef RFPT_TRACE_BACKEND
+#error "include common/trace_query.glsl or common/trace_pipeline.glsl before common/lights.glsl"
+#endif
 #include "common/bsdf.glsl"
 #include "common/offset_ray.glsl"
 #include "common/scene.glsl"
@@ -17,11 +20,14 @@ layout(std430, set = 0, binding = RFPT_BINDING_ENV_CDF) readonly buffer EnvCdfBu
 const float ONE_MINUS_EPSILON = 0.99999994;
 
 // Shadow ray of length tmax (1e30: to infinity) from an offset origin.
-bool visible_along(vec3 from, vec3 dir, float tmax) {
-  rayQueryEXT q;
-  rayQueryInitializeEXT(q, tlas, gl_RayFlagsTerminateOnFirstHitEXT, 0xff, from, 0.0, dir, tmax);
-  trace_query(q);
-  return rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT;
+bool visible_along(vec3 from, vec3 dir, float tmax) { return trace_visible(from, dir, tmax); }
+
+// Shadow ray between two offset points.
+bool visible(vec3 from, vec3 to) {
+  vec3 d = to - from;
+  float len = length(d);
+  if (!(len > 0.0)) return true;
+  return trace_visible(from, d / len, len);
 }
 
 // Probabilities of choosing each kind of light.

@@ -13,6 +13,12 @@
 // skipped where the whole BSDF is delta. Volumes (RFPT_FEATURE_VOLUME), non-nested: a ray that
 // hits the back face of a material with thickness > 0 travelled inside it, and the throughput
 // takes that material's Beer-Lambert transmittance over the distance.
+//
+// Rays are traced by whichever backend the entry shader included first (trace_closest() and
+// trace_visible(): common/trace_query.glsl or common/trace_pipeline.glsl).
+#ifndef RFPT_TRACE_BACKEND
+#error "include common/trace_query.glsl or common/trace_pipeline.glsl before common/path.glsl"
+#endif
 #include "common/random.glsl"
 #include "common/bsdf.glsl"
 #include "common/offset_ray.glsl"
@@ -70,11 +76,10 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
   bool prev_no_mis = false;  // the last bounce was a delta lobe or a transmission: emission takes the full weight
   vec3 prev_p = origin;
   for (uint depth = 0u; depth < max_depth; ++depth) {
-    rayQueryEXT q;
-    rayQueryInitializeEXT(q, tlas, gl_RayFlagsNoneEXT, 0xff, origin, 0.0, dir, 1e30);
-    trace_query(q);
+    HitRecord hr;
+    bool found = trace_closest(origin, dir, 1e30, hr);
     r.rays += 1u;
-    if (rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT) {
+    if (!found) {
       // The ray escapes: the environment, MIS-weighted against its NEE after a BSDF sample.
       if (has_environment()) {
         vec3 le = environment_radiance(dir);
@@ -88,10 +93,10 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
       }
       break;
     }
-    SurfaceHit h = committed_hit(q, dir);
+    SurfaceHit h = committed_hit(hr, dir);
     if (depth == 0u) { r.hit = true; }
     if (has_feature(RFPT_FEATURE_VOLUME) && !h.front) {
-      vec3 tr = volume_transmittance(materials[h.material], rayQueryGetIntersectionTEXT(q, true));
+      vec3 tr = volume_transmittance(materials[h.material], hr.t);
       if (depth == 0u) tr0 = tr; else beta *= tr;
     }
 

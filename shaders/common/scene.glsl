@@ -1,7 +1,9 @@
 #ifndef RFPT_SCENE_GLSL
 #define RFPT_SCENE_GLSL
-// Scene buffers, hit reconstruction, material lookup and alpha-tested ray queries.
+// Scene buffers, hit reconstruction, material lookup and the alpha test. Tracing itself is the
+// backend's (common/trace_query.glsl or common/trace_pipeline.glsl); this file needs neither.
 #include "shared.h"
+#include "common/hit_record.glsl"
 #include "common/random.glsl"
 #include "common/sampling.glsl"
 
@@ -35,52 +37,30 @@ uvec3 triangle_indices(GeometryInfo g, uint prim) {
 
 vec2 vertex_uv(uint i) { return vec2(vertices[i].position_u.w, vertices[i].normal_v.w); }
 
-// A uniform number in [0, 1) for a candidate hit, from the ray (origin and direction bits), the
-// geometry and the primitive: the same every time this ray meets this triangle, independent across
-// rays, so neighbouring pixels, frames and shadow rays all draw their own.
-float alpha_random(rayQueryEXT q, uint gi, uint prim) {
-  vec3 o = rayQueryGetWorldRayOriginEXT(q);
-  vec3 d = rayQueryGetWorldRayDirectionEXT(q);
+// A uniform number in [0, 1) for a candidate hit, from the ray (world origin and direction bits),
+// the geometry and the primitive: the same every time this ray meets this triangle, independent
+// across rays, so neighbouring pixels, frames and shadow rays all draw their own. Both backends
+// pass the ray as traced, so they draw the same number.
+float alpha_random(vec3 o, vec3 d, uint gi, uint prim) {
   uint h = pcg_hash(floatBitsToUint(o.x) ^ pcg_hash(floatBitsToUint(o.y) ^ pcg_hash(floatBitsToUint(o.z))));
   h = pcg_hash(h ^ floatBitsToUint(d.x)) ^ pcg_hash(floatBitsToUint(d.y) + 0x9e3779b9u * floatBitsToUint(d.z));
   h = pcg_hash(h ^ pcg_hash(gi * 0x2c1b3c6du + prim));
   return float(h >> 8u) * (1.0 / 16777216.0);
 }
 
-// Whether a candidate (non-opaque) triangle stops the ray: MASK compares alpha with the cutoff,
-// BLEND is stochastic opacity, accepted with probability alpha. Opaque materials never get here.
-bool alpha_passes(rayQueryEXT q, GeometryInfo g, uint gi, uint prim, vec2 bary) {
+// Whether a candidate (non-opaque) triangle stops the ray of world origin o and direction d: MASK
+// compares alpha with the cutoff, BLEND is stochastic opacity, accepted with probability alpha.
+// Opaque materials never get here. The ray-query loop (common/trace_query.glsl) and the any-hit
+// shader (trace_alpha.rahit) both decide with this, so camera, bounce and shadow rays see the same
+// surfaces on either backend.
+bool alpha_passes(vec3 o, vec3 d, GeometryInfo g, uint gi, uint prim, vec2 bary) {
   Material m = materials[g.material];
   if (m.alpha_mode == RFPT_ALPHA_OPAQUE) return true;
   uvec3 tri = triangle_indices(g, prim);
   vec2 uv = vertex_uv(tri.x) * (1.0 - bary.x - bary.y) + vertex_uv(tri.y) * bary.x + vertex_uv(tri.z) * bary.y;
   float a = m.base_color.a * sample_texture(m.base_color_tex, uv).a;
   if (m.alpha_mode == RFPT_ALPHA_MASK) return a >= m.alpha_cutoff;
-  return alpha_random(q, gi, prim) < a;
-}
-
-// Runs a query to completion, confirming the alpha-tested candidates that pass. Camera, bounce
-// and shadow rays (visible()) all come through here, so they see the same surfaces.
-void trace_query(rayQueryEXT q) {
-  while (rayQueryProceedEXT(q)) {
-    if (rayQueryGetIntersectionTypeEXT(q, false) == gl_RayQueryCandidateIntersectionTriangleEXT) {
-      uint gi = uint(rayQueryGetIntersectionInstanceCustomIndexEXT(q, false) + rayQueryGetIntersectionGeometryIndexEXT(q, false));
-      uint prim = uint(rayQueryGetIntersectionPrimitiveIndexEXT(q, false));
-      // Without the feature no geometry is non-opaque; confirm whatever comes as a safe default.
-      if (!has_feature(RFPT_FEATURE_ALPHA) || alpha_passes(q, geometries[gi], gi, prim, rayQueryGetIntersectionBarycentricsEXT(q, false)))
-        rayQueryConfirmIntersectionEXT(q);
-    }
-  }
-}
-
-bool visible(vec3 from, vec3 to) {
-  vec3 d = to - from;
-  float len = length(d);
-  if (!(len > 0.0)) return true;
-  rayQueryEXT q;
-  rayQueryInitializeEXT(q, tlas, gl_RayFlagsTerminateOnFirstHitEXT, 0xff, from, 0.0, d / len, len);
-  trace_query(q);
-  return rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT;
+  return alpha_random(o, d, gi, prim) < a;
 }
 
 struct SurfaceHit {
@@ -99,13 +79,14 @@ struct SurfaceHit {
   float transmission;  // KHR_materials_transmission after texture lookup (0 without the feature)
 };
 
-SurfaceHit committed_hit(rayQueryEXT q, vec3 ray_dir) {
+// The surface a traced ray hit (r.hit == 1), seen along ray_dir.
+SurfaceHit committed_hit(HitRecord r, vec3 ray_dir) {
   SurfaceHit h;
-  uint gi = uint(rayQueryGetIntersectionInstanceCustomIndexEXT(q, true) + rayQueryGetIntersectionGeometryIndexEXT(q, true));
-  uint prim = uint(rayQueryGetIntersectionPrimitiveIndexEXT(q, true));
-  vec2 bary = rayQueryGetIntersectionBarycentricsEXT(q, true);
-  mat4x3 o2w = rayQueryGetIntersectionObjectToWorldEXT(q, true);
-  mat4x3 w2o = rayQueryGetIntersectionWorldToObjectEXT(q, true);
+  uint gi = r.gi;
+  uint prim = r.prim;
+  vec2 bary = r.bary;
+  mat4x3 o2w = r.object_to_world;
+  mat4x3 w2o = r.world_to_object;
   GeometryInfo g = geometries[gi];
   uvec3 tri = triangle_indices(g, prim);
   Vertex v0 = vertices[tri.x], v1 = vertices[tri.y], v2 = vertices[tri.z];

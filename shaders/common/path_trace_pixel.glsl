@@ -1,0 +1,157 @@
+#ifndef RFPT_PATH_TRACE_PIXEL_GLSL
+#define RFPT_PATH_TRACE_PIXEL_GLSL
+// The trace pass's work for one pixel, shared by both backends' entry shaders (path_trace.comp
+// with ray queries, path_trace.rgen with a ray-tracing pipeline): one path per pixel per
+// dispatch, accumulated into a Kahan-compensated per-pixel sum, or handed to the radiance filter.
+// The entry shader includes its tracing backend (common/trace_query.glsl or
+// common/trace_pipeline.glsl) first.
+#include "shared.h"
+#include "common/path.glsl"
+#include "common/accumulate.glsl"
+#include "common/sobol.glsl"
+
+layout(push_constant) uniform Push { FrameConstants fc; };
+layout(std430, set = 0, binding = RFPT_BINDING_ACCUM) buffer AccumBuffer { AccumPixel accum[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
+layout(std430, set = 0, binding = RFPT_BINDING_GBUFFER) writeonly buffer GBufferGeometryBuffer { GBufferGeometry gbuffer_geometry[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_GBUFFER_MATERIAL) writeonly buffer GBufferMaterialBuffer { GBufferMaterial gbuffer_material[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_SAMPLES) writeonly buffer SampleBuffer { RadianceSample samples[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_DIRECT) writeonly buffer DirectBuffer { vec4 direct[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_AUX) buffer AuxBuffer { AuxPixel aux[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_DIRECT_ACCUM) buffer DirectAccumBuffer { AccumPixel direct_accum[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_STATS) buffer StatsBuffer { PixelStats stats[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_GATHER) writeonly buffer GatherBuffer { GatherRecord records[]; };
+
+void accumulate_aux(uint index, PathResult r) {
+  vec4 albedo = aux[index].albedo;
+  albedo.w += 1.0;
+  if (r.hit) {
+    albedo.rgb += r.primary.base_color;
+    aux[index].normal.xyz += r.primary.ns;
+    aux[index].position += vec4(r.primary.p, distance(r.primary.p, fc.camera_position.xyz));
+  }
+  aux[index].albedo = albedo;
+}
+
+// Radiance filtering: hand the primary hit, the direct part and the first indirect bounce to
+// filter_indirect.comp instead of accumulating here.
+// A passthrough pixel (emitter, near-specular or transmissive surface) is shaded by this pass's
+// own estimate: its sample carries f cos / p * L with pdf -1 (a delta lobe has no density the
+// filter could divide by).
+void write_radiance_sample(uint index, vec3 dir, PathResult r) {
+  GBufferTexel g;
+  g.wo = vec4(-dir, 0.0);
+  RadianceSample rs;
+  rs.direction_pdf = vec4(r.wi0, r.pdf0);
+  rs.radiance = vec4(r.incident, r.invalid ? 0.0 : 1.0);
+  if (!r.hit) {
+    g.position = vec4(0.0);
+    g.normal = vec4(0.0);
+    g.shading = vec4(0.0);
+    g.base_color = vec4(0.0);
+    g.specular = vec4(0.0, 0.0, 0.0, float(RFPT_GBUFFER_BACKGROUND));
+  } else {
+    SurfaceHit h = r.primary;
+    vec4 spec = h.specular;
+    // Pixel footprint: the pixel's solid angle times distance^2, over the cosine at the surface.
+    float cos_cam = dot(dir, fc.camera_forward.xyz);
+    float omega = 4.0 * length(fc.camera_right.xyz) * length(fc.camera_up.xyz) / float(fc.width * fc.height) * cos_cam * cos_cam * cos_cam;
+    vec3 d = h.p - fc.camera_position.xyz;
+    float area = omega * dot(d, d) / max(abs(dot(dir, h.ng)), 1e-3);
+    BsdfParams bp = surface_bsdf(h);
+    // Rough transmissive surfaces are filtered like the rest: their samples on the far side pass
+    // the hemisphere test of transmissive receivers only (filter_indirect.comp).
+    bool lambertian = bsdf_is_lambertian(bp);
+    bool passthrough = max3(surface_emission(h)) > 0.0 || (!lambertian && h.roughness < fc.rf_roughness_threshold);
+    g.wo.w = pack_interface(bp);
+    g.position = vec4(h.p, area);
+    g.normal = vec4(h.ng, h.metallic);
+    g.shading = vec4(h.ns, h.roughness);
+    g.base_color = vec4(h.base_color, spec.w);
+    g.specular = vec4(spec.rgb, float(passthrough ? RFPT_GBUFFER_PASSTHROUGH : RFPT_GBUFFER_FILTER));
+  }
+  if (g.specular.w == float(RFPT_GBUFFER_PASSTHROUGH)) {
+    rs.direction_pdf.w = -1.0;
+    rs.radiance.rgb = r.weight0 * r.incident;
+  }
+  // Member-wise stores: a whole-struct OpStore between layouts is invalid SPIR-V before 1.4.
+  gbuffer_geometry[index].position = g.position;
+  gbuffer_geometry[index].normal = g.normal;
+  gbuffer_geometry[index].shading = g.shading;
+  gbuffer_material[index].base_color = g.base_color;
+  gbuffer_material[index].specular = g.specular;
+  gbuffer_material[index].wo = g.wo;
+  samples[index].direction_pdf = rs.direction_pdf;
+  samples[index].radiance = rs.radiance;
+  vec3 direct_total = r.direct + r.weight0 * (r.emitted1 + r.caustic);  // caustics stay per pixel too
+  direct[index] = vec4(direct_total, 0.0);
+  bool gatherable = r.hit && !r.invalid && g.specular.w == float(RFPT_GBUFFER_FILTER);
+  uvec4 pn = uvec4(RFPT_GATHER_NONE), td = uvec4(0u);
+  if (gatherable) {
+    // A path that ended at the primary hit is a zero sample; its direction only has to pass the
+    // hemisphere tests of pixels that pass the normal test, so the normal itself serves.
+    bool traced = r.pdf0 > 0.0;
+    pn = uvec4(floatBitsToUint(g.position.xyz), normal_pack10(g.normal.xyz));
+    td = uvec4(floatBitsToUint(traced ? r.incident / r.pdf0 : vec3(0.0)), oct_pack(traced ? r.wi0 : g.normal.xyz));
+  }
+  uint ri = gather_index(index % fc.width, index / fc.width, fc.width);
+  records[ri].position_normal = pn;
+  records[ri].throughput_direction = td;
+  // Running moments of the unfiltered indirect estimate (f cos / p * L) and of the direct part,
+  // updated here so the filter pass only reads them: its neighbourhood pooling then sees every
+  // pixel's moments after this frame, whatever order the invocations run in. Only filtered hits
+  // count, so the pooling needs no test of the neighbour's kind.
+  vec3 y = r.weight0 * r.incident;
+  if (gatherable && is_finite(y) && is_finite(direct_total))
+    stats[index].moments += vec4(luminance(y), luminance(y) * luminance(y), luminance(direct_total), 1.0);
+}
+
+// One path through pixel pix (the invocation's pixel: gl_GlobalInvocationID in path_trace.comp,
+// gl_LaunchIDEXT in path_trace.rgen).
+void path_trace_pixel(uvec2 pix) {
+  if (pix.x >= fc.width || pix.y >= fc.height) return;
+  uint index = pix.y * fc.width + pix.x;
+  uint rng = rng_seed(index, fc.frame_index, fc.seed);
+
+  // The per-pixel dimensions (pixel jitter, the primary hit's light sample) are stratified across
+  // frames unless a test needs independent samples for its variance estimates.
+  vec2 jitter, u_light;
+  if ((fc.flags & RFPT_FLAG_INDEPENDENT_SAMPLES) != 0u) {
+    jitter = rng_next2(rng);
+    u_light = rng_next2(rng);
+  } else {
+    uint pixel_seed = pcg_hash(index ^ pcg_hash(fc.seed ^ 0x68bc21ebu));
+    jitter = sobol_owen_2d(fc.frame_index, pixel_seed);
+    u_light = sobol_owen_2d(fc.frame_index, pcg_hash(pixel_seed ^ 0x02e5be93u));
+  }
+  vec2 ndc = (vec2(pix) + jitter) / vec2(fc.width, fc.height) * 2.0 - 1.0;
+  vec3 dir = normalize(fc.camera_forward.xyz + ndc.x * fc.camera_right.xyz - ndc.y * fc.camera_up.xyz);
+
+  PathResult r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, u_light, rng);
+  accumulate_aux(index, r);
+  if ((fc.flags & RFPT_FLAG_RF_SAMPLES) != 0u) {
+    atomicAdd(counters.rays, r.rays);
+    write_radiance_sample(index, dir, r);
+    return;
+  }
+  vec3 L = r.direct + r.weight0 * (r.emitted1 + r.incident + r.caustic);
+  if ((fc.flags & RFPT_FLAG_INJECT_NAN) != 0u && index == 0u) L.x = uintBitsToFloat(0x7fc00000u);
+  atomicAdd(counters.rays, r.rays);
+  if (r.invalid || !is_finite(L)) {
+    atomicAdd(counters.dropped_samples, 1u);
+    return;
+  }
+  if ((fc.flags & RFPT_FLAG_SPLIT_ACCUM) != 0u) {
+    AccumPixel d = direct_accum[index];
+    accumulate_sample(d, r.direct + r.weight0 * r.emitted1);
+    direct_accum[index].sum = d.sum;
+    direct_accum[index].comp = d.comp;
+    direct_accum[index].sum_sq = d.sum_sq;
+  }
+  AccumPixel a = accum[index];  // cleared by the host on reset
+  accumulate_sample(a, L);
+  accum[index].sum = a.sum;
+  accum[index].comp = a.comp;
+  accum[index].sum_sq = a.sum_sq;
+}
+#endif
