@@ -365,6 +365,7 @@ TEST_F(RenderCli, StatsJsonIsValidAndComplete) {
   EXPECT_EQ(number("validation_messages"), 0.0);
   EXPECT_FALSE(string("device").empty());
   EXPECT_FALSE(string("driver").empty());
+  EXPECT_EQ(string("backend"), "query");  // auto, on lavapipe (which has ray queries)
   ASSERT_TRUE(js.has("gpu_ms")) << text;
   const Json& gpu = js.at("gpu_ms");
   ASSERT_EQ(gpu.type, Json::Object) << text;
@@ -524,6 +525,7 @@ const std::vector<ErrorCase>& error_cases() {
       {"SecondsZero", {"builtin:cornell", "--out", "OUT", "--seconds", "0", "--validate"}, "--seconds"},
       {"SecondsNotANumber", {"builtin:cornell", "--out", "OUT", "--seconds", "soon", "--validate"}, "--seconds"},
       {"UnknownMethod", {"builtin:cornell", "--out", "OUT", "--method", "bdpt", "--validate"}, "bdpt"},
+      {"UnknownBackend", {"builtin:cornell", "--out", "OUT", "--backend", "optix", "--validate"}, "--backend"},
       {"NonexistentSceneFile", {"DIR/missing/nothing.gltf", "--out", "OUT", "--validate"}, "nothing.gltf"},
       {"MalformedGltf", {"DIR/malformed.gltf", "--out", "OUT", "--validate"}, "malformed.gltf"},
       {"BrokenGltf", {"DIR/broken.gltf", "--out", "OUT", "--validate"}, "broken.gltf"},
@@ -612,27 +614,73 @@ TEST_F(RenderCli, NoDriverExitsThree) {
   expect_dir_contents({});
 }
 
-// A device without ray queries (Debian 12's own Mesa 22.3 is one): the test layer hides
-// VK_KHR_ray_query and the rayQuery feature from lavapipe. The render must refuse with one line
-// that names the device and what it lacks, exit 3, and write nothing.
+// A device without ray queries (NVIDIA's H100 drivers have only a ray-tracing pipeline): the test
+// layer hides VK_KHR_ray_query and the rayQuery feature from lavapipe. The render goes through the
+// ray-tracing-pipeline backend and writes what a render with ray queries writes.
 // Without --validate: the loader warns through the debug messenger that an environment variable
 // forced a layer on, which --validate would count.
 const Env kNoRayQueries = {{"VK_ADD_LAYER_PATH", RFPT_TEST_LAYER_DIR}, {"VK_INSTANCE_LAYERS", "VK_LAYER_RFPT_hide_ray_query"}};
+// A device that cannot trace rays at all (Debian 12's own Mesa 22.3 is one): the layer hides the
+// ray-tracing pipeline too.
+const Env kNoRayTracing = {{"VK_ADD_LAYER_PATH", RFPT_TEST_LAYER_DIR},
+                           {"VK_INSTANCE_LAYERS", "VK_LAYER_RFPT_hide_ray_query"},
+                           {"RFPT_HIDE_RAY_TRACING_PIPELINE", "1"}};
 
-TEST_F(RenderCli, DeviceWithoutRayQueriesExitsThreeNamingIt) {
+TEST_F(RenderCli, DeviceWithoutRayQueriesRendersThroughThePipeline) {
+  std::vector<std::string> args =
+      tiny_render("hidden", {"--spp", "2", "--seed", "4", "--png", path("hidden.png"), "--stats", path("hidden.json")});
+  args.erase(std::find(args.begin(), args.end(), "--validate"));
+  args.erase(std::find(args.begin(), args.end(), "--quiet"));
+  RunResult r = run_rfpt(args, kNoRayQueries, 60.0);
+  ASSERT_EQ(r.exit_code, 0) << r;
+  EXPECT_NE(r.err.find("pipeline backend"), std::string::npos) << "the device line should name the backend\n" << r;
+  EXPECT_NE(read_file(path("hidden.json")).find("\"backend\": \"pipeline\""), std::string::npos) << read_file(path("hidden.json"));
+  expect_dir_contents({"hidden.exr", "hidden.json", "hidden.png"});
+  // The same render with ray queries (the layer path alone hides nothing) gives the same image.
+  Env layer_path_only = {{"VK_ADD_LAYER_PATH", RFPT_TEST_LAYER_DIR}};
+  ASSERT_EQ(run_rfpt(tiny_render("query", {"--spp", "2", "--seed", "4", "--backend", "query"}), layer_path_only, 60.0).exit_code, 0);
+  rfpt::RgbImage a = rfpt::read_exr(path("hidden.exr")), b = rfpt::read_exr(path("query.exr"));
+  ASSERT_EQ(a.rgb.size(), b.rgb.size());
+  double max_diff = 0.0, sum = 0.0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) {
+    max_diff = std::max(max_diff, double(std::fabs(a.rgb[i] - b.rgb[i])));
+    sum += b.rgb[i];
+  }
+  EXPECT_GT(sum, 0.0);
+  EXPECT_LE(max_diff, 1e-5) << "pipeline and query renders differ";
+}
+
+// Neither: the render must refuse with one line that names the device and what it lacks, exit 3,
+// and write nothing.
+TEST_F(RenderCli, DeviceWithoutRayTracingExitsThreeNamingIt) {
   std::vector<std::string> args = tiny_render("out", {"--spp", "2", "--png", path("out.png"), "--stats", path("out.json")});
   args.erase(std::find(args.begin(), args.end(), "--validate"));
-  RunResult r = run_rfpt(args, kNoRayQueries, 60.0);
+  RunResult r = run_rfpt(args, kNoRayTracing, 60.0);
   expect_device_error(r);
   EXPECT_EQ(r.err.rfind("rfpt: device error: no usable Vulkan device", 0), 0u) << r;
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line on stderr:\n" << r;
   EXPECT_NE(r.err.find("llvmpipe"), std::string::npos) << "the message should name the device\n" << r;
   EXPECT_NE(r.err.find(VK_KHR_RAY_QUERY_EXTENSION_NAME), std::string::npos) << "the message should name what it lacks\n" << r;
+  EXPECT_NE(r.err.find(VK_KHR_RAY_TRACING_PIPELINE_EXTENSION_NAME), std::string::npos) << "the message should name what it lacks\n" << r;
   expect_dir_contents({});
   // The same environment without the layer renders: the layer, not the environment, hid them.
-  Env layer_path_only = {{"VK_ADD_LAYER_PATH", RFPT_TEST_LAYER_DIR}};
+  Env layer_path_only = {{"VK_ADD_LAYER_PATH", RFPT_TEST_LAYER_DIR}, {"RFPT_HIDE_RAY_TRACING_PIPELINE", "1"}};
   RunResult plain = run_rfpt(args, layer_path_only, 60.0);
   EXPECT_EQ(plain.exit_code, 0) << plain;
+}
+
+// An explicit backend the device lacks is a device error naming the device and what it lacks.
+TEST_F(RenderCli, BackendQueryWithoutRayQueriesExitsThreeNamingIt) {
+  std::vector<std::string> args =
+      tiny_render("out", {"--spp", "2", "--backend", "query", "--png", path("out.png"), "--stats", path("out.json")});
+  args.erase(std::find(args.begin(), args.end(), "--validate"));
+  RunResult r = run_rfpt(args, kNoRayQueries, 60.0);
+  expect_device_error(r);
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line on stderr:\n" << r;
+  EXPECT_NE(r.err.find("llvmpipe"), std::string::npos) << "the message should name the device\n" << r;
+  EXPECT_NE(r.err.find(VK_KHR_RAY_QUERY_EXTENSION_NAME), std::string::npos) << "the message should name what it lacks\n" << r;
+  EXPECT_NE(r.err.find("--backend query"), std::string::npos) << "the message should say what needs it\n" << r;
+  expect_dir_contents({});
 }
 
 // ---------------------------------------------------------------------------------------------

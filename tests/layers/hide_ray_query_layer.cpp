@@ -1,11 +1,15 @@
 // A Vulkan layer for tests only: it hides VK_KHR_ray_query (the extension and the rayQuery
 // feature) from every physical device, so a test can show what a user with a driver that lacks
-// ray queries (Debian 12's own Mesa 22.3, say) sees, on a machine whose driver has them. Enabled by
-// VK_ADD_LAYER_PATH=<build>/test_layers VK_INSTANCE_LAYERS=VK_LAYER_RFPT_hide_ray_query; everything
-// else passes through to the next layer or the driver.
+// ray queries (NVIDIA's on H100, which has only a ray-tracing pipeline) sees, on a machine whose
+// driver has them. With RFPT_HIDE_RAY_TRACING_PIPELINE=1 in the environment it also hides
+// VK_KHR_ray_tracing_pipeline (the extension and its features): a driver that cannot trace rays at
+// all (Debian 12's own Mesa 22.3, say). Enabled by VK_ADD_LAYER_PATH=<build>/test_layers
+// VK_INSTANCE_LAYERS=VK_LAYER_RFPT_hide_ray_query; everything else passes through to the next
+// layer or the driver.
 #include <vulkan/vk_layer.h>
 #include <vulkan/vulkan.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <unordered_map>
@@ -26,6 +30,16 @@ std::unordered_map<void*, InstanceChain> g_instances;       // by dispatch key
 std::unordered_map<void*, PFN_vkGetDeviceProcAddr> g_devices;  // by dispatch key
 
 void* key(const void* dispatchable) { return *(void**)dispatchable; }
+
+bool hide_pipeline() {
+  const char* v = std::getenv("RFPT_HIDE_RAY_TRACING_PIPELINE");
+  return v && std::strcmp(v, "1") == 0;
+}
+
+bool hidden(const char* extension) {
+  return std::strcmp(extension, VK_KHR_RAY_QUERY_EXTENSION_NAME) == 0 ||
+         (hide_pipeline() && std::strcmp(extension, VK_KHR_RAY_TRACING_PIPELINE_EXTENSION_NAME) == 0);
+}
 
 InstanceChain chain_of(const void* dispatchable) {
   std::lock_guard<std::mutex> lock(g_mutex);
@@ -77,7 +91,7 @@ VKAPI_ATTR VkResult VKAPI_CALL EnumerateDeviceExtensionProperties(VkPhysicalDevi
   all.resize(n);
   std::vector<VkExtensionProperties> kept;
   for (const VkExtensionProperties& e : all)
-    if (std::strcmp(e.extensionName, VK_KHR_RAY_QUERY_EXTENSION_NAME) != 0) kept.push_back(e);
+    if (!hidden(e.extensionName)) kept.push_back(e);
   if (!props) {
     *count = uint32_t(kept.size());
     return VK_SUCCESS;
@@ -90,8 +104,15 @@ VKAPI_ATTR VkResult VKAPI_CALL EnumerateDeviceExtensionProperties(VkPhysicalDevi
 
 VKAPI_ATTR void VKAPI_CALL GetPhysicalDeviceFeatures2(VkPhysicalDevice pd, VkPhysicalDeviceFeatures2* f) {
   chain_of(pd).features2(pd, f);
-  for (auto* s = (VkBaseOutStructure*)f->pNext; s; s = s->pNext)
+  for (auto* s = (VkBaseOutStructure*)f->pNext; s; s = s->pNext) {
     if (s->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR) ((VkPhysicalDeviceRayQueryFeaturesKHR*)s)->rayQuery = VK_FALSE;
+    if (hide_pipeline() && s->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR) {
+      auto* rt = (VkPhysicalDeviceRayTracingPipelineFeaturesKHR*)s;
+      rt->rayTracingPipeline = rt->rayTracingPipelineShaderGroupHandleCaptureReplay = VK_FALSE;
+      rt->rayTracingPipelineShaderGroupHandleCaptureReplayMixed = rt->rayTracingPipelineTraceRaysIndirect = VK_FALSE;
+      rt->rayTraversalPrimitiveCulling = VK_FALSE;
+    }
+  }
 }
 
 VKAPI_ATTR VkResult VKAPI_CALL CreateDevice(VkPhysicalDevice pd, const VkDeviceCreateInfo* ci, const VkAllocationCallbacks* alloc,
