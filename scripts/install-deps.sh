@@ -89,16 +89,17 @@ if ! mesa_ok; then
 fi
 echo "install-deps: dependencies present (mesa-vulkan-drivers $(dpkg-query -W -f='${Version}' mesa-vulkan-drivers))"
 
-# lavapipe (or a GPU driver) must expose VK_KHR_ray_query; say what is wrong if not.
+# lavapipe (or a GPU driver) must expose VK_KHR_ray_query or VK_KHR_ray_tracing_pipeline (rfpt
+# traces with either: --backend query|pipeline); say what is wrong if not.
 if ! command -v vulkaninfo >/dev/null 2>&1; then
   echo "install-deps: error: vulkaninfo missing (package vulkan-tools)" >&2
   exit 1
 fi
 info=$(vulkaninfo 2>/dev/null || true)
-if ! grep -q "VK_KHR_ray_query" <<<"$info"; then
-  echo "install-deps: error: no Vulkan device exposes VK_KHR_ray_query." >&2
+if ! grep -q "VK_KHR_ray_query\|VK_KHR_ray_tracing_pipeline" <<<"$info"; then
+  echo "install-deps: error: no Vulkan device exposes VK_KHR_ray_query or VK_KHR_ray_tracing_pipeline." >&2
   echo "  devices: $(vulkaninfo --summary 2>/dev/null | grep deviceName | sed 's/.*= //' | paste -sd ';')" >&2
-  echo "  lavapipe needs Mesa >= 24.1 (mesa-vulkan-drivers from bookworm-backports); a GPU driver must support ray queries." >&2
+  echo "  lavapipe needs Mesa >= 24.1 (mesa-vulkan-drivers from bookworm-backports); a GPU driver must support ray queries or ray-tracing pipelines." >&2
   exit 1
 fi
-echo "install-deps: Vulkan device with VK_KHR_ray_query present: $(grep -m1 deviceName <<<"$info" | sed 's/.*= //')"
+echo "install-deps: Vulkan device with $(grep -o -m1 'VK_KHR_ray_query\|VK_KHR_ray_tracing_pipeline' <<<"$info") present: $(grep -m1 deviceName <<<"$info" | sed 's/.*= //')"

@@ -450,7 +450,7 @@ TEST_F(RenderCli, SecondsBudgetRendersAtLeastOneSample) {
 // ---------------------------------------------------------------------------------------------
 // Help
 
-const char* kOptions[] = {"--out", "--png", "--size", "--spp", "--seconds", "--seed", "--method", "--stats", "--quiet"};
+const char* kOptions[] = {"--out", "--png", "--size", "--spp", "--seconds", "--seed", "--method", "--stats", "--quiet", "--backend"};
 
 TEST_F(RenderCli, RenderHelpListsEveryOption) {
   RunResult r = run_rfpt({"render", "--help"});

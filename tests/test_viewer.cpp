@@ -184,6 +184,18 @@ TEST_P(ViewerScreenshot, EqualsRenderOfTheSameCameraAndSpp) {
 
 INSTANTIATE_TEST_SUITE_P(Methods, ViewerScreenshot, ::testing::Values("pt", "rf", "atrous"), [](const auto& info) { return info.param; });
 
+// --backend in the viewer: frames through the ray-tracing pipeline equal a ray-query render.
+TEST(ViewerBackend, PipelineScreenshotEqualsQueryRender) {
+  std::string shot = output_path("viewer_pipeline_shot");
+  std::remove((shot + ".exr").c_str());
+  Result r = run_xvfb(rfpt() + " view builtin:cornell --size 32x32 --frames 4 --seed 1 --validate --backend pipeline --screenshot " +
+                      shot + ".exr");
+  ASSERT_EQ(r.code, 0) << r.output;
+  expect_no_validation_messages(r);
+  EXPECT_NE(r.output.find("pipeline backend"), std::string::npos) << r.output;
+  expect_matches_render(shot, "--size 32x32 --spp 4 --method pt --backend query", "pipeline", true);
+}
+
 TEST(Viewer, ResizeCameraMoveAndMethodSwitchStayCleanAndConverge) {
   std::string path = output_path("viewer_script.path");
   std::ofstream(path) << "# moves, resizes twice, switches methods and views, then comes home\n"
