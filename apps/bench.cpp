@@ -1,11 +1,14 @@
 // rfpt_bench: a benchmark, not a test. Renders builtin:cornell (default 512x512, 64 spp) with the
 // bare ray-query loop baseline, the path tracer and radiance filtering, and prints ms per pass,
 // samples/s and
-// rays/s. Usage: rfpt_bench [--size WxH] [--spp N] [--scene SCENE]
+// rays/s. --backend auto|query|pipeline picks how rays are traced (the bare loop is a ray-query
+// shader: it runs with the query backend only).
+// Usage: rfpt_bench [--size WxH] [--spp N] [--scene SCENE] [--backend auto|query|pipeline]
 #include <chrono>
 #include <cstdio>
 
 #include "apps/args.h"
+#include "apps/backend_option.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "vk/context.h"
@@ -35,17 +38,23 @@ static void run(const vk::Context& ctx, const Scene& scene, RenderSettings s, ui
 
 int main(int argc, char** argv) {
   try {
-    Args args(argc, argv, 1, {"size", "spp", "scene"}, {});
+    Args args(argc, argv, 1, {"size", "spp", "scene", "backend"}, {});
     RenderSettings s;
+    s.backend = parse_backend(args);
     if (args.has("size")) parse_size(args.get("size"), &s.width, &s.height);
     uint32_t spp = (uint32_t)args.count("spp", 64, 1, 1u << 20);
     Scene scene = load_scene(args.get("scene", "builtin:cornell"));
-    vk::Context ctx(vk::ContextOptions{});
-    std::printf("device: %s (%s), scene %s, %zu triangles\n", ctx.device_name().c_str(), ctx.driver_name().c_str(),
-                args.get("scene", "builtin:cornell").c_str(), scene.triangle_count());
-    RenderSettings bare = s;
-    bare.trace_shader = "bench_bare_rays";
-    run(ctx, scene, bare, spp, "bare ray loop");
+    vk::ContextOptions co;
+    co.backend = s.backend;
+    vk::Context ctx(co);
+    s.backend = vk::resolve_backend(ctx, s.backend);
+    std::printf("device: %s (%s), %s backend, scene %s, %zu triangles\n", ctx.device_name().c_str(), ctx.driver_name().c_str(),
+                vk::backend_name(s.backend), args.get("scene", "builtin:cornell").c_str(), scene.triangle_count());
+    if (s.backend == vk::TraceBackend::Query) {
+      RenderSettings bare = s;
+      bare.trace_shader = "bench_bare_rays";
+      run(ctx, scene, bare, spp, "bare ray loop");
+    }
     run(ctx, scene, s, spp, "path tracer");
     RenderSettings rf = s;
     rf.method = Method::RadianceFiltering;
