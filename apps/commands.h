@@ -6,4 +6,6 @@ int diff_command(int argc, char** argv);
 const char* diff_usage();
 int view_command(int argc, char** argv);
 const char* view_usage();
+int devices_command(int argc, char** argv);
+const char* devices_usage();
 }  // namespace rfpt

@@ -669,6 +669,25 @@ TEST_F(RenderCli, DeviceWithoutRayTracingExitsThreeNamingIt) {
   EXPECT_EQ(plain.exit_code, 0) << plain;
 }
 
+// rfpt devices says what each device offers and which backend rfpt picks: queries where the
+// device has them, the pipeline where only it is there, and exit 3 where neither is.
+TEST_F(RenderCli, DevicesCommandNamesTheBackendItPicks) {
+  RunResult all = run_rfpt({"devices"}, {}, 60.0);
+  EXPECT_EQ(all.exit_code, 0) << all;
+  EXPECT_NE(all.out.find("ray queries: yes, ray-tracing pipeline: yes"), std::string::npos) << all;
+  EXPECT_NE(all.out.find("with the query backend"), std::string::npos) << all;
+  RunResult no_query = run_rfpt({"devices"}, kNoRayQueries, 60.0);
+  EXPECT_EQ(no_query.exit_code, 0) << no_query;
+  EXPECT_NE(no_query.out.find("ray queries: no, ray-tracing pipeline: yes"), std::string::npos) << no_query;
+  EXPECT_NE(no_query.out.find("with the pipeline backend"), std::string::npos) << no_query;
+  RunResult neither = run_rfpt({"devices"}, kNoRayTracing, 60.0);
+  EXPECT_EQ(neither.exit_code, 3) << neither;
+  EXPECT_NE(neither.out.find("unusable: lacks both"), std::string::npos) << neither;
+  EXPECT_EQ(neither.out.find("rfpt uses"), std::string::npos) << neither;
+  RunResult pick = run_rfpt({"devices", "--backend", "pipeline"}, {}, 60.0);
+  EXPECT_NE(pick.out.find("with the pipeline backend"), std::string::npos) << pick;
+}
+
 // An explicit backend the device lacks is a device error naming the device and what it lacks.
 TEST_F(RenderCli, BackendQueryWithoutRayQueriesExitsThreeNamingIt) {
   std::vector<std::string> args =

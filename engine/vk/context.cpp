@@ -199,6 +199,49 @@ static std::string missing_capabilities(VkPhysicalDevice pd, TraceBackend backen
   return missing;
 }
 
+std::vector<DeviceReport> describe_devices() {
+  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.pApplicationName = "rfpt";
+  app.apiVersion = VK_API_VERSION_1_2;
+  VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  ci.pApplicationInfo = &app;
+  VkInstance instance = VK_NULL_HANDLE;
+  VkResult r = vkCreateInstance(&ci, nullptr, &instance);
+  if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
+    throw DeviceError("no Vulkan driver found (install mesa-vulkan-drivers from bookworm-backports: scripts/install-deps.sh)");
+  check(r, "vkCreateInstance");
+  std::vector<DeviceReport> out;
+  uint32_t n = 0;
+  vkEnumeratePhysicalDevices(instance, &n, nullptr);
+  std::vector<VkPhysicalDevice> devices(n);
+  vkEnumeratePhysicalDevices(instance, &n, devices.data());
+  for (VkPhysicalDevice pd : devices) {
+    VkPhysicalDeviceDriverProperties drv{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+    VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &drv};
+    vkGetPhysicalDeviceProperties2(pd, &p2);
+    const VkPhysicalDeviceProperties& p = p2.properties;
+    DeviceReport d;
+    d.name = p.deviceName;
+    switch (p.deviceType) {
+      case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: d.type = "discrete GPU"; break;
+      case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: d.type = "integrated GPU"; break;
+      case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: d.type = "virtual GPU"; break;
+      case VK_PHYSICAL_DEVICE_TYPE_CPU: d.type = "CPU"; break;
+      default: d.type = "other"; break;
+    }
+    d.driver = std::string(drv.driverName) + " " + drv.driverInfo;
+    d.api_version = std::to_string(VK_API_VERSION_MAJOR(p.apiVersion)) + "." + std::to_string(VK_API_VERSION_MINOR(p.apiVersion)) + "." +
+                    std::to_string(VK_API_VERSION_PATCH(p.apiVersion));
+    Tracing t = tracing_support(pd);
+    d.ray_query = t.query;
+    d.ray_tracing_pipeline = t.pipeline;
+    d.missing = missing_capabilities(pd, TraceBackend::Auto);
+    out.push_back(d);
+  }
+  vkDestroyInstance(instance, nullptr);
+  return out;
+}
+
 void Context::pick_device(const ContextOptions& o) {
   uint32_t n = 0;
   vkEnumeratePhysicalDevices(instance_, &n, nullptr);

@@ -20,6 +20,17 @@ class Context;
 // queries, else Pipeline. A backend the device lacks is a DeviceError naming both.
 TraceBackend resolve_backend(const Context& ctx, TraceBackend requested);
 
+// One Vulkan device as rfpt sees it (`rfpt devices`): what it offers for tracing, and why rfpt
+// cannot use it, if it cannot ("" when it can).
+struct DeviceReport {
+  std::string name, type, driver, api_version;
+  bool ray_query = false, ray_tracing_pipeline = false;
+  std::string missing;
+};
+// Every device the loader shows, in enumeration order (the index --device takes), from an
+// instance of its own. Throws DeviceError when there is no Vulkan driver at all.
+std::vector<DeviceReport> describe_devices();
+
 struct ContextOptions {
   bool validation = false;
   std::string device;  // "" = best; a number = index in enumeration order; otherwise a name substring
