@@ -15,6 +15,7 @@
 #include "apps/commands.h"
 #include "io/image_io.h"
 #include "render/renderer.h"
+#include "render/tiled_render.h"
 #include "scene/scene.h"
 #include "vk/context.h"
 
@@ -27,7 +28,11 @@ const char* render_usage() {
          "\n"
          "  --out FILE.exr       linear RGB float32 EXR (required); written atomically\n"
          "  --png FILE.png       also a tone-mapped PNG (exposure, ACES-like filmic curve, sRGB)\n"
-         "  --size WxH           image size (default 512x512)\n"
+         "  --size WxH           image size (default 512x512, at most 16384x16384); an image larger than the\n"
+         "                       device's buffer limits renders in tiles (below), seamlessly\n"
+         "  --tile N|WxH         render in tiles of N x N (W x H) pixels even where the image would fit; each\n"
+         "                       tile renders with an apron as wide as the method reads neighbours (pt 0,\n"
+         "                       rf 4, atrous 65 px by default), so the image equals the untiled one\n"
          "  --spp N              samples per pixel (default 64)\n"
          "  --seconds S          render for S seconds of wall time instead of a fixed spp\n"
          "  --seed N             random seed (default 0); the same seed gives the same image\n"
@@ -110,7 +115,7 @@ void check_writable(const std::string& path, const char* what) {
 int run(int argc, char** argv) {
   std::set<std::string> value_options = scene_value_options();
   value_options.insert({"out", "png", "size", "spp", "seconds", "seed", "method", "stats", "exposure", "max-depth", "aov", "device",
-             "sampler", "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps", "atrous-iterations", "atrous-phi-color",
+             "sampler", "tile", "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps", "atrous-iterations", "atrous-phi-color",
              "atrous-phi-normal", "atrous-phi-depth"});
   Args args(argc, argv, 2, value_options, {"quiet", "validate", "help"});
   if (args.flag("help")) {
@@ -128,6 +133,16 @@ int run(int argc, char** argv) {
   if (args.has("stats")) check_writable(stats_path, "--stats");
   RenderSettings settings;
   if (args.has("size")) parse_size(args.get("size"), &settings.width, &settings.height);
+  uint32_t tile_w = 0, tile_h = 0;
+  if (args.has("tile")) {
+    std::string t = args.get("tile");
+    if (t.find('x') == std::string::npos) t += "x" + t;
+    try {
+      parse_size(t, &tile_w, &tile_h);
+    } catch (const InputError&) {
+      throw InputError("--tile must be N or WxH with 1 <= N, W, H <= 16384, got '" + args.get("tile") + "'");
+    }
+  }
   if (args.has("spp") && args.has("seconds")) throw InputError("--spp and --seconds exclude each other");
   uint32_t spp = (uint32_t)args.count("spp", 64, 1, 1u << 24);
   double seconds = args.number("seconds", 0.0);
@@ -198,49 +213,53 @@ int run(int argc, char** argv) {
   vk::Context ctx(co);
   if (!quiet) std::fprintf(stderr, "rfpt: %s on %s (%s)\n", scene_path.c_str(), ctx.device_name().c_str(), ctx.driver_name().c_str());
 
-  Renderer renderer(ctx, scene, settings);
+  TilePlan plan = plan_tiles(ctx, settings, tile_w, tile_h);
+  // The whole image lives on the host: only the layers asked for (an 8192^2 image of every layer
+  // takes 3.8 GB, of the mean alone 0.8 GB), refused up front if it would not fit.
+  ImageLayers layers;
+  layers.variance = aov_variance;
+  layers.count = aov_count;
+  layers.albedo = aov_albedo;
+  layers.normal = aov_normal;
+  layers.depth = aov_depth;
+  layers.rf = aov_radius || aov_gathered || aov_rfvariance || !stats_path.empty();
+  {
+    uint64_t bytes = plan.tiled() ? host_image_bytes(settings.width, settings.height, layers, settings.method == Method::RadianceFiltering)
+                                  : uint64_t(settings.width) * settings.height * (14 + 3) * sizeof(float) +
+                                        uint64_t(settings.width) * settings.height * 64;  // resolve(): every layer, and the readback
+    if (!png.empty()) bytes += uint64_t(settings.width) * settings.height * 3;
+    // The Renderer's per-pixel buffers: host memory too on a CPU device (lavapipe).
+    if (ctx.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU)
+      bytes += device_bytes_per_pixel(settings) * plan.capacity_width() * plan.capacity_height();
+    if (std::string e = host_memory_error(bytes, "--size " + std::to_string(settings.width) + "x" + std::to_string(settings.height)); !e.empty())
+      throw InputError(e);
+  }
+  if (!quiet && plan.tiled())
+    std::fprintf(stderr, "rfpt: %zu tiles of %ux%u (apron %u px, %ux%u rendered at once)\n", plan.tiles.size(), plan.tile_width,
+                 plan.tile_height, plan.apron, plan.capacity_width(), plan.capacity_height());
   Progress progress(quiet);
   auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  // Batches of frames sized to about a quarter second keep progress live and submits cheap.
-  uint32_t batch = 1;
-  while (true) {
-    uint32_t done = renderer.stats().frames;
-    uint32_t n = batch;
-    if (!args.has("seconds")) n = std::min(n, spp - done);
-    double tb = elapsed();
-    renderer.render(n);
-    double dt = std::max(elapsed() - tb, 1e-6);
-    batch = std::clamp<uint32_t>(uint32_t(0.25 * n / dt), 1, 256);
-    done = renderer.stats().frames;
-    if (args.has("seconds")) {
-      double e = elapsed();
-      progress.update(e / seconds, done);
-      if (e >= seconds) break;
-      // Do not overshoot the budget by a whole batch.
-      batch = std::clamp<uint32_t>(uint32_t((seconds - e) / (dt / n)), 1, batch);
-    } else {
-      progress.update(double(done) / spp, done);
-      if (done >= spp) break;
-    }
-  }
+  FrameBudget budget;
+  budget.spp = spp;
+  budget.seconds = args.has("seconds") ? seconds : 0.0;
+  RenderStats st;
+  FrameImage img = render_tiled(ctx, scene, settings, plan, budget, layers, &st, [&](double f, uint32_t s) { progress.update(f, s); });
   double wall = elapsed();
   progress.done();
 
-  FrameImage img = renderer.resolve();
-  std::vector<ExrLayer> layers{{"", {"R", "G", "B"}, img.mean.data()}};
-  if (aov_variance) layers.push_back({"variance", {"R", "G", "B"}, img.variance.data()});
-  if (aov_count) layers.push_back({"count", {"Y"}, img.count.data()});
-  if (aov_albedo) layers.push_back({"albedo", {"R", "G", "B"}, img.albedo.data()});
-  if (aov_normal) layers.push_back({"normal", {"X", "Y", "Z"}, img.normal.data()});
-  if (aov_depth) layers.push_back({"depth", {"Z"}, img.depth.data()});
-  if (aov_radius) layers.push_back({"radius", {"Y"}, img.rf_radius_px.data()});
-  if (aov_gathered) layers.push_back({"gathered", {"Y"}, img.rf_gathered.data()});
-  if (aov_rfvariance) layers.push_back({"rfvariance", {"Y"}, img.rf_variance.data()});
-  write_exr(out, img.width, img.height, layers);
+  std::vector<ExrLayer> layers_out{{"", {"R", "G", "B"}, img.mean.data()}};
+  if (aov_variance) layers_out.push_back({"variance", {"R", "G", "B"}, img.variance.data()});
+  if (aov_count) layers_out.push_back({"count", {"Y"}, img.count.data()});
+  if (aov_albedo) layers_out.push_back({"albedo", {"R", "G", "B"}, img.albedo.data()});
+  if (aov_normal) layers_out.push_back({"normal", {"X", "Y", "Z"}, img.normal.data()});
+  if (aov_depth) layers_out.push_back({"depth", {"Z"}, img.depth.data()});
+  if (aov_radius) layers_out.push_back({"radius", {"Y"}, img.rf_radius_px.data()});
+  if (aov_gathered) layers_out.push_back({"gathered", {"Y"}, img.rf_gathered.data()});
+  if (aov_rfvariance) layers_out.push_back({"rfvariance", {"Y"}, img.rf_variance.data()});
+  write_exr(out, img.width, img.height, layers_out);
   if (!png.empty()) write_png(png, img.width, img.height, img.mean, exposure);
 
-  const RenderStats& st = renderer.stats();
   double samples = double(st.frames) * settings.width * settings.height;
   if (!stats_path.empty()) {
     std::ostringstream js;
@@ -251,6 +270,8 @@ int run(int argc, char** argv) {
     js << "  \"sampler\": \"" << sampler << "\",\n";
     js << "  \"width\": " << settings.width << ",\n  \"height\": " << settings.height << ",\n";
     js << "  \"spp\": " << st.frames << ",\n";
+    js << "  \"tiles\": " << plan.tiles.size() << ",\n";
+    if (plan.tiled()) js << "  \"tile\": [" << plan.tile_width << ", " << plan.tile_height << "],\n  \"tile_apron\": " << plan.apron << ",\n";
     js << "  \"seed\": " << settings.seed << ",\n";
     js << "  \"wall_seconds\": " << wall << ",\n";
     js << "  \"gpu_ms\": {";

@@ -10,6 +10,7 @@
 #include "common/random.glsl"
 #include "common/offset_ray.glsl"
 #include "common/scene.glsl"
+#include "common/tile.glsl"
 
 layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FrameConstants fc; };
@@ -20,9 +21,9 @@ void main() {
   uvec2 pix = gl_GlobalInvocationID.xy;
   if (pix.x >= fc.width || pix.y >= fc.height) return;
   uint index = pix.y * fc.width + pix.x;
-  uint rng = rng_seed(index, fc.frame_index, fc.seed);
-  vec2 ndc = (vec2(pix) + rng_next2(rng)) / vec2(fc.width, fc.height) * 2.0 - 1.0;
-  vec3 dir = normalize(fc.camera_forward.xyz + ndc.x * fc.camera_right.xyz - ndc.y * fc.camera_up.xyz);
+  uvec2 gpix = global_pixel(fc, pix);
+  uint rng = rng_seed(global_pixel_index(fc, gpix), fc.frame_index, fc.seed);
+  vec3 dir = camera_ray(fc, gpix, rng_next2(rng));
   vec3 origin = fc.camera_position.xyz;
   uint rays = 0u;
   float hits = 0.0;

@@ -8,6 +8,7 @@
 #include "common/path.glsl"
 #include "common/accumulate.glsl"
 #include "common/sobol.glsl"
+#include "common/tile.glsl"
 
 layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FrameConstants fc; };
@@ -55,7 +56,7 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
     vec4 spec = h.specular;
     // Pixel footprint: the pixel's solid angle times distance^2, over the cosine at the surface.
     float cos_cam = dot(dir, fc.camera_forward.xyz);
-    float omega = 4.0 * length(fc.camera_right.xyz) * length(fc.camera_up.xyz) / float(fc.width * fc.height) * cos_cam * cos_cam * cos_cam;
+    float omega = 4.0 * length(fc.camera_right.xyz) * length(fc.camera_up.xyz) / (float(fc.image_width) * float(fc.image_height)) * cos_cam * cos_cam * cos_cam;
     vec3 d = h.p - fc.camera_position.xyz;
     float area = omega * dot(d, d) / max(abs(dot(dir, h.ng)), 1e-3);
     BsdfParams bp = surface_bsdf(h);
@@ -109,8 +110,10 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
 void main() {
   uvec2 pix = gl_GlobalInvocationID.xy;
   if (pix.x >= fc.width || pix.y >= fc.height) return;
-  uint index = pix.y * fc.width + pix.x;
-  uint rng = rng_seed(index, fc.frame_index, fc.seed);
+  uint index = pix.y * fc.width + pix.x;  // into this tile's buffers
+  uvec2 gpix = global_pixel(fc, pix);
+  uint gindex = global_pixel_index(fc, gpix);  // what the pixel draws: the same in every tiling
+  uint rng = rng_seed(gindex, fc.frame_index, fc.seed);
 
   // The per-pixel dimensions (pixel jitter, the primary hit's light sample) are stratified across
   // frames unless a test needs independent samples for its variance estimates.
@@ -119,12 +122,11 @@ void main() {
     jitter = rng_next2(rng);
     u_light = rng_next2(rng);
   } else {
-    uint pixel_seed = pcg_hash(index ^ pcg_hash(fc.seed ^ 0x68bc21ebu));
+    uint pixel_seed = pcg_hash(gindex ^ pcg_hash(fc.seed ^ 0x68bc21ebu));
     jitter = sobol_owen_2d(fc.frame_index, pixel_seed);
     u_light = sobol_owen_2d(fc.frame_index, pcg_hash(pixel_seed ^ 0x02e5be93u));
   }
-  vec2 ndc = (vec2(pix) + jitter) / vec2(fc.width, fc.height) * 2.0 - 1.0;
-  vec3 dir = normalize(fc.camera_forward.xyz + ndc.x * fc.camera_right.xyz - ndc.y * fc.camera_up.xyz);
+  vec3 dir = camera_ray(fc, gpix, jitter);
 
   PathResult r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, u_light, rng);
   accumulate_aux(index, r);
@@ -134,7 +136,7 @@ void main() {
     return;
   }
   vec3 L = r.direct + r.weight0 * (r.emitted1 + r.incident + r.caustic);
-  if ((fc.flags & RFPT_FLAG_INJECT_NAN) != 0u && index == 0u) L.x = uintBitsToFloat(0x7fc00000u);
+  if ((fc.flags & RFPT_FLAG_INJECT_NAN) != 0u && gindex == 0u) L.x = uintBitsToFloat(0x7fc00000u);
   atomicAdd(counters.rays, r.rays);
   if (r.invalid || !is_finite(L)) {
     atomicAdd(counters.dropped_samples, 1u);

@@ -285,9 +285,14 @@ struct FrameConstants {
   uint rr_start_depth;
   uint flags;
   float rf_roughness_threshold;  // radiance filtering: rougher surfaces are filtered, smoother pass through
-  uint pad0;
-  uint pad1;
-  uint pad2;
+  // Tiled renders (engine/render/tiled_render.h): width x height above is this dispatch's tile, and
+  // every per-pixel buffer is indexed within it; the tile's origin in the whole image and the whole
+  // image's size give each pixel its global coordinate, from which its seeds, Sobol scrambles,
+  // jitter, camera ray and footprint come, so a pixel is the same in every tiling. Untiled: origin
+  // 0 and image size = width x height. The origin is packed x | y << 16 (sizes are at most 16384).
+  uint tile_origin;
+  uint image_width;
+  uint image_height;
 };
 
 // Test passes: run the path tracer's own shader code in isolation (tests/).

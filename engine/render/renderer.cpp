@@ -36,6 +36,9 @@ gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint
   fc.camera_forward = glm::vec4(f, 0.0f);
   fc.width = width;
   fc.height = height;
+  fc.tile_origin = 0;
+  fc.image_width = width;
+  fc.image_height = height;
   return fc;
 }
 
@@ -84,8 +87,13 @@ bool fit_image_to_device(const vk::Context& ctx, RenderSettings& s) {
 }
 
 Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings)
-    : ctx_(ctx), settings_(settings), camera_(scene.camera), timer_(ctx) {
+    : ctx_(ctx), settings_(settings), capacity_width_(settings.width), capacity_height_(settings.height), camera_(scene.camera), timer_(ctx) {
   if (std::string e = image_size_error(ctx, settings); !e.empty()) throw InputError(e);
+  uint32_t iw = settings.image_width ? settings.image_width : settings.width;
+  uint32_t ih = settings.image_height ? settings.image_height : settings.height;
+  if (iw > 65535 || ih > 65535 || settings.tile_x + settings.width > iw || settings.tile_y + settings.height > ih)
+    throw InputError("tile " + std::to_string(settings.width) + "x" + std::to_string(settings.height) + " at " + std::to_string(settings.tile_x) +
+                     "," + std::to_string(settings.tile_y) + " does not lie within the " + std::to_string(iw) + "x" + std::to_string(ih) + " image");
   scene_ = std::make_unique<GpuScene>(ctx, scene);
   VkDeviceSize pixels = VkDeviceSize(settings.width) * settings.height;
   accum_ = vk::Buffer(ctx, pixels * sizeof(gpu::AccumPixel),
@@ -128,6 +136,20 @@ void Renderer::set_camera(const Camera& cam) {
   reset();
 }
 
+void Renderer::set_tile(uint32_t x, uint32_t y, uint32_t w, uint32_t h) {
+  uint32_t iw = settings_.image_width ? settings_.image_width : settings_.width;
+  uint32_t ih = settings_.image_height ? settings_.image_height : settings_.height;
+  if (w == 0 || h == 0 || w > capacity_width_ || h > capacity_height_ || x + w > iw || y + h > ih)
+    throw std::logic_error("Renderer::set_tile: the tile does not fit the renderer or the image");
+  settings_.image_width = iw;
+  settings_.image_height = ih;
+  settings_.tile_x = x;
+  settings_.tile_y = y;
+  settings_.width = w;
+  settings_.height = h;
+  reset();
+}
+
 void Renderer::reset() {
   needs_clear_ = true;
   filtered_frames_ = ~0u;
@@ -135,7 +157,12 @@ void Renderer::reset() {
 }
 
 gpu::FrameConstants Renderer::frame_constants() const {
-  gpu::FrameConstants fc = make_frame_constants(camera_, settings_.width, settings_.height);
+  // The camera spans the whole image; the dispatch covers this tile.
+  gpu::FrameConstants fc = make_frame_constants(camera_, settings_.image_width ? settings_.image_width : settings_.width,
+                                                settings_.image_height ? settings_.image_height : settings_.height);
+  fc.width = settings_.width;
+  fc.height = settings_.height;
+  fc.tile_origin = settings_.tile_x | (settings_.tile_y << 16);
   fc.seed = settings_.seed;
   fc.emitter_count = scene_->emitter_count();
   fc.max_depth = settings_.max_depth;

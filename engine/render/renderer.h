@@ -35,7 +35,12 @@ struct RenderSettings {
   Method method = Method::PathTracing;
   RfSettings rf;
   AtrousSettings atrous;
-  uint32_t width = 512, height = 512;
+  uint32_t width = 512, height = 512;  // what one Renderer renders: the image, or one tile of it
+  // A tile of a larger image (engine/render/tiled_render.h): the whole image's size (0: the image is
+  // width x height) and the tile's origin in it. Pixels draw their samples and camera rays from their
+  // global coordinate, so a tile renders exactly the pixels an untiled render would.
+  uint32_t image_width = 0, image_height = 0;
+  uint32_t tile_x = 0, tile_y = 0;
   uint32_t seed = 0;
   uint32_t max_depth = 64;     // a guard only: Russian roulette ends paths long before
   uint32_t rr_start_depth = 3;
@@ -82,6 +87,7 @@ std::string image_size_error(const vk::Context& ctx, const RenderSettings& setti
 // true if it had to.
 bool fit_image_to_device(const vk::Context& ctx, RenderSettings& settings);
 
+// The camera of a width x height image; untiled (tile origin 0, image size = width x height).
 gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint32_t height);
 
 class Renderer {
@@ -90,6 +96,10 @@ class Renderer {
   ~Renderer();
   void set_camera(const Camera& cam);
   void reset();
+  // Renders another tile of the same image from now on (origin x, y, size w x h, which must not
+  // exceed the width and height the Renderer was built for): one Renderer serves every tile of a
+  // tiled render. Restarts accumulation and stats.
+  void set_tile(uint32_t x, uint32_t y, uint32_t w, uint32_t h);
   void render(uint32_t frames);
   // A benchmark's view: re-runs the last frame (one first if none) `reps` times, each in its own
   // submit, and returns every pass's GPU milliseconds per run. The image restarts afterwards.
@@ -115,6 +125,7 @@ class Renderer {
 
   const vk::Context& ctx_;
   RenderSettings settings_;
+  uint32_t capacity_width_, capacity_height_;  // what the per-pixel buffers were allocated for
   Camera camera_;
   std::unique_ptr<GpuScene> scene_;
   vk::Buffer accum_, counters_, aux_;
