@@ -32,7 +32,8 @@ const char* render_usage() {
          "                       device's buffer limits renders in tiles (below), seamlessly\n"
          "  --tile N|WxH         render in tiles of N x N (W x H) pixels even where the image would fit; each\n"
          "                       tile renders with an apron as wide as the method reads neighbours (pt 0,\n"
-         "                       rf 4, atrous 65 px by default), so the image equals the untiled one\n"
+         "                       rf 4, atrous 64 px by default,\n"
+         "                       62 from 4 spp on), so the image equals the untiled one\n"
          "  --spp N              samples per pixel (default 64)\n"
          "  --seconds S          render for S seconds of wall time instead of a fixed spp\n"
          "  --seed N             random seed (default 0); the same seed gives the same image\n"
@@ -213,7 +214,7 @@ int run(int argc, char** argv) {
   vk::Context ctx(co);
   if (!quiet) std::fprintf(stderr, "rfpt: %s on %s (%s)\n", scene_path.c_str(), ctx.device_name().c_str(), ctx.driver_name().c_str());
 
-  TilePlan plan = plan_tiles(ctx, settings, tile_w, tile_h);
+  TilePlan plan = plan_tiles(ctx, settings, tile_w, tile_h, args.has("seconds") ? 0 : spp);
   // The whole image lives on the host: only the layers asked for (an 8192^2 image of every layer
   // takes 3.8 GB, of the mean alone 0.8 GB), refused up front if it would not fit.
   ImageLayers layers;

@@ -1,7 +1,9 @@
-// Image sizes against the device's descriptor limits: every per-pixel buffer is bound whole, so an
-// image whose buffers pass maxStorageBufferRange (or a texel buffer's maxTexelBufferElements) must
-// be refused with its reason before anything is allocated, and the viewer's fitting must land on
-// the largest size of the same shape that fits. 16384^2 pixels of 48-byte accumulation texels pass
+// Image sizes against the device's descriptor limits: every per-pixel buffer is bound whole, so one
+// Renderer whose buffers would pass maxStorageBufferRange (or a texel buffer's
+// maxTexelBufferElements) must refuse with its reason before anything is allocated, and the
+// viewer's fitting must land on the largest size of the same shape that fits. (`rfpt render` splits
+// such an image into tiles that each fit: tests/test_tiled_render.cpp; a --tile that does not fit
+// is refused with this reason: tests/test_render_cli.cpp.) 16384^2 pixels of 48-byte accumulation texels pass
 // any device's limit (a uint32), so these hold on every device.
 #include <gtest/gtest.h>
 

@@ -449,7 +449,7 @@ TEST_F(RenderCli, SecondsBudgetRendersAtLeastOneSample) {
 // ---------------------------------------------------------------------------------------------
 // Help
 
-const char* kOptions[] = {"--out", "--png", "--size", "--spp", "--seconds", "--seed", "--method", "--stats", "--quiet"};
+const char* kOptions[] = {"--out", "--png", "--size", "--spp", "--seconds", "--seed", "--method", "--stats", "--quiet", "--tile"};
 
 TEST_F(RenderCli, RenderHelpListsEveryOption) {
   RunResult r = run_rfpt({"render", "--help"});
@@ -514,8 +514,11 @@ const std::vector<ErrorCase>& error_cases() {
       {"SizeNotNumbers", {"builtin:cornell", "--out", "OUT", "--size", "abc", "--validate"}, "--size"},
       {"SizeTooLarge", {"builtin:cornell", "--out", "OUT", "--size", "99999x99999", "--validate"}, "--size"},
       {"SizeNegative", {"builtin:cornell", "--out", "OUT", "--size", "-16x16", "--validate"}, "--size"},
-      // 16384^2 pixels of 48-byte accumulation texels exceed any device's maxStorageBufferRange (a uint32).
-      {"SizeBeyondDeviceLimits", {"builtin:cornell", "--out", "OUT", "--size", "16384x16384", "--method", "rf", "--quiet", "--validate"}, "maxStorageBufferRange"},
+      // An image past the device's limits renders in tiles, but a tile must fit: 16384^2 pixels of
+      // 48-byte accumulation texels exceed any device's maxStorageBufferRange (a uint32).
+      {"TileBeyondDeviceLimits", {"builtin:cornell", "--out", "OUT", "--size", "16384x16384", "--tile", "16384", "--method", "rf", "--quiet", "--validate"}, "maxStorageBufferRange"},
+      {"TileZero", {"builtin:cornell", "--out", "OUT", "--tile", "0", "--validate"}, "--tile"},
+      {"TileNotNumbers", {"builtin:cornell", "--out", "OUT", "--tile", "32xabc", "--validate"}, "--tile"},
       {"SppZero", {"builtin:cornell", "--out", "OUT", "--spp", "0", "--validate"}, "--spp"},
       {"SppNegative", {"builtin:cornell", "--out", "OUT", "--spp", "-3", "--validate"}, "--spp"},
       {"SppNotANumber", {"builtin:cornell", "--out", "OUT", "--spp", "2x", "--validate"}, "--spp"},
@@ -590,6 +593,76 @@ TEST_P(RenderCliUsageError, ExitsTwoWithOneLineAndWritesNothing) {
 
 INSTANTIATE_TEST_SUITE_P(RenderCli, RenderCliUsageError, ::testing::ValuesIn(error_cases()),
                          [](const ::testing::TestParamInfo<ErrorCase>& i) { return std::string(i.param.name); });
+
+// An image whose host copy would not fit the memory this process may use is refused up front, with
+// one line naming the size and the limit, before anything renders or is written. The limit here
+// comes from RFPT_HOST_MEMORY_LIMIT (the least of it, MemAvailable, RLIMIT_AS and RLIMIT_DATA):
+// 64 MiB cannot hold 3840x2160 of three floats (95 MiB).
+TEST_F(RenderCli, ImageBeyondHostMemoryIsRefusedWithOneLine) {
+  RunResult r = run_rfpt({"render", "builtin:cornell", "--out", path("out.exr"), "--png", path("out.png"), "--stats", path("out.json"),
+                          "--size", "3840x2160", "--spp", "1", "--validate"},
+                         {{"RFPT_HOST_MEMORY_LIMIT", std::to_string(64 << 20)}}, 60.0);
+  expect_one_line_error(r);
+  EXPECT_NE(r.err.find("--size 3840x2160"), std::string::npos) << r;
+  EXPECT_NE(r.err.find("host memory"), std::string::npos) << r;
+  EXPECT_NE(r.err.find("RFPT_HOST_MEMORY_LIMIT"), std::string::npos) << r;
+  expect_dir_contents({});
+}
+
+// 3840x2160 passes lavapipe's 128 MiB storage-buffer range for every method (2.8 Mpixels of
+// accumulation), so it renders in tiles: path tracing at 1 spp, the EXR and PNG of the full size,
+// validation-clean. (rf and a-trous at this size take 35-70 s here: notes/measurements.md; their
+// tiling is checked pixel for pixel by tests/test_tiled_render.cpp, and end to end below at a
+// smaller size with forced tiles.)
+TEST_F(RenderCli, Renders3840x2160InTiles) {
+  RunResult r = run_rfpt({"render", "builtin:cornell", "--out", path("uhd.exr"), "--png", path("uhd.png"), "--stats", path("uhd.json"),
+                          "--size", "3840x2160", "--spp", "1", "--validate"},
+                         {}, 300.0);
+  ASSERT_EQ(r.exit_code, 0) << r;
+  EXPECT_NE(r.err.find(" tiles of "), std::string::npos) << "the render should say it is tiled\n" << r;
+  rfpt::RgbImage img = rfpt::read_exr(path("uhd.exr"));
+  EXPECT_EQ(img.width, 3840);
+  EXPECT_EQ(img.height, 2160);
+  double sum = 0.0;
+  size_t zero_rows = 0;
+  for (int y = 0; y < img.height; ++y) {
+    double row = 0.0;
+    for (int x = 0; x < img.width; ++x)
+      for (int c = 0; c < 3; ++c) row += img.rgb[(size_t(y) * img.width + x) * 3 + c];
+    zero_rows += row == 0.0;
+    sum += row;
+  }
+  EXPECT_GT(sum, 0.0);
+  EXPECT_EQ(zero_rows, 0u) << "rows left black";
+  std::string png = read_file(path("uhd.png"));
+  ASSERT_GT(png.size(), 24u);
+  auto be32 = [&](size_t o) { return (uint32_t(uint8_t(png[o])) << 24) | (uint32_t(uint8_t(png[o + 1])) << 16) | (uint32_t(uint8_t(png[o + 2])) << 8) | uint8_t(png[o + 3]); };
+  EXPECT_EQ(be32(16), 3840u);  // IHDR width and height
+  EXPECT_EQ(be32(20), 2160u);
+  std::string stats = read_file(path("uhd.json"));
+  EXPECT_NE(stats.find("\"tiles\": 3"), std::string::npos) << stats;
+  expect_dir_contents({"uhd.exr", "uhd.json", "uhd.png"});
+}
+
+// Forced tiles through the command line for every method: the same image as untiled, bit for bit.
+TEST_F(RenderCli, ForcedTilesGiveTheUntiledImage) {
+  for (const char* method : {"pt", "rf", "atrous"}) {
+    std::vector<std::string> base{"render", "builtin:cornell", "--size", "150x100", "--spp", "2", "--method", method, "--validate", "--quiet",
+                                  "--atrous-iterations", "2"};
+    if (std::string(method) != "atrous") base.resize(base.size() - 2);
+    std::vector<std::string> whole = base, tiled = base;
+    whole.insert(whole.end(), {"--out", path(std::string(method) + "_whole.exr")});
+    tiled.insert(tiled.end(), {"--out", path(std::string(method) + "_tiled.exr"), "--tile", "48x40", "--stats", path(std::string(method) + ".json")});
+    RunResult a = run_rfpt(whole, {}, 120.0), b = run_rfpt(tiled, {}, 120.0);
+    ASSERT_EQ(a.exit_code, 0) << a;
+    ASSERT_EQ(b.exit_code, 0) << b;
+    rfpt::RgbImage ia = rfpt::read_exr(path(std::string(method) + "_whole.exr")), ib = rfpt::read_exr(path(std::string(method) + "_tiled.exr"));
+    ASSERT_EQ(ib.width, 150);
+    ASSERT_EQ(ib.height, 100);
+    EXPECT_TRUE(ia.rgb == ib.rgb) << method << ": the tiled image differs from the untiled one";
+    EXPECT_NE(read_file(path(std::string(method) + ".json")).find("\"tiles\": 12"), std::string::npos) << method;
+  }
+}
 
 // ---------------------------------------------------------------------------------------------
 // Device failure: exit code 3, a message naming the problem, nothing written.

@@ -13,7 +13,7 @@
 
 namespace rfpt {
 
-uint32_t dependency_radius(const RenderSettings& s) {
+uint32_t dependency_radius(const RenderSettings& s, uint32_t frames) {
   if (s.method == Method::RadianceFiltering) {
     // filter_indirect.comp: the tap loops run over |dy| <= r_all, |dx| <= row_half_width(r2_all)
     // with r2_all = min((max_window * min(1, t^((alpha-1)/2)))^2, tap_radius2) <= both caps.
@@ -23,9 +23,19 @@ uint32_t dependency_radius(const RenderSettings& s) {
     return std::max<uint32_t>(1, reach);  // 1: the 3x3 pooling of the moments
   }
   if (s.method == Method::Atrous) {
-    uint32_t r = 3;  // PREPARE's 7x7 spatial variance
-    for (uint32_t i = 0; i < s.atrous.iterations; ++i) r += std::max<uint32_t>(1, 2u << i);
-    return r;
+    // atrous.comp, per channel of the ping-pong texel: how far the filtered colour (rgb) and its
+    // variance (w) of each stage reach. PREPARE: rgb 0, w 3 (the 7x7 spatial variance while fewer
+    // than 4 frames exist, SPATIAL_VARIANCE_FRAMES; then the pixel's own, 0). STEP
+    // of spacing s: its colour reads colours 2s away and variances 1 away (the 3x3 prefilter of
+    // sigma); its variance reads both 2s away. COMPOSE reads the last colour only.
+    uint32_t rgb = 0, var = frames >= 4 ? 0 : 3;
+    for (uint32_t i = 0; i < s.atrous.iterations; ++i) {
+      uint32_t reach = 2u << i;  // the 5x5 B3 taps at spacing 2^i
+      uint32_t next_rgb = std::max(reach + rgb, 1 + var);
+      var = reach + std::max(rgb, var);
+      rgb = next_rgb;
+    }
+    return rgb;
   }
   return 0;
 }
@@ -155,8 +165,8 @@ TilePlan plan_tiles_with_apron(const vk::Context& ctx, const RenderSettings& s, 
   return best;
 }
 
-TilePlan plan_tiles(const vk::Context& ctx, const RenderSettings& s, uint32_t tw, uint32_t th) {
-  return plan_tiles_with_apron(ctx, s, tw, th, dependency_radius(s));
+TilePlan plan_tiles(const vk::Context& ctx, const RenderSettings& s, uint32_t tw, uint32_t th, uint32_t frames) {
+  return plan_tiles_with_apron(ctx, s, tw, th, dependency_radius(s, frames));
 }
 
 uint64_t host_image_bytes(uint32_t width, uint32_t height, const ImageLayers& l, bool rf) {
@@ -260,8 +270,9 @@ FrameImage render_tiled(const vk::Context& ctx, const Scene& scene, const Render
     // Untiled: exactly the single Renderer of before.
     Renderer r(ctx, scene, settings);
     render_frames(r, budget.spp, budget.seconds, progress);
+    FrameImage img = r.resolve();  // runs the image filter (a-trous), whose time lands in the stats
     if (stats) *stats = r.stats();
-    return r.resolve();
+    return img;
   }
   const uint32_t W = plan.image_width, H = plan.image_height;
   const bool rf = settings.method == Method::RadianceFiltering;

@@ -21,12 +21,15 @@ namespace rfpt {
 //   of the moments reaches 1; both read what the trace pass wrote this frame, which depends on
 //   the pixel alone, and nothing reads a neighbour's filtered result, so the radius does not grow
 //   over frames: max(1, taps' reach), 4 by default;
-// - a-trous: PREPARE's 7x7 spatial variance reaches 3, iteration i (spacing 2^i) reads its
-//   5x5 B3 taps 2 * 2^i away (its 3x3 variance prefilter, 1 away, lies inside that), and each
-//   iteration reads the previous one's output: 3 + 2 (2^iterations - 1), 65 by default.
+// - a-trous: PREPARE's 7x7 spatial variance reaches 3, iteration i (spacing 2^i) reads colours
+//   and variances 2 * 2^i away for its variance but colours 2 * 2^i and variances only 1 away
+//   (the 3x3 prefilter of sigma) for its colour, and the output is the last colour: 8 for 2
+//   iterations, 64 for the default 5 (a plain sum over iterations, 3 + 62 = 65, is one too many:
+//   the last iteration's variance is never read). From 4 frames on the variance is the pixel's
+//   own and the radius 2 less (6, 62); `frames` 0 means not known yet (a time budget).
 // At the image's border a tile's rendered region ends where the image does, so clamped and
 // skipped taps behave as they do untiled.
-uint32_t dependency_radius(const RenderSettings& settings);
+uint32_t dependency_radius(const RenderSettings& settings, uint32_t frames = 0);
 
 struct Tile {
   uint32_t x, y, w, h;      // the region of the image this tile provides
@@ -50,8 +53,10 @@ uint64_t device_bytes_per_pixel(const RenderSettings& settings);
 // image_size_error() and half of the largest device-local memory heap. tile_width/height 0:
 // untiled if the whole image fits, else the fewest tiles that fit (then the least rendered area);
 // otherwise tiles of that inner size (the user's --tile), refused with the reason when one with its
-// apron would not fit. Throws InputError with a one-line reason.
-TilePlan plan_tiles(const vk::Context& ctx, const RenderSettings& settings, uint32_t tile_width = 0, uint32_t tile_height = 0);
+// apron would not fit. `frames`: the spp to be rendered, 0 if not known (dependency_radius).
+// Throws InputError with a one-line reason.
+TilePlan plan_tiles(const vk::Context& ctx, const RenderSettings& settings, uint32_t tile_width = 0, uint32_t tile_height = 0,
+                    uint32_t frames = 0);
 // A plan with a chosen apron (tests: one pixel short of dependency_radius must show seams).
 TilePlan plan_tiles_with_apron(const vk::Context& ctx, const RenderSettings& settings, uint32_t tile_width, uint32_t tile_height,
                                uint32_t apron);
