@@ -600,7 +600,7 @@ INSTANTIATE_TEST_SUITE_P(RenderCli, RenderCliUsageError, ::testing::ValuesIn(err
 // 64 MiB cannot hold 3840x2160 of three floats (95 MiB).
 TEST_F(RenderCli, ImageBeyondHostMemoryIsRefusedWithOneLine) {
   RunResult r = run_rfpt({"render", "builtin:cornell", "--out", path("out.exr"), "--png", path("out.png"), "--stats", path("out.json"),
-                          "--size", "3840x2160", "--spp", "1", "--validate"},
+                          "--size", "3840x2160", "--spp", "1", "--validate", "--quiet"},
                          {{"RFPT_HOST_MEMORY_LIMIT", std::to_string(64 << 20)}}, 60.0);
   expect_one_line_error(r);
   EXPECT_NE(r.err.find("--size 3840x2160"), std::string::npos) << r;
@@ -623,17 +623,26 @@ TEST_F(RenderCli, Renders3840x2160InTiles) {
   rfpt::RgbImage img = rfpt::read_exr(path("uhd.exr"));
   EXPECT_EQ(img.width, 3840);
   EXPECT_EQ(img.height, 2160);
-  double sum = 0.0;
-  size_t zero_rows = 0;
-  for (int y = 0; y < img.height; ++y) {
-    double row = 0.0;
+  // Every tile rendered: the black columns and rows are only those beside, above and below the box
+  // (the scene's own at 16:9), two runs of equal width at the image's edges; a tile left black
+  // would break either.
+  std::vector<double> rows(img.height, 0.0), cols(img.width, 0.0);
+  for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x)
-      for (int c = 0; c < 3; ++c) row += img.rgb[(size_t(y) * img.width + x) * 3 + c];
-    zero_rows += row == 0.0;
-    sum += row;
+      for (int c = 0; c < 3; ++c) {
+        double v = img.rgb[(size_t(y) * img.width + x) * 3 + c];
+        rows[y] += v;
+        cols[x] += v;
+      }
+  for (const std::vector<double>* v : {&cols, &rows}) {
+    const char* what = v == &cols ? "columns" : "rows";
+    long first = std::find_if(v->begin(), v->end(), [](double x) { return x != 0.0; }) - v->begin();
+    long last = long(v->size()) - 1 - (std::find_if(v->rbegin(), v->rend(), [](double x) { return x != 0.0; }) - v->rbegin());
+    ASSERT_LT(first, last) << what;
+    EXPECT_EQ(std::count(v->begin() + first, v->begin() + last + 1, 0.0), 0) << what << " left black inside the box";
+    EXPECT_LE(std::abs(first - (long(v->size()) - 1 - last)), 2) << what << ": black borders of " << first << " and "
+                                                                  << long(v->size()) - 1 - last;
   }
-  EXPECT_GT(sum, 0.0);
-  EXPECT_EQ(zero_rows, 0u) << "rows left black";
   std::string png = read_file(path("uhd.png"));
   ASSERT_GT(png.size(), 24u);
   auto be32 = [&](size_t o) { return (uint32_t(uint8_t(png[o])) << 24) | (uint32_t(uint8_t(png[o + 1])) << 16) | (uint32_t(uint8_t(png[o + 2])) << 8) | uint8_t(png[o + 3]); };
