@@ -673,6 +673,24 @@ TEST_F(RenderCli, ForcedTilesGiveTheUntiledImage) {
   }
 }
 
+// A time budget over tiles: the first tile takes its share of the time and the others render the
+// frames it reached, so every pixel of the image holds the same number of samples.
+TEST_F(RenderCli, SecondsBudgetOverTilesGivesOneSppEverywhere) {
+  RunResult r = run_rfpt(tiny_render("budget", {"--size", "64x48", "--tile", "24x20", "--seconds", "0.5", "--aov", "count", "--stats",
+                                                path("budget.json")}),
+                         {}, 120.0);
+  ASSERT_EQ(r.exit_code, 0) << r;
+  std::string stats = read_file(path("budget.json"));
+  EXPECT_NE(stats.find("\"tiles\": 9"), std::string::npos) << stats;
+  int w = 0, h = 0;
+  std::vector<float> count = rfpt::read_exr_channel(path("budget.exr"), "count.Y", &w, &h);
+  ASSERT_EQ(w, 64);
+  ASSERT_EQ(h, 48);
+  ASSERT_GE(count[0], 1.0f);
+  EXPECT_EQ(std::count(count.begin(), count.end(), count[0]), std::ptrdiff_t(count.size())) << "pixels of different spp";
+  EXPECT_NE(stats.find("\"spp\": " + std::to_string(int(count[0])) + ","), std::string::npos) << stats;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Device failure: exit code 3, a message naming the problem, nothing written.
 
