@@ -663,7 +663,9 @@ TEST_F(RenderCli, ForcedTilesGiveTheUntiledImage) {
     if (std::string(method) != "atrous") base.resize(base.size() - 2);
     std::vector<std::string> whole = base, tiled = base;
     whole.insert(whole.end(), {"--out", path(std::string(method) + "_whole.exr")});
-    tiled.insert(tiled.end(), {"--out", path(std::string(method) + "_tiled.exr"), "--tile", "48x40", "--stats", path(std::string(method) + ".json")});
+    // The tiles go through the ray-tracing pipeline: tile origins reach both backends alike.
+    tiled.insert(tiled.end(), {"--out", path(std::string(method) + "_tiled.exr"), "--tile", "48x40", "--stats", path(std::string(method) + ".json"),
+                               "--backend", "pipeline"});
     RunResult a = run_rfpt(whole, {}, 120.0), b = run_rfpt(tiled, {}, 120.0);
     ASSERT_EQ(a.exit_code, 0) << a;
     ASSERT_EQ(b.exit_code, 0) << b;
