@@ -1,18 +1,43 @@
-// rfpt_bench: a benchmark, not a test. Renders builtin:cornell (default 512x512, 64 spp) with the
-// bare ray-query loop baseline, the path tracer and radiance filtering, and prints ms per pass,
-// samples/s and
-// rays/s. Usage: rfpt_bench [--size WxH] [--spp N] [--scene SCENE]
+// rfpt_bench: a benchmark, not a test.
+//
+// Single scene (the default): renders SCENE (builtin:cornell, 512x512, 64 spp) with the bare
+// ray-query loop baseline, the path tracer and radiance filtering, and prints ms per pass,
+// samples/s and rays/s.
+//   rfpt_bench [--size WxH] [--spp N] [--scene SCENE] [--prep LEVERS]
+//
+// Scene-complexity suite (issue 11): the same bare loop and path tracer over the suite's scenes
+// (builtin:cornell, then DIR/NAME.gltf for cad, instances, interior, engine, sponza, written by
+// tools/make_bench_scenes.py; a scene whose file is absent is reported as such and skipped), at
+// 256x256 and 16 spp unless told otherwise, printing per scene the bare loop's and PT's rays/s (GPU
+// time), PT/bare, and the BLAS/TLAS build times and sizes before and after compaction.
+//   rfpt_bench --suite DIR [--scenes a,b] [--configs "off;on;nosplit"] [--rounds N] [--size WxH] [--spp N]
+// DIR defaults to $RFPT_BENCH_SCENES. --configs lists lever sets (RFPT_BVH_PREP syntax, see
+// engine/scene/bvh_prep.h: on, off, or e.g. "nosplit,nocompact"; "flatall" bakes every
+// instance) measured in interleaved rounds, so a change of the host's load hits all alike; the
+// summary gives each configuration's minimum and median over the rounds.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <sstream>
 
 #include "apps/args.h"
 #include "render/renderer.h"
+#include "scene/bvh_prep.h"
 #include "scene/scene.h"
+#include "util/errors.h"
 #include "vk/context.h"
 
 using namespace rfpt;
 
-static void run(const vk::Context& ctx, const Scene& scene, RenderSettings s, uint32_t spp, const char* label) {
+struct RunResult {
+  double wall_s = 0, rays_per_s_gpu = 0, rays_per_s_wall = 0, rays_per_sample = 0;
+  AccelBuildStats build;
+};
+
+static RunResult run(const vk::Context& ctx, const Scene& scene, RenderSettings s, uint32_t spp, const char* label, bool print) {
   Renderer r(ctx, scene, s);
   r.render(1);  // warm-up: pipeline compilation and first-touch costs stay out of the numbers
   r.reset();
@@ -27,29 +52,164 @@ static void run(const vk::Context& ctx, const Scene& scene, RenderSettings s, ui
   double samples = double(st.frames) * s.width * s.height;
   double gpu_ms = 0;
   for (auto& [pass, ms] : st.gpu_ms) gpu_ms += ms;
-  std::printf("%-16s %ux%u %4u spp  wall %7.2f s  ", label, s.width, s.height, st.frames, wall);
-  for (auto& [pass, ms] : st.gpu_ms) std::printf("%s %.1f ms/frame  ", pass.c_str(), ms / st.frames);
-  std::printf("%.3g samples/s  %.3g rays/s (%.3g rays/s GPU time)  %.2f rays/sample\n", samples / wall, st.rays / wall,
-              gpu_ms > 0 ? st.rays / (gpu_ms * 1e-3) : 0.0, double(st.rays) / samples);
+  RunResult res;
+  res.wall_s = wall;
+  res.rays_per_s_gpu = gpu_ms > 0 ? st.rays / (gpu_ms * 1e-3) : 0.0;
+  res.rays_per_s_wall = st.rays / wall;
+  res.rays_per_sample = double(st.rays) / samples;
+  res.build = r.gpu_scene().build_stats();
+  if (print) {
+    std::printf("%-16s %ux%u %4u spp  wall %7.2f s  ", label, s.width, s.height, st.frames, wall);
+    for (auto& [pass, ms] : st.gpu_ms) std::printf("%s %.1f ms/frame  ", pass.c_str(), ms / st.frames);
+    std::printf("%.3g samples/s  %.3g rays/s (%.3g rays/s GPU time)  %.2f rays/sample\n", samples / wall, res.rays_per_s_wall,
+                res.rays_per_s_gpu, res.rays_per_sample);
+  }
+  return res;
+}
+
+static BvhPrepOptions parse_config(const std::string& text) {
+  // "flatall" (bake every instance) and "flatN" (bake meshes whose copies have <= N triangles)
+  // are benchmark-only spellings on top of RFPT_BVH_PREP's.
+  std::string rest;
+  uint32_t flat_limit = 0;
+  bool has_flat = false;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item == "flatall") {
+      has_flat = true;
+      flat_limit = 0xffffffffu;
+    } else if (item.rfind("flat", 0) == 0 && item.size() > 4 && std::isdigit((unsigned char)item[4])) {
+      has_flat = true;
+      flat_limit = (uint32_t)std::stoul(item.substr(4));
+    } else {
+      rest += (rest.empty() ? "" : ",") + item;
+    }
+  }
+  BvhPrepOptions o = parse_bvh_prep(rest.empty() ? "on" : rest);
+  if (has_flat) {
+    o.flatten = true;
+    o.flatten_max_triangles = flat_limit;
+  }
+  return o;
+}
+
+static double mb(uint64_t b) { return double(b) / (1024.0 * 1024.0); }
+
+static void print_build(const AccelBuildStats& b) {
+  const BvhPrepStats& p = b.prep;
+  std::printf("    geometry: %zu -> %zu triangles, %zu -> %zu TLAS instances (%zu baked), %zu edges split%s, prep %.0f ms\n", p.triangles_in,
+              p.triangles_out, p.instances_in, p.instances_out, p.instances_flattened, p.edges_split,
+              p.split_budget_hit ? " (budget reached)" : "", p.ms);
+  std::printf("    BLAS x%zu: %.0f ms, %.2f MB -> %.2f MB compacted (scratch %.2f MB); TLAS: %.1f ms, %.3f MB -> %.3f MB; vertex+index %.2f MB\n",
+              b.blas_count, b.blas_ms, mb(b.blas_bytes), mb(b.blas_compacted_bytes), mb(b.blas_scratch_bytes), b.tlas_ms, mb(b.tlas_bytes),
+              mb(b.tlas_compacted_bytes), mb(b.geometry_bytes));
+}
+
+static int run_suite(const vk::Context& ctx, const Args& args) {
+  std::string dir = args.get("suite", "");
+  if (dir.empty() || dir == "env") {
+    const char* e = std::getenv("RFPT_BENCH_SCENES");
+    if (!e) throw InputError("--suite needs a directory (or RFPT_BENCH_SCENES): python3 tools/make_bench_scenes.py --out DIR writes it");
+    dir = e;
+  }
+  RenderSettings s;
+  s.width = s.height = 256;
+  if (args.has("size")) parse_size(args.get("size"), &s.width, &s.height);
+  uint32_t spp = (uint32_t)args.count("spp", 16, 1, 1u << 20);
+  uint32_t rounds = (uint32_t)args.count("rounds", 1, 1, 100);
+  std::vector<std::string> names = {"cornell", "cad", "instances", "interior", "engine", "sponza"};
+  if (args.has("scenes")) {
+    names.clear();
+    std::stringstream ss(args.get("scenes"));
+    std::string n;
+    while (std::getline(ss, n, ',')) names.push_back(n);
+  }
+  std::vector<std::string> configs;
+  {
+    std::stringstream ss(args.get("configs", "on"));
+    std::string c;
+    while (std::getline(ss, c, ';')) configs.push_back(c);
+  }
+  std::printf("device: %s (%s); suite %s; %ux%u, %u spp, %u round(s); configs:", ctx.device_name().c_str(), ctx.driver_name().c_str(),
+              dir.c_str(), s.width, s.height, spp, rounds);
+  for (auto& c : configs) std::printf(" [%s = %s]", c.c_str(), describe(parse_config(c)).c_str());
+  std::printf("\n");
+  struct Row {
+    std::vector<double> bare, pt;
+    AccelBuildStats build;
+  };
+  std::map<std::string, std::map<std::string, Row>> rows;
+  std::vector<std::string> present;
+  for (const std::string& name : names) {
+    std::string file = name == "cornell" ? "builtin:cornell" : (std::filesystem::path(dir) / (name + ".gltf")).string();
+    if (name != "cornell" && !std::filesystem::exists(file)) {
+      std::printf("== %s: ABSENT (%s not found; python3 tools/make_bench_scenes.py --out %s%s writes it)\n", name.c_str(), file.c_str(),
+                  dir.c_str(), name == "engine" || name == "sponza" ? " --assets ASSETS_DIR, with the external asset there," : "");
+      continue;
+    }
+    Scene scene = load_scene(file);
+    present.push_back(name);
+    std::printf("== %s (%s): %zu triangles, %zu instances, %zu meshes, features 0x%x\n", name.c_str(), file.c_str(), scene.triangle_count(),
+                scene.instances.size(), scene.meshes.size(), scene.features());
+    std::fflush(stdout);
+    for (uint32_t round = 0; round < rounds; ++round)
+      for (const std::string& c : configs) {
+        scene.bvh = parse_config(c);
+        RenderSettings bare = s;
+        bare.trace_shader = "bench_bare_rays";
+        RunResult b = run(ctx, scene, bare, spp, "bare", false);
+        RunResult p = run(ctx, scene, s, spp, "pt", false);
+        Row& row = rows[name][c];
+        row.bare.push_back(b.rays_per_s_gpu);
+        row.pt.push_back(p.rays_per_s_gpu);
+        row.build = p.build;
+        std::printf("  round %u [%s]: bare %.3f Mrays/s, PT %.3f Mrays/s (%.2f rays/sample, %.2f s), PT/bare %.0f %%\n", round, c.c_str(),
+                    b.rays_per_s_gpu * 1e-6, p.rays_per_s_gpu * 1e-6, p.rays_per_sample, p.wall_s,
+                    100.0 * p.rays_per_s_gpu / b.rays_per_s_gpu);
+        if (round == 0) print_build(p.build);
+        std::fflush(stdout);
+      }
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  auto best = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
+  std::printf("\nsummary (Mrays/s of GPU time; best and median of %u round(s); MB of acceleration structures as built -> compacted)\n", rounds);
+  std::printf("| scene | config | triangles | TLAS inst. | bare best / median | PT best / median | PT/bare (medians) | BLAS ms | BLAS MB | TLAS MB |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const std::string& name : present)
+    for (const std::string& c : configs) {
+      Row& r = rows[name][c];
+      std::printf("| %s | %s | %zu | %zu | %.3f / %.3f | %.3f / %.3f | %.0f %% | %.0f | %.2f -> %.2f | %.3f -> %.3f |\n", name.c_str(), c.c_str(),
+                  r.build.triangles, r.build.instances, best(r.bare) * 1e-6, median(r.bare) * 1e-6, best(r.pt) * 1e-6, median(r.pt) * 1e-6,
+                  100.0 * median(r.pt) / median(r.bare), r.build.blas_ms, mb(r.build.blas_bytes), mb(r.build.blas_compacted_bytes),
+                  mb(r.build.tlas_bytes), mb(r.build.tlas_compacted_bytes));
+    }
+  return 0;
 }
 
 int main(int argc, char** argv) {
   try {
-    Args args(argc, argv, 1, {"size", "spp", "scene"}, {});
+    Args args(argc, argv, 1, {"size", "spp", "scene", "suite", "scenes", "configs", "rounds", "prep"}, {});
+    vk::Context ctx(vk::ContextOptions{});
+    if (args.has("suite")) return run_suite(ctx, args);
     RenderSettings s;
     if (args.has("size")) parse_size(args.get("size"), &s.width, &s.height);
     uint32_t spp = (uint32_t)args.count("spp", 64, 1, 1u << 20);
     Scene scene = load_scene(args.get("scene", "builtin:cornell"));
-    vk::Context ctx(vk::ContextOptions{});
+    if (args.has("prep")) scene.bvh = parse_config(args.get("prep"));
     std::printf("device: %s (%s), scene %s, %zu triangles\n", ctx.device_name().c_str(), ctx.driver_name().c_str(),
                 args.get("scene", "builtin:cornell").c_str(), scene.triangle_count());
     RenderSettings bare = s;
     bare.trace_shader = "bench_bare_rays";
-    run(ctx, scene, bare, spp, "bare ray loop");
-    run(ctx, scene, s, spp, "path tracer");
+    RunResult b = run(ctx, scene, bare, spp, "bare ray loop", true);
+    run(ctx, scene, s, spp, "path tracer", true);
     RenderSettings rf = s;
     rf.method = Method::RadianceFiltering;
-    run(ctx, scene, rf, spp, "radiance filter");
+    run(ctx, scene, rf, spp, "radiance filter", true);
+    print_build(b.build);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rfpt_bench: %s\n", e.what());

@@ -2,7 +2,9 @@
 
 #include "scene/light_table.h"
 
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 namespace rfpt {
@@ -23,13 +25,15 @@ static glm::vec3 mean_texture_value(const Scene& scene, int slot) {
   return glm::vec3(sum / double(std::max<size_t>(n, 1)));
 }
 
-EmitterTable build_emitter_table(const Scene& scene) {
+EmitterTable build_emitter_table(const Scene& scene) { return build_emitter_table(scene, scene_geometry(scene)); }
+
+EmitterTable build_emitter_table(const Scene& scene, const SceneGeometry& geo) {
   EmitterTable t;
   std::vector<double> power;
-  for (const Instance& inst : scene.instances) {
+  for (const Instance& inst : geo.instances) {
     t.instance_geometry_base.push_back((uint32_t)t.geometries.size());
     float det = glm::determinant(glm::mat3(inst.transform));
-    for (const Primitive& p : scene.meshes[inst.mesh].primitives) {
+    for (const Primitive& p : geo.meshes[inst.mesh].primitives) {
       gpu::GeometryInfo g{p.first_index, p.vertex_offset, p.material, RFPT_NO_EMITTER};
       const gpu::Material& m = scene.materials[p.material];
       glm::vec3 e = glm::vec3(m.emission) * mean_texture_value(scene, m.emissive_tex);
@@ -40,7 +44,7 @@ EmitterTable build_emitter_table(const Scene& scene) {
           glm::vec3 w[3];
           glm::vec2 uv[3];
           for (int k = 0; k < 3; ++k) {
-            const gpu::Vertex& v = scene.vertices[p.vertex_offset + scene.indices[p.first_index + i + k]];
+            const gpu::Vertex& v = geo.vertices[p.vertex_offset + geo.indices[p.first_index + i + k]];
             w[k] = glm::vec3(inst.transform * glm::vec4(glm::vec3(v.position_u), 1.0f));
             uv[k] = glm::vec2(v.position_u.w, v.normal_v.w);
           }
@@ -79,15 +83,25 @@ EmitterTable build_emitter_table(const Scene& scene) {
   return t;
 }
 
+static BvhPrepOptions effective_options(const Scene& scene) {
+  const char* env = std::getenv("RFPT_BVH_PREP");
+  return env ? parse_bvh_prep(env) : scene.bvh;
+}
+
 GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) {
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
   const VkBufferUsageFlags as_input = storage | VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR |
                                       VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
-  vertices_ = vk::upload_vector(ctx, scene.vertices, as_input);
-  indices_ = vk::upload_vector(ctx, scene.indices, as_input);
+  BvhPrepOptions prep = effective_options(scene);
+  build_stats_.options = prep;
+  // The prepared geometry is what the BLASes, the geometry table and the emitter table are built
+  // from, so primitive IDs and emitter offsets agree.
+  SceneGeometry geo = prepare_geometry(scene, prep, &build_stats_.prep);
+  vertices_ = vk::upload_vector(ctx, geo.vertices, as_input);
+  indices_ = vk::upload_vector(ctx, geo.indices, as_input);
   materials_ = vk::upload_vector(ctx, scene.materials, storage);
 
-  EmitterTable table = build_emitter_table(scene);
+  EmitterTable table = build_emitter_table(scene, geo);
   geometries_ = vk::upload_vector(ctx, table.geometries, storage);
   emitters_ = vk::upload_vector(ctx, table.triangles, storage);
   emitter_count_ = table.total_power > 0.0 ? (uint32_t)table.triangles.size() : 0u;
@@ -105,7 +119,8 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) {
   std::vector<gpu::TextureTransform> transforms;
   for (const TextureBinding& b : scene.textures) transforms.push_back({glm::vec4(b.row0, 0.0f), glm::vec4(b.row1, 0.0f)});
 
-  for (const Mesh& mesh : scene.meshes) {
+  auto t_blas = std::chrono::steady_clock::now();
+  for (const Mesh& mesh : geo.meshes) {
     std::vector<vk::AccelerationStructure::TriangleGeometry> geoms;
     for (const Primitive& p : mesh.primitives) {
       bool opaque = scene.materials[p.material].alpha_mode == RFPT_ALPHA_OPAQUE;
@@ -113,12 +128,22 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) {
                        p.vertex_count - 1, indices_.address() + VkDeviceSize(p.first_index) * sizeof(uint32_t),
                        p.index_count / 3, opaque});
     }
-    if (geoms.empty()) blas_.emplace_back();
-    else blas_.push_back(vk::AccelerationStructure::build_blas(ctx, geoms));
+    if (geoms.empty()) {
+      blas_.emplace_back();
+      continue;
+    }
+    vk::AccelerationStructure::BuildInfo bi;
+    blas_.push_back(vk::AccelerationStructure::build_blas(ctx, geoms, prep.compact, &bi));
+    build_stats_.blas_count++;
+    build_stats_.blas_bytes += bi.size;
+    build_stats_.blas_compacted_bytes += bi.compacted_size;
+    build_stats_.blas_scratch_bytes = std::max(build_stats_.blas_scratch_bytes, bi.scratch_size);
   }
+  build_stats_.blas_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_blas).count();
+  auto t_tlas = std::chrono::steady_clock::now();
   std::vector<VkAccelerationStructureInstanceKHR> instances;
-  for (size_t i = 0; i < scene.instances.size(); ++i) {
-    const Instance& inst = scene.instances[i];
+  for (size_t i = 0; i < geo.instances.size(); ++i) {
+    const Instance& inst = geo.instances[i];
     VkAccelerationStructureInstanceKHR vi{};
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) vi.transform.matrix[r][c] = inst.transform[c][r];
@@ -130,7 +155,14 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) {
     vi.accelerationStructureReference = blas_[inst.mesh].address();
     instances.push_back(vi);
   }
-  tlas_ = vk::AccelerationStructure::build_tlas(ctx, instances);
+  vk::AccelerationStructure::BuildInfo ti;
+  tlas_ = vk::AccelerationStructure::build_tlas(ctx, instances, prep.compact, &ti);
+  build_stats_.tlas_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_tlas).count();
+  build_stats_.tlas_bytes = ti.size;
+  build_stats_.tlas_compacted_bytes = ti.compacted_size;
+  build_stats_.instances = instances.size();
+  build_stats_.triangles = build_stats_.prep.triangles_out;
+  build_stats_.geometry_bytes = geo.vertices.size() * sizeof(gpu::Vertex) + geo.indices.size() * sizeof(uint32_t);
 
   for (int i = 0; i < 8; ++i) samplers_.push_back(vk::make_sampler(ctx, i & 1, i & 2, i & 4));
   for (const TextureBinding& b : scene.textures) {

@@ -3,10 +3,24 @@
 // estimation, one BLAS per mesh and a TLAS over the instances.
 #include <vector>
 
+#include "scene/bvh_prep.h"
 #include "scene/scene.h"
 #include "vk/accel.h"
 
 namespace rfpt {
+
+// What building the acceleration structures cost (benchmarks): host time of the geometry
+// preparation, of the BLAS builds and of the TLAS build (each includes its compaction copy), and
+// the structures' sizes as built and after compaction (equal to as built when not compacted).
+struct AccelBuildStats {
+  BvhPrepOptions options;
+  BvhPrepStats prep;
+  size_t triangles = 0, instances = 0, blas_count = 0;
+  double blas_ms = 0.0, tlas_ms = 0.0;
+  uint64_t blas_bytes = 0, blas_compacted_bytes = 0, blas_scratch_bytes = 0;
+  uint64_t tlas_bytes = 0, tlas_compacted_bytes = 0;
+  uint64_t geometry_bytes = 0;  // vertex and index buffers
+};
 
 class GpuScene {
  public:
@@ -27,6 +41,7 @@ class GpuScene {
 
   VkAccelerationStructureKHR tlas() const { return tlas_.get(); }
   uint32_t emitter_count() const { return emitter_count_; }
+  const AccelBuildStats& build_stats() const { return build_stats_; }
   double emitted_power() const { return total_power_; }
   // One combined image sampler per texture slot (at least one, a white dummy, so the binding is never empty).
   const std::vector<VkDescriptorImageInfo>& texture_descriptors() const { return texture_infos_; }
@@ -42,6 +57,7 @@ class GpuScene {
   std::vector<VkDescriptorImageInfo> texture_infos_;
   uint32_t emitter_count_ = 0;
   double total_power_ = 0.0;
+  AccelBuildStats build_stats_;
 };
 
 // The emitter table on the CPU (also used by tests): world-space emissive triangles with their
@@ -53,5 +69,7 @@ struct EmitterTable {
   double total_power = 0.0;
 };
 EmitterTable build_emitter_table(const Scene& scene);
+// The same over prepared geometry (bvh_prep.h): what GpuScene uploads.
+EmitterTable build_emitter_table(const Scene& scene, const SceneGeometry& geometry);
 
 }  // namespace rfpt

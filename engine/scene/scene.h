@@ -68,6 +68,19 @@ struct Environment {
   std::string source;             // file path, "constant R,G,B", or "default"
 };
 
+// Host-side geometry preparation for the BVH builder and acceleration-structure compaction
+// (engine/scene/bvh_prep.h; defaults chosen by measurement, notes/measurements.md "Scene-complexity
+// suite"). GpuScene applies them; RFPT_BVH_PREP in the environment overrides them (bvh_prep.h).
+struct BvhPrepOptions {
+  bool flatten = true;                // bake instances of small meshes into one world-space mesh
+  uint32_t flatten_max_triangles = 1u << 16;  // a mesh is baked if all its copies together have at most this many triangles (a mesh used once always is)
+  bool split = true;                  // split long edges
+  float split_edge_fraction = 0.02f;  // of the scene's bounding-box diagonal
+  float split_max_growth = 3.0f;      // triangle budget: at most this times the input's triangles
+  bool morton = true;                 // Morton-order each primitive's triangles
+  bool compact = true;                // compact BLASes and the TLAS after building them
+};
+
 struct Scene {
   std::string source;  // file path or builtin:NAME, for messages
   std::vector<gpu::Vertex> vertices;
@@ -83,6 +96,7 @@ struct Scene {
   bool camera_from_file = false;
   glm::vec3 bounds_min{1e30f}, bounds_max{-1e30f};
   std::vector<std::string> warnings;
+  BvhPrepOptions bvh;
 
   size_t triangle_count() const;
   // RFPT_FEATURE_* bits this scene needs in its shaders.

@@ -4,31 +4,56 @@ namespace rfpt::vk {
 
 static VkDeviceSize align_up(VkDeviceSize v, VkDeviceSize a) { return (v + a - 1) / a * a; }
 
-AccelerationStructure AccelerationStructure::build(const Context& ctx, VkAccelerationStructureTypeKHR type,
-                                                   const std::vector<VkAccelerationStructureGeometryKHR>& geoms,
-                                                   const std::vector<uint32_t>& counts) {
+AccelerationStructure AccelerationStructure::create(const Context& ctx, VkAccelerationStructureTypeKHR type, VkDeviceSize size) {
   const Dispatch& ext = ctx.ext();
   VkDevice dev = ctx.device();
+  AccelerationStructure as;
+  as.storage_ = Buffer(ctx, size, VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_STORAGE_BIT_KHR | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT, false);
+  VkAccelerationStructureCreateInfoKHR ci{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_CREATE_INFO_KHR};
+  ci.buffer = as.storage_.get();
+  ci.size = size;
+  ci.type = type;
+  VkAccelerationStructureKHR h;
+  check(ext.createAS(dev, &ci, nullptr, &h), "vkCreateAccelerationStructureKHR");
+  auto destroy = ext.destroyAS;
+  as.handle_ = Unique<VkAccelerationStructureKHR>(h, [dev, destroy](VkAccelerationStructureKHR x) { destroy(dev, x, nullptr); });
+  VkAccelerationStructureDeviceAddressInfoKHR ai{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_DEVICE_ADDRESS_INFO_KHR};
+  ai.accelerationStructure = h;
+  as.address_ = ext.getASAddress(dev, &ai);
+  return as;
+}
+
+// Compaction entry points, loaded here rather than in Context's dispatch table (only this file uses them).
+struct CompactionDispatch {
+  PFN_vkCmdWriteAccelerationStructuresPropertiesKHR write_properties = nullptr;
+  PFN_vkCmdCopyAccelerationStructureKHR copy = nullptr;
+};
+static CompactionDispatch compaction_dispatch(const Context& ctx) {
+  CompactionDispatch d;
+  d.write_properties = (PFN_vkCmdWriteAccelerationStructuresPropertiesKHR)vkGetDeviceProcAddr(ctx.device(), "vkCmdWriteAccelerationStructuresPropertiesKHR");
+  d.copy = (PFN_vkCmdCopyAccelerationStructureKHR)vkGetDeviceProcAddr(ctx.device(), "vkCmdCopyAccelerationStructureKHR");
+  return d;
+}
+
+AccelerationStructure AccelerationStructure::build(const Context& ctx, VkAccelerationStructureTypeKHR type,
+                                                   const std::vector<VkAccelerationStructureGeometryKHR>& geoms,
+                                                   const std::vector<uint32_t>& counts, bool compact, BuildInfo* build_info) {
+  const Dispatch& ext = ctx.ext();
+  VkDevice dev = ctx.device();
+  CompactionDispatch cd = compact ? compaction_dispatch(ctx) : CompactionDispatch{};
+  if (!cd.write_properties || !cd.copy) compact = false;
   VkAccelerationStructureBuildGeometryInfoKHR info{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_GEOMETRY_INFO_KHR};
   info.type = type;
   info.flags = VK_BUILD_ACCELERATION_STRUCTURE_PREFER_FAST_TRACE_BIT_KHR;
+  if (compact) info.flags |= VK_BUILD_ACCELERATION_STRUCTURE_ALLOW_COMPACTION_BIT_KHR;
   info.mode = VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR;
   info.geometryCount = (uint32_t)geoms.size();
   info.pGeometries = geoms.data();
   VkAccelerationStructureBuildSizesInfoKHR sizes{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_SIZES_INFO_KHR};
   ext.getASBuildSizes(dev, VK_ACCELERATION_STRUCTURE_BUILD_TYPE_DEVICE_KHR, &info, counts.data(), &sizes);
 
-  AccelerationStructure as;
-  as.storage_ = Buffer(ctx, sizes.accelerationStructureSize,
-                       VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_STORAGE_BIT_KHR | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT, false);
-  VkAccelerationStructureCreateInfoKHR ci{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_CREATE_INFO_KHR};
-  ci.buffer = as.storage_.get();
-  ci.size = sizes.accelerationStructureSize;
-  ci.type = type;
-  VkAccelerationStructureKHR h;
-  check(ext.createAS(dev, &ci, nullptr, &h), "vkCreateAccelerationStructureKHR");
-  auto destroy = ext.destroyAS;
-  as.handle_ = Unique<VkAccelerationStructureKHR>(h, [dev, destroy](VkAccelerationStructureKHR x) { destroy(dev, x, nullptr); });
+  AccelerationStructure as = create(ctx, type, sizes.accelerationStructureSize);
+  VkAccelerationStructureKHR h = as.handle_.get();
 
   VkDeviceSize align = ctx.min_as_scratch_alignment();
   Buffer scratch(ctx, sizes.buildScratchSize + align,
@@ -39,19 +64,53 @@ AccelerationStructure AccelerationStructure::build(const Context& ctx, VkAcceler
   std::vector<VkAccelerationStructureBuildRangeInfoKHR> ranges(geoms.size());
   for (size_t i = 0; i < geoms.size(); ++i) ranges[i] = {counts[i], 0, 0, 0};
   const VkAccelerationStructureBuildRangeInfoKHR* range_ptr = ranges.data();
+  Unique<VkQueryPool> pool;
+  if (compact) {
+    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qi.queryType = VK_QUERY_TYPE_ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR;
+    qi.queryCount = 1;
+    VkQueryPool qp;
+    check(vkCreateQueryPool(dev, &qi, nullptr, &qp), "vkCreateQueryPool");
+    pool = Unique<VkQueryPool>(qp, [dev](VkQueryPool x) { vkDestroyQueryPool(dev, x, nullptr); });
+  }
   submit_now(ctx, [&](VkCommandBuffer cmd) {
+    if (compact) vkCmdResetQueryPool(cmd, pool.get(), 0, 1);
     ext.cmdBuildAS(cmd, 1, &info, &range_ptr);
     buffer_barrier(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR,
                    VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                    VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
+    if (compact) cd.write_properties(cmd, 1, &h, VK_QUERY_TYPE_ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR, pool.get(), 0);
   });
-  VkAccelerationStructureDeviceAddressInfoKHR ai{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_DEVICE_ADDRESS_INFO_KHR};
-  ai.accelerationStructure = h;
-  as.address_ = ext.getASAddress(dev, &ai);
+  BuildInfo bi;
+  bi.size = bi.compacted_size = sizes.accelerationStructureSize;
+  bi.scratch_size = sizes.buildScratchSize;
+  if (compact) {
+    VkDeviceSize compacted = 0;
+    check(vkGetQueryPoolResults(dev, pool.get(), 0, 1, sizeof(compacted), &compacted, sizeof(compacted),
+                                VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
+          "vkGetQueryPoolResults");
+    if (compacted > 0 && compacted < sizes.accelerationStructureSize) {
+      AccelerationStructure small = create(ctx, type, compacted);
+      VkCopyAccelerationStructureInfoKHR copy{VK_STRUCTURE_TYPE_COPY_ACCELERATION_STRUCTURE_INFO_KHR};
+      copy.src = h;
+      copy.dst = small.handle_.get();
+      copy.mode = VK_COPY_ACCELERATION_STRUCTURE_MODE_COMPACT_KHR;
+      submit_now(ctx, [&](VkCommandBuffer cmd) {
+        cd.copy(cmd, &copy);
+        buffer_barrier(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR,
+                       VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                       VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
+      });
+      bi.compacted_size = compacted;
+      as = std::move(small);
+    }
+  }
+  if (build_info) *build_info = bi;
   return as;
 }
 
-AccelerationStructure AccelerationStructure::build_blas(const Context& ctx, const std::vector<TriangleGeometry>& geometries) {
+AccelerationStructure AccelerationStructure::build_blas(const Context& ctx, const std::vector<TriangleGeometry>& geometries, bool compact,
+                                                        BuildInfo* info) {
   std::vector<VkAccelerationStructureGeometryKHR> geoms;
   std::vector<uint32_t> counts;
   for (auto& g : geometries) {
@@ -70,10 +129,11 @@ AccelerationStructure AccelerationStructure::build_blas(const Context& ctx, cons
     geoms.push_back(geom);
     counts.push_back(g.triangle_count);
   }
-  return build(ctx, VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR, geoms, counts);
+  return build(ctx, VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR, geoms, counts, compact, info);
 }
 
-AccelerationStructure AccelerationStructure::build_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances) {
+AccelerationStructure AccelerationStructure::build_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances,
+                                                        bool compact, BuildInfo* info) {
   Buffer inst = upload_vector(ctx, instances,
                               VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT);
   VkAccelerationStructureGeometryKHR geom{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_KHR};
@@ -81,7 +141,7 @@ AccelerationStructure AccelerationStructure::build_tlas(const Context& ctx, cons
   geom.geometry.instances.sType = VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_INSTANCES_DATA_KHR;
   geom.geometry.instances.arrayOfPointers = VK_FALSE;
   geom.geometry.instances.data.deviceAddress = inst.address();
-  AccelerationStructure as = build(ctx, VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR, {geom}, {(uint32_t)instances.size()});
+  AccelerationStructure as = build(ctx, VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR, {geom}, {(uint32_t)instances.size()}, compact, info);
   as.instance_buffer_ = std::move(inst);
   return as;
 }

@@ -20,13 +20,24 @@ class AccelerationStructure {
     uint32_t triangle_count;
     bool opaque;
   };
-  static AccelerationStructure build_blas(const Context& ctx, const std::vector<TriangleGeometry>& geometries);
-  static AccelerationStructure build_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances);
+  // Sizes of one build: the structure as built, after compaction (== size when not compacted),
+  // and the scratch buffer it needed.
+  struct BuildInfo {
+    VkDeviceSize size = 0, compacted_size = 0, scratch_size = 0;
+  };
+  // compact: build with ALLOW_COMPACTION, query the compacted size and copy into a structure of
+  // that size (VK_COPY_ACCELERATION_STRUCTURE_MODE_COMPACT_KHR); the original is freed.
+  static AccelerationStructure build_blas(const Context& ctx, const std::vector<TriangleGeometry>& geometries, bool compact = false,
+                                          BuildInfo* info = nullptr);
+  static AccelerationStructure build_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances,
+                                          bool compact = false, BuildInfo* info = nullptr);
+  VkDeviceSize size() const { return storage_.size(); }
 
  private:
   static AccelerationStructure build(const Context& ctx, VkAccelerationStructureTypeKHR type,
                                      const std::vector<VkAccelerationStructureGeometryKHR>& geoms,
-                                     const std::vector<uint32_t>& primitive_counts);
+                                     const std::vector<uint32_t>& primitive_counts, bool compact, BuildInfo* info);
+  static AccelerationStructure create(const Context& ctx, VkAccelerationStructureTypeKHR type, VkDeviceSize size);
   Buffer storage_;
   Unique<VkAccelerationStructureKHR> handle_;
   VkDeviceAddress address_ = 0;

@@ -1,0 +1,392 @@
+#include "scene/bvh_prep.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
+#include "util/errors.h"
+
+namespace rfpt {
+
+SceneGeometry scene_geometry(const Scene& scene) {
+  return SceneGeometry{scene.vertices, scene.indices, scene.meshes, scene.instances};
+}
+
+static size_t count_triangles(const SceneGeometry& g) {
+  size_t n = 0;
+  for (const Instance& inst : g.instances)
+    for (const Primitive& p : g.meshes[inst.mesh].primitives) n += p.index_count / 3;
+  return n;
+}
+
+// ---- flattening ---------------------------------------------------------------------------------
+
+// Bakes the instances of meshes whose copies together have at most o.flatten_max_triangles
+// triangles (or that are used once) into one world-space mesh with one primitive per material.
+// The shader's hit reconstruction is reproduced exactly: positions by the transform, normals by its
+// inverse transpose, tangents by its linear part; a mirroring transform flips the winding (and the
+// bitangent sign) so the front face and the tangent frame stay where they were.
+static SceneGeometry flatten(const SceneGeometry& in, const BvhPrepOptions& o, size_t* flattened) {
+  std::vector<size_t> copies(in.meshes.size(), 0), tris(in.meshes.size(), 0);
+  for (const Instance& inst : in.instances) copies[inst.mesh]++;
+  for (size_t m = 0; m < in.meshes.size(); ++m)
+    for (const Primitive& p : in.meshes[m].primitives) tris[m] += p.index_count / 3;
+  auto baked = [&](uint32_t mesh) { return copies[mesh] == 1 || copies[mesh] * tris[mesh] <= o.flatten_max_triangles; };
+  size_t n_baked = 0;
+  for (const Instance& inst : in.instances) n_baked += baked(inst.mesh) ? 1 : 0;
+  *flattened = 0;
+  if (n_baked < 2) return in;  // nothing to merge
+
+  SceneGeometry out;
+  // Meshes kept as instances are copied as they are (their vertex/index ranges re-based).
+  std::vector<int> kept_index(in.meshes.size(), -1);
+  for (const Instance& inst : in.instances) {
+    if (baked(inst.mesh) || kept_index[inst.mesh] >= 0) continue;
+    kept_index[inst.mesh] = (int)out.meshes.size();
+    Mesh m = in.meshes[inst.mesh];
+    for (Primitive& p : m.primitives) {
+      uint32_t vo = (uint32_t)out.vertices.size(), fi = (uint32_t)out.indices.size();
+      out.vertices.insert(out.vertices.end(), in.vertices.begin() + p.vertex_offset, in.vertices.begin() + p.vertex_offset + p.vertex_count);
+      out.indices.insert(out.indices.end(), in.indices.begin() + p.first_index, in.indices.begin() + p.first_index + p.index_count);
+      p.vertex_offset = vo;
+      p.first_index = fi;
+    }
+    out.meshes.push_back(std::move(m));
+  }
+  // Baked primitives, grouped by material in first-seen order.
+  std::map<uint32_t, size_t> group_of;
+  std::vector<uint32_t> group_material;
+  std::vector<std::vector<gpu::Vertex>> gv;
+  std::vector<std::vector<uint32_t>> gi;
+  for (const Instance& inst : in.instances) {
+    if (!baked(inst.mesh)) {
+      out.instances.push_back({(uint32_t)kept_index[inst.mesh], inst.transform});
+      continue;
+    }
+    ++*flattened;
+    glm::mat3 lin(inst.transform);
+    glm::mat3 nrm = glm::transpose(glm::inverse(lin));
+    bool mirror = glm::determinant(lin) < 0.0f;
+    for (const Primitive& p : in.meshes[inst.mesh].primitives) {
+      auto it = group_of.find(p.material);
+      if (it == group_of.end()) {
+        it = group_of.emplace(p.material, gv.size()).first;
+        group_material.push_back(p.material);
+        gv.emplace_back();
+        gi.emplace_back();
+      }
+      auto& V = gv[it->second];
+      auto& I = gi[it->second];
+      uint32_t base = (uint32_t)V.size();
+      for (uint32_t k = 0; k < p.vertex_count; ++k) {
+        gpu::Vertex v = in.vertices[p.vertex_offset + k];
+        glm::vec3 pw = glm::vec3(inst.transform * glm::vec4(glm::vec3(v.position_u), 1.0f));
+        glm::vec3 nw = nrm * glm::vec3(v.normal_v);
+        glm::vec3 tw = lin * glm::vec3(v.tangent);
+        v.position_u = glm::vec4(pw, v.position_u.w);
+        v.normal_v = glm::vec4(nw, v.normal_v.w);
+        v.tangent = glm::vec4(tw, mirror ? -v.tangent.w : v.tangent.w);
+        V.push_back(v);
+      }
+      for (uint32_t k = 0; k < p.index_count; k += 3) {
+        uint32_t a = in.indices[p.first_index + k], b = in.indices[p.first_index + k + 1], c = in.indices[p.first_index + k + 2];
+        if (mirror) std::swap(b, c);
+        I.push_back(base + a);
+        I.push_back(base + b);
+        I.push_back(base + c);
+      }
+    }
+  }
+  Mesh merged;
+  merged.name = "flattened";
+  for (size_t g = 0; g < gv.size(); ++g) {
+    Primitive p;
+    p.vertex_offset = (uint32_t)out.vertices.size();
+    p.first_index = (uint32_t)out.indices.size();
+    p.vertex_count = (uint32_t)gv[g].size();
+    p.index_count = (uint32_t)gi[g].size();
+    p.material = group_material[g];
+    out.vertices.insert(out.vertices.end(), gv[g].begin(), gv[g].end());
+    out.indices.insert(out.indices.end(), gi[g].begin(), gi[g].end());
+    merged.primitives.push_back(p);
+  }
+  out.instances.push_back({(uint32_t)out.meshes.size(), glm::mat4(1.0f)});
+  out.meshes.push_back(std::move(merged));
+  return out;
+}
+
+// ---- splitting ----------------------------------------------------------------------------------
+
+static gpu::Vertex midpoint(const gpu::Vertex& a, const gpu::Vertex& b) {
+  // a + b is commutative in floating point, so both triangles of an edge (and a seam between two
+  // primitives with equal vertices) get bit-identical midpoints.
+  gpu::Vertex m;
+  m.position_u = 0.5f * (a.position_u + b.position_u);
+  m.normal_v = 0.5f * (a.normal_v + b.normal_v);  // unnormalised: the shader interpolates raw normals
+  m.tangent = glm::vec4(0.5f * (glm::vec3(a.tangent) + glm::vec3(b.tangent)), a.tangent.w);
+  if (a.tangent.w != b.tangent.w) m.tangent.w = std::min(a.tangent.w, b.tangent.w);  // mixed handedness: keep one consistently
+  return m;
+}
+
+// Largest stretch of the instance transforms that use each mesh: an object-space edge of length l
+// is at most l * stretch long in the world.
+static std::vector<float> mesh_stretch(const SceneGeometry& g) {
+  std::vector<float> s(g.meshes.size(), 0.0f);
+  for (const Instance& inst : g.instances) {
+    glm::mat3 m(inst.transform);
+    float k = std::max({glm::length(m[0]), glm::length(m[1]), glm::length(m[2])});
+    s[inst.mesh] = std::max(s[inst.mesh], k);
+  }
+  return s;
+}
+
+struct EdgeKey {
+  uint64_t v;
+  bool operator==(const EdgeKey& o) const { return v == o.v; }
+};
+struct EdgeHash {
+  size_t operator()(const EdgeKey& k) const { return std::hash<uint64_t>()(k.v * 0x9E3779B97F4A7C15ull); }
+};
+static EdgeKey edge_key(uint32_t a, uint32_t b) { return {a < b ? (uint64_t(a) << 32 | b) : (uint64_t(b) << 32 | a)}; }
+
+struct SplitPrim {
+  std::vector<gpu::Vertex> V;
+  std::vector<uint32_t> I;
+  float limit2 = 0.0f;  // squared object-space edge limit
+  bool done = false;
+};
+
+// Applies one round's chosen midpoints to a primitive: a triangle with k split edges becomes k + 1
+// triangles (the 1-2, 1-3 and 1-4 patterns).
+static void apply_splits(SplitPrim& sp, const std::unordered_map<EdgeKey, uint32_t, EdgeHash>& mid) {
+  const std::vector<gpu::Vertex>& V = sp.V;
+  std::vector<uint32_t>& I = sp.I;
+  std::vector<uint32_t> out;
+  out.reserve(I.size() + 6 * mid.size());
+  for (size_t t = 0; t < I.size(); t += 3) {
+    uint32_t v[3] = {I[t], I[t + 1], I[t + 2]};
+    int m[3];
+    int k = 0;
+    for (int e = 0; e < 3; ++e) {
+      auto it = mid.find(edge_key(v[e], v[(e + 1) % 3]));
+      m[e] = it == mid.end() ? -1 : (int)it->second;
+      k += m[e] >= 0;
+    }
+    auto emit = [&](uint32_t x, uint32_t y, uint32_t z) { out.push_back(x); out.push_back(y); out.push_back(z); };
+    if (k == 0) {
+      emit(v[0], v[1], v[2]);
+    } else if (k == 3) {
+      emit(v[0], m[0], m[2]);
+      emit(m[0], v[1], m[1]);
+      emit(m[2], m[1], v[2]);
+      emit(m[0], m[1], m[2]);
+    } else if (k == 1) {
+      int e = m[0] >= 0 ? 0 : m[1] >= 0 ? 1 : 2;  // edge v[e] -> v[e+1] split
+      uint32_t a = v[e], b = v[(e + 1) % 3], c = v[(e + 2) % 3], x = (uint32_t)m[e];
+      emit(a, x, c);
+      emit(x, b, c);
+    } else {
+      int e = m[0] < 0 ? 0 : m[1] < 0 ? 1 : 2;  // the edge v[e] -> v[e+1] is the one not split
+      uint32_t a = v[e], b = v[(e + 1) % 3], c = v[(e + 2) % 3];
+      uint32_t mb = (uint32_t)m[(e + 1) % 3], mc = (uint32_t)m[(e + 2) % 3];  // on b-c and on c-a
+      emit(mc, mb, c);
+      // The quad a, b, mb, mc: cut along its shorter diagonal.
+      auto d2 = [&](uint32_t p, uint32_t q) {
+        glm::vec3 d = glm::vec3(V[p].position_u) - glm::vec3(V[q].position_u);
+        return glm::dot(d, d);
+      };
+      if (d2(a, mb) <= d2(b, mc)) {
+        emit(a, b, mb);
+        emit(a, mb, mc);
+      } else {
+        emit(a, b, mc);
+        emit(b, mb, mc);
+      }
+    }
+  }
+  I.swap(out);
+}
+
+// Rounds of splitting, over all primitives together: every edge longer than its primitive's
+// limit is a candidate; candidates are taken longest first (relative to the limit) while the
+// budget of new triangles lasts; a split edge adds one triangle per adjacent triangle.
+static void split(SceneGeometry& g, float limit_world, size_t budget, BvhPrepStats* st) {
+  std::vector<float> stretch = mesh_stretch(g);
+  std::vector<SplitPrim> prims;
+  for (size_t mi = 0; mi < g.meshes.size(); ++mi)
+    for (const Primitive& p : g.meshes[mi].primitives) {
+      SplitPrim sp;
+      sp.V.assign(g.vertices.begin() + p.vertex_offset, g.vertices.begin() + p.vertex_offset + p.vertex_count);
+      sp.I.assign(g.indices.begin() + p.first_index, g.indices.begin() + p.first_index + p.index_count);
+      float limit = stretch[mi] > 0.0f ? limit_world / stretch[mi] : 0.0f;
+      sp.limit2 = limit * limit;
+      sp.done = !(limit > 0.0f);
+      prims.push_back(std::move(sp));
+    }
+  struct Candidate {
+    float ratio;  // squared length / squared limit
+    uint32_t prim, uses;
+    EdgeKey key;
+  };
+  for (int round = 0; round < 32 && budget > 0; ++round) {
+    std::vector<Candidate> cand;
+    for (uint32_t pi = 0; pi < prims.size(); ++pi) {
+      SplitPrim& sp = prims[pi];
+      if (sp.done) continue;
+      std::unordered_map<EdgeKey, uint32_t, EdgeHash> uses;
+      std::vector<std::pair<float, EdgeKey>> long_edges;
+      for (size_t t = 0; t < sp.I.size(); t += 3)
+        for (int e = 0; e < 3; ++e) {
+          uint32_t a = sp.I[t + e], b = sp.I[t + (e + 1) % 3];
+          glm::vec3 d = glm::vec3(sp.V[a].position_u) - glm::vec3(sp.V[b].position_u);
+          float l2 = glm::dot(d, d);
+          if (!(l2 > sp.limit2) || !std::isfinite(l2)) continue;
+          auto [it, fresh] = uses.emplace(edge_key(a, b), 0u);
+          if (fresh) long_edges.push_back({l2 / sp.limit2, it->first});
+          it->second++;
+        }
+      if (long_edges.empty()) sp.done = true;
+      for (auto& [r, key] : long_edges) cand.push_back({r, pi, uses[key], key});
+    }
+    if (cand.empty()) break;
+    std::sort(cand.begin(), cand.end(), [](const Candidate& x, const Candidate& y) {
+      if (x.ratio != y.ratio) return x.ratio > y.ratio;
+      if (x.prim != y.prim) return x.prim < y.prim;
+      return x.key.v < y.key.v;
+    });
+    std::vector<std::unordered_map<EdgeKey, uint32_t, EdgeHash>> mid(prims.size());
+    for (const Candidate& c : cand) {
+      if (c.uses > budget) {
+        st->split_budget_hit = true;
+        budget = 0;
+        break;
+      }
+      budget -= c.uses;
+      SplitPrim& sp = prims[c.prim];
+      uint32_t a = uint32_t(c.key.v >> 32), b = uint32_t(c.key.v & 0xffffffffu);
+      mid[c.prim].emplace(c.key, (uint32_t)sp.V.size());
+      sp.V.push_back(midpoint(sp.V[a], sp.V[b]));
+      ++st->edges_split;
+    }
+    for (size_t pi = 0; pi < prims.size(); ++pi)
+      if (!mid[pi].empty()) apply_splits(prims[pi], mid[pi]);
+  }
+  SceneGeometry out;
+  out.instances = g.instances;
+  size_t k = 0;
+  for (size_t mi = 0; mi < g.meshes.size(); ++mi) {
+    Mesh m = g.meshes[mi];
+    for (Primitive& p : m.primitives) {
+      SplitPrim& sp = prims[k++];
+      p.vertex_offset = (uint32_t)out.vertices.size();
+      p.first_index = (uint32_t)out.indices.size();
+      p.vertex_count = (uint32_t)sp.V.size();
+      p.index_count = (uint32_t)sp.I.size();
+      out.vertices.insert(out.vertices.end(), sp.V.begin(), sp.V.end());
+      out.indices.insert(out.indices.end(), sp.I.begin(), sp.I.end());
+    }
+    out.meshes.push_back(std::move(m));
+  }
+  g = std::move(out);
+}
+
+// ---- Morton order -------------------------------------------------------------------------------
+
+static uint32_t spread10(uint32_t x) {
+  x &= 0x3ff;
+  x = (x | (x << 16)) & 0x30000ff;
+  x = (x | (x << 8)) & 0x300f00f;
+  x = (x | (x << 4)) & 0x30c30c3;
+  x = (x | (x << 2)) & 0x9249249;
+  return x;
+}
+
+static void morton_order(SceneGeometry& g) {
+  for (const Mesh& m : g.meshes)
+    for (const Primitive& p : m.primitives) {
+      uint32_t n = p.index_count / 3;
+      if (n < 2) continue;
+      uint32_t* I = g.indices.data() + p.first_index;
+      const gpu::Vertex* V = g.vertices.data() + p.vertex_offset;
+      std::vector<glm::vec3> c(n);
+      glm::vec3 lo(1e30f), hi(-1e30f);
+      for (uint32_t t = 0; t < n; ++t) {
+        c[t] = (glm::vec3(V[I[3 * t]].position_u) + glm::vec3(V[I[3 * t + 1]].position_u) + glm::vec3(V[I[3 * t + 2]].position_u)) / 3.0f;
+        if (!std::isfinite(c[t].x + c[t].y + c[t].z)) c[t] = glm::vec3(0.0f);
+        lo = glm::min(lo, c[t]);
+        hi = glm::max(hi, c[t]);
+      }
+      glm::vec3 ext = glm::max(hi - lo, glm::vec3(1e-30f));
+      std::vector<std::pair<uint32_t, uint32_t>> key(n);
+      for (uint32_t t = 0; t < n; ++t) {
+        glm::vec3 q = glm::clamp((c[t] - lo) / ext * 1023.0f, glm::vec3(0.0f), glm::vec3(1023.0f));
+        key[t] = {spread10(uint32_t(q.x)) | spread10(uint32_t(q.y)) << 1 | spread10(uint32_t(q.z)) << 2, t};
+      }
+      std::sort(key.begin(), key.end());
+      std::vector<uint32_t> sorted(3 * size_t(n));
+      for (uint32_t t = 0; t < n; ++t)
+        for (int k = 0; k < 3; ++k) sorted[3 * t + k] = I[3 * key[t].second + k];
+      std::copy(sorted.begin(), sorted.end(), I);
+    }
+}
+
+SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhPrepStats* stats) {
+  auto t0 = std::chrono::steady_clock::now();
+  BvhPrepStats st;
+  SceneGeometry g = scene_geometry(scene);
+  st.triangles_in = count_triangles(g);
+  st.instances_in = g.instances.size();
+  if (o.flatten) g = flatten(g, o, &st.instances_flattened);
+  if (o.split && o.split_edge_fraction > 0.0f) {
+    float diag = glm::length(scene.bounds_max - scene.bounds_min);
+    size_t unique = 0;
+    for (const Mesh& m : g.meshes)
+      for (const Primitive& p : m.primitives) unique += p.index_count / 3;
+    size_t budget = size_t(std::max(0.0f, o.split_max_growth - 1.0f) * double(unique));
+    if (std::isfinite(diag) && diag > 0.0f) split(g, o.split_edge_fraction * diag, budget, &st);
+  }
+  if (o.morton) morton_order(g);
+  st.triangles_out = count_triangles(g);
+  st.instances_out = g.instances.size();
+  st.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (stats) *stats = st;
+  return g;
+}
+
+std::string describe(const BvhPrepOptions& o) {
+  std::ostringstream s;
+  s << (o.flatten ? "flatten" : "noflatten") << "," << (o.split ? "split" : "nosplit") << "," << (o.morton ? "morton" : "nomorton") << ","
+    << (o.compact ? "compact" : "nocompact");
+  return s.str();
+}
+
+BvhPrepOptions parse_bvh_prep(const std::string& text) {
+  BvhPrepOptions o;
+  if (text == "on" || text.empty()) return o;
+  if (text == "off") {
+    o.flatten = o.split = o.morton = o.compact = false;
+    return o;
+  }
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    bool on = true;
+    std::string name = item;
+    if (name.rfind("no", 0) == 0) {
+      on = false;
+      name = name.substr(2);
+    }
+    if (name == "flatten") o.flatten = on;
+    else if (name == "split") o.split = on;
+    else if (name == "morton") o.morton = on;
+    else if (name == "compact") o.compact = on;
+    else throw InputError("RFPT_BVH_PREP: unknown lever '" + item + "' (flatten, split, morton, compact, each optionally with a 'no' prefix; or on / off)");
+  }
+  return o;
+}
+
+}  // namespace rfpt

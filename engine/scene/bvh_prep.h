@@ -1,0 +1,49 @@
+#pragma once
+// Geometry prepared for the BVH builder (issue 11), host-side, before GpuScene builds BLASes, so
+// the emitter table and the primitive IDs the shaders see are those of the prepared geometry:
+//  - flattening: instances of small meshes are baked into world space and merged, one primitive
+//    per material, into one mesh (one BLAS) instead of one TLAS instance each;
+//  - splitting: every edge longer than a fraction of the scene diagonal is split at its midpoint
+//    (the same decision and the same midpoint vertex for both triangles of an edge, so no
+//    T-junctions), every attribute interpolated linearly as the shader interpolates it, until no
+//    edge is too long or the triangle budget is spent (longest edges first);
+//  - Morton order: each primitive's triangles sorted by the Morton code of their centroids.
+// None of these changes the surface or its shading; ray-query primitive indices and the alpha
+// hash of BLEND materials change, which moves the noise, not the image.
+// Compaction of the acceleration structures is applied by GpuScene (it is a device-side copy).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "scene/scene.h"
+
+namespace rfpt {
+
+struct SceneGeometry {
+  std::vector<gpu::Vertex> vertices;
+  std::vector<uint32_t> indices;
+  std::vector<Mesh> meshes;
+  std::vector<Instance> instances;
+};
+
+struct BvhPrepStats {
+  size_t triangles_in = 0, triangles_out = 0;
+  size_t instances_in = 0, instances_out = 0;
+  size_t instances_flattened = 0;
+  size_t edges_split = 0;
+  bool split_budget_hit = false;
+  double ms = 0.0;  // host time of the whole preparation
+};
+
+SceneGeometry scene_geometry(const Scene& scene);
+
+// Applies the levers of `o` (scene.h's BvhPrepOptions) to a copy of the scene's geometry.
+SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhPrepStats* stats = nullptr);
+
+// "morton,split,flatten,compact" style list of what is on, for logs.
+std::string describe(const BvhPrepOptions& o);
+// Parses RFPT_BVH_PREP-style text: "off", "on", or a comma list of lever names, each optionally
+// prefixed with "no" (e.g. "nosplit,nocompact"), starting from the defaults. Throws InputError.
+BvhPrepOptions parse_bvh_prep(const std::string& text);
+
+}  // namespace rfpt
