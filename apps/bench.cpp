@@ -12,8 +12,9 @@
 // time), PT/bare, and the BLAS/TLAS build times and sizes before and after compaction.
 //   rfpt_bench --suite DIR [--scenes a,b] [--configs "off;on;nosplit"] [--rounds N] [--size WxH] [--spp N]
 // DIR defaults to $RFPT_BENCH_SCENES. --configs lists lever sets (RFPT_BVH_PREP syntax, see
-// engine/scene/bvh_prep.h: on, off, or e.g. "nosplit,nocompact"; "flatall" bakes every
-// instance) measured in interleaved rounds, so a change of the host's load hits all alike; the
+// engine/scene/bvh_prep.h: on, off, or e.g. "nosplit,nocompact"; benchmark-only items: "flatall"
+// bakes every instance, "flatN" meshes whose copies have <= N triangles, "boxR" / "edgeF" /
+// "growG" set split_min_box_ratio / split_edge_fraction / split_max_growth) measured in interleaved rounds, so a change of the host's load hits all alike; the
 // summary gives each configuration's minimum and median over the rounds.
 #include <algorithm>
 #include <chrono>
@@ -73,6 +74,8 @@ static BvhPrepOptions parse_config(const std::string& text) {
   std::string rest;
   uint32_t flat_limit = 0;
   bool has_flat = false;
+  float box = -1, edge = -1, grow = -1;
+  bool one_geom = false;
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
@@ -82,6 +85,14 @@ static BvhPrepOptions parse_config(const std::string& text) {
     } else if (item.rfind("flat", 0) == 0 && item.size() > 4 && std::isdigit((unsigned char)item[4])) {
       has_flat = true;
       flat_limit = (uint32_t)std::stoul(item.substr(4));
+    } else if (item == "onegeom") {
+      one_geom = true;
+    } else if (item.rfind("box", 0) == 0 && item.size() > 3) {
+      box = std::stof(item.substr(3));
+    } else if (item.rfind("edge", 0) == 0 && item.size() > 4) {
+      edge = std::stof(item.substr(4));
+    } else if (item.rfind("grow", 0) == 0 && item.size() > 4) {
+      grow = std::stof(item.substr(4));
     } else {
       rest += (rest.empty() ? "" : ",") + item;
     }
@@ -91,6 +102,10 @@ static BvhPrepOptions parse_config(const std::string& text) {
     o.flatten = true;
     o.flatten_max_triangles = flat_limit;
   }
+  if (box >= 0) o.split_min_box_ratio = box;
+  o.flatten_one_geometry = one_geom;
+  if (edge >= 0) o.split_edge_fraction = edge;
+  if (grow >= 0) o.split_max_growth = grow;
   return o;
 }
 
@@ -101,9 +116,9 @@ static void print_build(const AccelBuildStats& b) {
   std::printf("    geometry: %zu -> %zu triangles, %zu -> %zu TLAS instances (%zu baked), %zu edges split%s, prep %.0f ms\n", p.triangles_in,
               p.triangles_out, p.instances_in, p.instances_out, p.instances_flattened, p.edges_split,
               p.split_budget_hit ? " (budget reached)" : "", p.ms);
-  std::printf("    BLAS x%zu: %.0f ms, %.2f MB -> %.2f MB compacted (scratch %.2f MB); TLAS: %.1f ms, %.3f MB -> %.3f MB; vertex+index %.2f MB\n",
-              b.blas_count, b.blas_ms, mb(b.blas_bytes), mb(b.blas_compacted_bytes), mb(b.blas_scratch_bytes), b.tlas_ms, mb(b.tlas_bytes),
-              mb(b.tlas_compacted_bytes), mb(b.geometry_bytes));
+  std::printf("    BLAS x%zu: %.0f ms, %.2f MB -> %.2f MB compacted (scratch %.2f MB); TLAS: %.1f ms, %.1f KB -> %.1f KB; vertex+index %.2f MB\n",
+              b.blas_count, b.blas_ms, mb(b.blas_bytes), mb(b.blas_compacted_bytes), mb(b.blas_scratch_bytes), b.tlas_ms, b.tlas_bytes / 1024.0,
+              b.tlas_compacted_bytes / 1024.0, mb(b.geometry_bytes));
 }
 
 static int run_suite(const vk::Context& ctx, const Args& args) {
@@ -177,15 +192,15 @@ static int run_suite(const vk::Context& ctx, const Args& args) {
   };
   auto best = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
   std::printf("\nsummary (Mrays/s of GPU time; best and median of %u round(s); MB of acceleration structures as built -> compacted)\n", rounds);
-  std::printf("| scene | config | triangles | TLAS inst. | bare best / median | PT best / median | PT/bare (medians) | BLAS ms | BLAS MB | TLAS MB |\n");
+  std::printf("| scene | config | triangles | TLAS inst. | bare best / median | PT best / median | PT/bare (medians) | BLAS ms | BLAS MB | TLAS KB |\n");
   std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& name : present)
     for (const std::string& c : configs) {
       Row& r = rows[name][c];
-      std::printf("| %s | %s | %zu | %zu | %.3f / %.3f | %.3f / %.3f | %.0f %% | %.0f | %.2f -> %.2f | %.3f -> %.3f |\n", name.c_str(), c.c_str(),
+      std::printf("| %s | %s | %zu | %zu | %.3f / %.3f | %.3f / %.3f | %.0f %% | %.0f | %.2f -> %.2f | %.1f -> %.1f |\n", name.c_str(), c.c_str(),
                   r.build.triangles, r.build.instances, best(r.bare) * 1e-6, median(r.bare) * 1e-6, best(r.pt) * 1e-6, median(r.pt) * 1e-6,
                   100.0 * median(r.pt) / median(r.bare), r.build.blas_ms, mb(r.build.blas_bytes), mb(r.build.blas_compacted_bytes),
-                  mb(r.build.tlas_bytes), mb(r.build.tlas_compacted_bytes));
+                  r.build.tlas_bytes / 1024.0, r.build.tlas_compacted_bytes / 1024.0);
     }
   return 0;
 }

@@ -93,6 +93,14 @@ std::string write_sliver_scene() {
 }
 
 BvhPrepOptions all_off() { return parse_bvh_prep("off"); }
+// Every lever on, whatever the defaults, and every long edge split (no box-ratio filter): the
+// largest change of the geometry.
+BvhPrepOptions all_on() {
+  BvhPrepOptions o = parse_bvh_prep("on");
+  o.flatten = o.split = o.morton = o.compact = true;
+  o.split_min_box_ratio = 0.0f;
+  return o;
+}
 
 double triangle_area(const SceneGeometry& g, const Primitive& p, uint32_t t, const glm::mat4& m) {
   glm::vec3 v[3];
@@ -123,7 +131,7 @@ TEST(BvhPrep, LeversKeepSurfaceAreaAndOrientationPerMaterial) {
   Scene scene = load_scene(write_sliver_scene());
   BvhPrepStats st;
   SceneGeometry off = prepare_geometry(scene, all_off());
-  SceneGeometry on = prepare_geometry(scene, BvhPrepOptions{}, &st);
+  SceneGeometry on = prepare_geometry(scene, all_on(), &st);
   EXPECT_GT(st.triangles_out, 2 * st.triangles_in) << "the levers must change this scene's geometry";
   EXPECT_GT(st.edges_split, 0u);
   EXPECT_EQ(st.instances_flattened, scene.instances.size());
@@ -142,6 +150,7 @@ TEST(BvhPrep, SplitEdgesAreShortSharedAndInterpolated) {
   SceneGeometry flat = prepare_geometry(scene, o);
   o.split = true;
   o.split_max_growth = 1000.0f;  // no budget limit: every edge must end short
+  o.split_min_box_ratio = 0.0f;
   SceneGeometry g = prepare_geometry(scene, o);
   float limit = o.split_edge_fraction * glm::length(scene.bounds_max - scene.bounds_min);
   ASSERT_EQ(g.meshes.size(), 1u);
@@ -211,11 +220,35 @@ TEST(BvhPrep, SplitEdgesAreShortSharedAndInterpolated) {
   }
 }
 
+TEST(BvhPrep, SplitLeavesAxisAlignedEdgesAlone) {
+  Scene scene = load_scene(write_sliver_scene());
+  BvhPrepOptions o = all_off();
+  o.split = true;
+  o.split_max_growth = 1000.0f;
+  BvhPrepStats st;
+  SceneGeometry g = prepare_geometry(scene, o, &st);
+  EXPECT_GT(st.edges_split, 0u);
+  float limit = o.split_edge_fraction * glm::length(scene.bounds_max - scene.bounds_min);
+  size_t long_left = 0;
+  for (const Mesh& m : g.meshes)
+    for (const Primitive& p : m.primitives)
+      for (uint32_t i = 0; i < p.index_count; ++i) {
+        uint32_t a = g.indices[p.first_index + i], b = g.indices[p.first_index + (i % 3 == 2 ? i - 2 : i + 1)];
+        glm::vec3 d = glm::abs(glm::vec3(g.vertices[p.vertex_offset + a].position_u) - glm::vec3(g.vertices[p.vertex_offset + b].position_u));
+        float l2 = glm::dot(d, d);
+        if (l2 <= limit * limit * 1.0001f) continue;
+        ++long_left;  // the instances' object space is unscaled, so the world limit applies
+        EXPECT_LE(2.0f * (d.x * d.y + d.y * d.z + d.z * d.x), o.split_min_box_ratio * l2 * 1.0001f);
+      }
+  EXPECT_GT(long_left, 0u) << "the scene has long axis-aligned edges, which stay";
+}
+
 TEST(BvhPrep, SplitRespectsTheBudget) {
   Scene scene = load_scene(write_sliver_scene());
   BvhPrepOptions o = all_off();
   o.split = true;
   o.split_max_growth = 1.5f;
+  o.split_min_box_ratio = 0.0f;
   BvhPrepStats st;
   prepare_geometry(scene, o, &st);
   EXPECT_TRUE(st.split_budget_hit);
@@ -243,7 +276,7 @@ TEST(BvhPrep, MortonOrderPermutesTrianglesWithinPrimitives) {
 TEST(BvhPrep, EmitterPowerUnchanged) {
   Scene scene = load_scene(write_sliver_scene());
   EmitterTable off = build_emitter_table(scene, prepare_geometry(scene, all_off()));
-  EmitterTable on = build_emitter_table(scene, prepare_geometry(scene, BvhPrepOptions{}));
+  EmitterTable on = build_emitter_table(scene, prepare_geometry(scene, all_on()));
   EXPECT_GT(on.triangles.size(), off.triangles.size());
   EXPECT_NEAR(on.total_power, off.total_power, 1e-5 * off.total_power);
 }
@@ -270,7 +303,7 @@ TEST_F(BvhPrepRender, LeversOnMatchLeversOff) {
   AccelBuildStats build[2];
   for (int k = 0; k < 2; ++k) {
     Scene scene = load_scene(file);
-    scene.bvh = k == 0 ? all_off() : BvhPrepOptions{};
+    scene.bvh = k == 0 ? all_off() : all_on();
     s.seed = 101 + 7 * k;
     Renderer r(ctx(), scene, s);
     for (int f = 0; f < 512; f += 32) r.render(32);

@@ -477,8 +477,8 @@ def engine_place(lo, hi):
     ext = hi - lo
     d = float(np.linalg.norm(ext))
     light = (c[0], hi[1] + 0.6 * ext[1], c[2])
-    eye = c + np.array([0.55, 0.45, 0.75]) * d
-    return light, 0.3 * ext[0], 0.3 * ext[2], (10.0, 10.0, 10.0), eye, c, 35.0
+    eye = c + np.array([0.6, 0.5, 0.85]) * d
+    return light, 0.35 * ext[0], 0.35 * ext[2], (10.0, 10.0, 10.0), eye, c, 45.0
 
 
 def sponza_place(lo, hi):

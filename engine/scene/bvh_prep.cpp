@@ -72,9 +72,10 @@ static SceneGeometry flatten(const SceneGeometry& in, const BvhPrepOptions& o, s
     glm::mat3 nrm = glm::transpose(glm::inverse(lin));
     bool mirror = glm::determinant(lin) < 0.0f;
     for (const Primitive& p : in.meshes[inst.mesh].primitives) {
-      auto it = group_of.find(p.material);
+      uint32_t group_key = o.flatten_one_geometry ? 0u : p.material;
+      auto it = group_of.find(group_key);
       if (it == group_of.end()) {
-        it = group_of.emplace(p.material, gv.size()).first;
+        it = group_of.emplace(group_key, gv.size()).first;
         group_material.push_back(p.material);
         gv.emplace_back();
         gi.emplace_back();
@@ -214,7 +215,7 @@ static void apply_splits(SplitPrim& sp, const std::unordered_map<EdgeKey, uint32
 // Rounds of splitting, over all primitives together: every edge longer than its primitive's
 // limit is a candidate; candidates are taken longest first (relative to the limit) while the
 // budget of new triangles lasts; a split edge adds one triangle per adjacent triangle.
-static void split(SceneGeometry& g, float limit_world, size_t budget, BvhPrepStats* st) {
+static void split(SceneGeometry& g, float limit_world, float min_box_ratio, size_t budget, BvhPrepStats* st) {
   std::vector<float> stretch = mesh_stretch(g);
   std::vector<SplitPrim> prims;
   for (size_t mi = 0; mi < g.meshes.size(); ++mi)
@@ -245,6 +246,8 @@ static void split(SceneGeometry& g, float limit_world, size_t budget, BvhPrepSta
           glm::vec3 d = glm::vec3(sp.V[a].position_u) - glm::vec3(sp.V[b].position_u);
           float l2 = glm::dot(d, d);
           if (!(l2 > sp.limit2) || !std::isfinite(l2)) continue;
+          glm::vec3 ad = glm::abs(d);
+          if (min_box_ratio > 0.0f && 2.0f * (ad.x * ad.y + ad.y * ad.z + ad.z * ad.x) <= min_box_ratio * l2) continue;
           auto [it, fresh] = uses.emplace(edge_key(a, b), 0u);
           if (fresh) long_edges.push_back({l2 / sp.limit2, it->first});
           it->second++;
@@ -334,6 +337,42 @@ static void morton_order(SceneGeometry& g) {
     }
 }
 
+// TLAS instances in Morton order of their world-space box centres (the TLAS builder sees them in
+// this order; the geometry and emitter tables follow the instance order, so they stay consistent).
+static void morton_order_instances(SceneGeometry& g) {
+  size_t n = g.instances.size();
+  if (n < 3) return;
+  std::vector<glm::vec3> lo_m(g.meshes.size(), glm::vec3(1e30f)), hi_m(g.meshes.size(), glm::vec3(-1e30f));
+  for (size_t m = 0; m < g.meshes.size(); ++m)
+    for (const Primitive& p : g.meshes[m].primitives)
+      for (uint32_t k = 0; k < p.vertex_count; ++k) {
+        glm::vec3 x(g.vertices[p.vertex_offset + k].position_u);
+        lo_m[m] = glm::min(lo_m[m], x);
+        hi_m[m] = glm::max(hi_m[m], x);
+      }
+  std::vector<glm::vec3> c(n);
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (size_t i = 0; i < n; ++i) {
+    const Instance& inst = g.instances[i];
+    glm::vec3 a = lo_m[inst.mesh], b = hi_m[inst.mesh];
+    c[i] = a.x <= b.x ? glm::vec3(inst.transform * glm::vec4(0.5f * (a + b), 1.0f)) : glm::vec3(inst.transform[3]);
+    if (!std::isfinite(c[i].x + c[i].y + c[i].z)) c[i] = glm::vec3(0.0f);
+    lo = glm::min(lo, c[i]);
+    hi = glm::max(hi, c[i]);
+  }
+  glm::vec3 ext = glm::max(hi - lo, glm::vec3(1e-30f));
+  std::vector<std::pair<uint32_t, uint32_t>> key(n);
+  for (size_t i = 0; i < n; ++i) {
+    glm::vec3 q = glm::clamp((c[i] - lo) / ext * 1023.0f, glm::vec3(0.0f), glm::vec3(1023.0f));
+    key[i] = {spread10(uint32_t(q.x)) | spread10(uint32_t(q.y)) << 1 | spread10(uint32_t(q.z)) << 2, (uint32_t)i};
+  }
+  std::stable_sort(key.begin(), key.end());
+  std::vector<Instance> sorted;
+  sorted.reserve(n);
+  for (auto& k : key) sorted.push_back(g.instances[k.second]);
+  g.instances.swap(sorted);
+}
+
 SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhPrepStats* stats) {
   auto t0 = std::chrono::steady_clock::now();
   BvhPrepStats st;
@@ -347,9 +386,12 @@ SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhP
     for (const Mesh& m : g.meshes)
       for (const Primitive& p : m.primitives) unique += p.index_count / 3;
     size_t budget = size_t(std::max(0.0f, o.split_max_growth - 1.0f) * double(unique));
-    if (std::isfinite(diag) && diag > 0.0f) split(g, o.split_edge_fraction * diag, budget, &st);
+    if (std::isfinite(diag) && diag > 0.0f) split(g, o.split_edge_fraction * diag, o.split_min_box_ratio, budget, &st);
   }
-  if (o.morton) morton_order(g);
+  if (o.morton) {
+    morton_order(g);
+    morton_order_instances(g);
+  }
   st.triangles_out = count_triangles(g);
   st.instances_out = g.instances.size();
   st.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -73,10 +73,15 @@ struct Environment {
 // suite"). GpuScene applies them; RFPT_BVH_PREP in the environment overrides them (bvh_prep.h).
 struct BvhPrepOptions {
   bool flatten = true;                // bake instances of small meshes into one world-space mesh
-  uint32_t flatten_max_triangles = 1u << 16;  // a mesh is baked if all its copies together have at most this many triangles (a mesh used once always is)
+  uint32_t flatten_max_triangles = 1u << 16;
+  bool flatten_one_geometry = false;  // measurement only: every baked triangle in one geometry with the first one's material (changes the image)  // a mesh is baked if all its copies together have at most this many triangles (a mesh used once always is)
   bool split = true;                  // split long edges
   float split_edge_fraction = 0.02f;  // of the scene's bounding-box diagonal
   float split_max_growth = 3.0f;      // triangle budget: at most this times the input's triangles
+  // Only edges whose bounding box is "fat" are split: 2 (|dx||dy| + |dy||dz| + |dz||dx|) / length^2
+  // above this (0 for an axis-aligned edge, sin 2θ for one at θ to an axis in an axis plane, at most
+  // 2): an axis-aligned sliver already has a tight box, so splitting it only deepens the tree.
+  float split_min_box_ratio = 0.25f;
   bool morton = true;                 // Morton-order each primitive's triangles
   bool compact = true;                // compact BLASes and the TLAS after building them
 };
