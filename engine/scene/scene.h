@@ -72,10 +72,10 @@ struct Environment {
 // (engine/scene/bvh_prep.h; defaults chosen by measurement, notes/measurements.md "Scene-complexity
 // suite"). GpuScene applies them; RFPT_BVH_PREP in the environment overrides them (bvh_prep.h).
 struct BvhPrepOptions {
-  bool flatten = true;                // bake instances of small meshes into one world-space mesh
-  uint32_t flatten_max_triangles = 1u << 16;
-  bool flatten_one_geometry = false;  // measurement only: every baked triangle in one geometry with the first one's material (changes the image)  // a mesh is baked if all its copies together have at most this many triangles (a mesh used once always is)
-  bool split = true;                  // split long edges
+  bool flatten = false;               // bake instances of small meshes into one world-space mesh (off: it lost on every suite scene)
+  uint32_t flatten_max_triangles = 1u << 16;  // a mesh is baked if all its copies together have at most this many triangles (a mesh used once always is)
+  bool flatten_one_geometry = false;  // measurement only: every baked triangle in one geometry with the first one's material (changes the image)
+  bool split = false;                 // split long edges (off: it lost to Morton order alone on every suite scene)
   float split_edge_fraction = 0.02f;  // of the scene's bounding-box diagonal
   float split_max_growth = 3.0f;      // triangle budget: at most this times the input's triangles
   // Only edges whose bounding box is "fat" are split: 2 (|dx||dy| + |dy||dz| + |dz||dx|) / length^2
