@@ -282,8 +282,10 @@ TEST(BvhPrep, EmitterPowerUnchanged) {
 }
 
 TEST(BvhPrep, ParsesLeverLists) {
-  BvhPrepOptions o = parse_bvh_prep("nosplit,nocompact");
-  EXPECT_TRUE(o.flatten && o.morton && !o.split && !o.compact);
+  BvhPrepOptions d;  // the defaults: Morton order and compaction on, splitting and flattening off
+  EXPECT_TRUE(d.morton && d.compact && !d.split && !d.flatten);
+  BvhPrepOptions o = parse_bvh_prep("flatten,split,nocompact");
+  EXPECT_TRUE(o.flatten && o.morton && o.split && !o.compact);
   o = parse_bvh_prep("off");
   EXPECT_FALSE(o.flatten || o.morton || o.split || o.compact);
   EXPECT_THROW(parse_bvh_prep("nosuchlever"), InputError);

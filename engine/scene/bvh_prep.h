@@ -3,14 +3,18 @@
 // the emitter table and the primitive IDs the shaders see are those of the prepared geometry:
 //  - flattening: instances of small meshes are baked into world space and merged, one primitive
 //    per material, into one mesh (one BLAS) instead of one TLAS instance each;
-//  - splitting: every edge longer than a fraction of the scene diagonal is split at its midpoint
-//    (the same decision and the same midpoint vertex for both triangles of an edge, so no
-//    T-junctions), every attribute interpolated linearly as the shader interpolates it, until no
-//    edge is too long or the triangle budget is spent (longest edges first);
-//  - Morton order: each primitive's triangles sorted by the Morton code of their centroids.
+//  - splitting: every edge longer than a fraction of the scene diagonal whose bounding box is not
+//    thin (split_min_box_ratio) is split at its midpoint (the same decision and the same midpoint
+//    vertex for both triangles of an edge, so no T-junctions), every attribute interpolated
+//    linearly as the shader interpolates it, in rounds over all primitives, the longest edges
+//    (relative to their limit) first while the triangle budget lasts;
+//  - Morton order: each primitive's triangles sorted by the Morton code of their centroids, and
+//    the TLAS instances by that of their world-space box centres.
 // None of these changes the surface or its shading; ray-query primitive indices and the alpha
-// hash of BLEND materials change, which moves the noise, not the image.
-// Compaction of the acceleration structures is applied by GpuScene (it is a device-side copy).
+// hash of BLEND materials change, which moves the noise, not the image (BvhPrepRender test).
+// Compaction of the acceleration structures is applied by GpuScene (a device-side copy).
+// Defaults, chosen by measurement on the scene-complexity suite (notes/measurements.md): Morton
+// order and compaction on, splitting and flattening off.
 #include <cstdint>
 #include <string>
 #include <vector>
