@@ -308,11 +308,19 @@ static uint32_t spread10(uint32_t x) {
   return x;
 }
 
-static void morton_order(SceneGeometry& g) {
+// Emissive primitives (as build_emitter_table counts them) keep their triangle order and emissive
+// instances their relative order: the emitter table, whose order decides which triangle a light
+// sample picks, then stays the same, so fixed-seed images (the golden tests) do not change.
+static bool emissive(const Scene& scene, const Primitive& p) {
+  const gpu::Material& m = scene.materials[p.material];
+  return 0.2126f * m.emission.x + 0.7152f * m.emission.y + 0.0722f * m.emission.z > 0.0f;
+}
+
+static void morton_order(const Scene& scene, SceneGeometry& g) {
   for (const Mesh& m : g.meshes)
     for (const Primitive& p : m.primitives) {
       uint32_t n = p.index_count / 3;
-      if (n < 2) continue;
+      if (n < 2 || emissive(scene, p)) continue;
       uint32_t* I = g.indices.data() + p.first_index;
       const gpu::Vertex* V = g.vertices.data() + p.vertex_offset;
       std::vector<glm::vec3> c(n);
@@ -339,9 +347,12 @@ static void morton_order(SceneGeometry& g) {
 
 // TLAS instances in Morton order of their world-space box centres (the TLAS builder sees them in
 // this order; the geometry and emitter tables follow the instance order, so they stay consistent).
-static void morton_order_instances(SceneGeometry& g) {
+static void morton_order_instances(const Scene& scene, SceneGeometry& g) {
   size_t n = g.instances.size();
   if (n < 3) return;
+  std::vector<bool> lit(g.meshes.size(), false);
+  for (size_t m = 0; m < g.meshes.size(); ++m)
+    for (const Primitive& p : g.meshes[m].primitives) lit[m] = lit[m] || emissive(scene, p);
   std::vector<glm::vec3> lo_m(g.meshes.size(), glm::vec3(1e30f)), hi_m(g.meshes.size(), glm::vec3(-1e30f));
   for (size_t m = 0; m < g.meshes.size(); ++m)
     for (const Primitive& p : g.meshes[m].primitives)
@@ -370,6 +381,13 @@ static void morton_order_instances(SceneGeometry& g) {
   std::vector<Instance> sorted;
   sorted.reserve(n);
   for (auto& k : key) sorted.push_back(g.instances[k.second]);
+  // The slots the sort gave to emissive instances take them in their original order.
+  std::vector<Instance> lit_in_order;
+  for (const Instance& inst : g.instances)
+    if (lit[inst.mesh]) lit_in_order.push_back(inst);
+  size_t next = 0;
+  for (Instance& inst : sorted)
+    if (lit[inst.mesh]) inst = lit_in_order[next++];
   g.instances.swap(sorted);
 }
 
@@ -389,8 +407,8 @@ SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhP
     if (std::isfinite(diag) && diag > 0.0f) split(g, o.split_edge_fraction * diag, o.split_min_box_ratio, budget, &st);
   }
   if (o.morton) {
-    morton_order(g);
-    morton_order_instances(g);
+    morton_order(scene, g);
+    morton_order_instances(scene, g);
   }
   st.triangles_out = count_triangles(g);
   st.instances_out = g.instances.size();

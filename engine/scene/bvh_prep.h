@@ -9,7 +9,9 @@
 //    linearly as the shader interpolates it, in rounds over all primitives, the longest edges
 //    (relative to their limit) first while the triangle budget lasts;
 //  - Morton order: each primitive's triangles sorted by the Morton code of their centroids, and
-//    the TLAS instances by that of their world-space box centres.
+//    the TLAS instances by that of their world-space box centres; emissive primitives and the
+//    relative order of emissive instances are left alone, so the emitter table, hence the light
+//    sample a given random number picks, is unchanged (fixed-seed images stay bit-identical).
 // None of these changes the surface or its shading; ray-query primitive indices and the alpha
 // hash of BLEND materials change, which moves the noise, not the image (BvhPrepRender test).
 // Compaction of the acceleration structures is applied by GpuScene (a device-side copy).
