@@ -17,6 +17,7 @@
 // "growG" set split_min_box_ratio / split_edge_fraction / split_max_growth) measured in interleaved rounds, so a change of the host's load hits all alike; the
 // summary gives each configuration's minimum and median over the rounds.
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
