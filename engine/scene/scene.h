@@ -68,6 +68,24 @@ struct Environment {
   std::string source;             // file path, "constant R,G,B", or "default"
 };
 
+// Host-side geometry preparation for the BVH builder and acceleration-structure compaction
+// (engine/scene/bvh_prep.h; defaults chosen by measurement, notes/measurements.md "Scene-complexity
+// suite"). GpuScene applies them; RFPT_BVH_PREP in the environment overrides them (bvh_prep.h).
+struct BvhPrepOptions {
+  bool flatten = false;               // bake instances of small meshes into one world-space mesh (off: it lost on every suite scene)
+  uint32_t flatten_max_triangles = 1u << 16;  // a mesh is baked if all its copies together have at most this many triangles (a mesh used once always is)
+  bool flatten_one_geometry = false;  // measurement only: every baked triangle in one geometry with the first one's material (changes the image)
+  bool split = false;                 // split long edges (off: it lost to Morton order alone on every suite scene)
+  float split_edge_fraction = 0.02f;  // of the scene's bounding-box diagonal
+  float split_max_growth = 3.0f;      // triangle budget: at most this times the input's triangles
+  // Only edges whose bounding box is "fat" are split: 2 (|dx||dy| + |dy||dz| + |dz||dx|) / length^2
+  // above this (0 for an axis-aligned edge, sin 2θ for one at θ to an axis in an axis plane, at most
+  // 2): an axis-aligned sliver already has a tight box, so splitting it only deepens the tree.
+  float split_min_box_ratio = 0.25f;
+  bool morton = true;                 // Morton-order each primitive's triangles
+  bool compact = true;                // compact BLASes and the TLAS after building them
+};
+
 struct Scene {
   std::string source;  // file path or builtin:NAME, for messages
   std::vector<gpu::Vertex> vertices;
@@ -83,6 +101,7 @@ struct Scene {
   bool camera_from_file = false;
   glm::vec3 bounds_min{1e30f}, bounds_max{-1e30f};
   std::vector<std::string> warnings;
+  BvhPrepOptions bvh;
 
   size_t triangle_count() const;
   // RFPT_FEATURE_* bits this scene needs in its shaders.
