@@ -9,7 +9,10 @@
 # validation layer, in .gpu-bundle/), carry it, and run this script from the repository root
 # there. On a machine with a build (lavapipe here) it uses build/ directly.
 #
-# usage: scripts/gpu-check.sh [--out FILE] [--size N] [--spp N] [--tests-only | --bench-only]
+# usage: scripts/gpu-check.sh [--out FILE] [--size N] [--spp N] [--filter GTEST_FILTER]
+#                             [--test-timeout S] [--bench-timeout S] [--tests-only | --bench-only]
+# Defaults: 1024x1024, 8 spp, every test but the viewer's (which need an X server), 180 s for the
+# tests and 60 s per backend for the suite. On lavapipe use e.g. --size 128 --spp 2 --filter 'Backends.*'.
 set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
@@ -18,14 +21,20 @@ size=1024
 spp=8
 do_tests=1
 do_bench=1
+filter='-Viewer*:ViewerCli*:Methods/ViewerScreenshot*:Overlay*:ViewerBackend*'
+test_timeout=180
+bench_timeout=60
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) out="$2"; shift 2 ;;
     --size) size="$2"; shift 2 ;;
     --spp) spp="$2"; shift 2 ;;
+    --filter) filter="$2"; shift 2 ;;
+    --test-timeout) test_timeout="$2"; shift 2 ;;
+    --bench-timeout) bench_timeout="$2"; shift 2 ;;
     --tests-only) do_bench=0; shift ;;
     --bench-only) do_tests=0; shift ;;
-    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,16p "$0"; exit 0 ;;
     *) echo "gpu-check: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -69,25 +78,37 @@ command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,driver_version,m
 status=0
 if [[ $do_tests == 1 ]]; then
   section "device tests (rfpt_tests, validation layers on)"
-  # The viewer's tests need an X server (Xvfb), which GPU machines here lack.
-  filter='-Viewer*:ViewerCli*:Methods/ViewerScreenshot*:Overlay*'
   log="$(mktemp)"
-  (cd "$(dirname "$tests_bin")" && timeout 180 "$tests_bin" --gtest_filter="$filter" --gtest_brief=1) >"$log" 2>&1
+  (cd "$(dirname "$tests_bin")" && timeout "$test_timeout" "$tests_bin" --gtest_filter="$filter" --gtest_brief=1) >"$log" 2>&1
   rc=$?
   grep -E '^\[  (PASSED|FAILED) |^\[  FAILED  \]|tests? ran' "$log" | tee -a "$out"
-  [[ $rc == 124 ]] && say "device tests: stopped after 180 s"
+  [[ $rc == 124 ]] && say "device tests: stopped after $test_timeout s"
   say "device tests: exit $rc"
   [[ $rc == 0 ]] || status=1
   cp "$log" "${out%.txt}-tests.log"
 fi
 
 if [[ $do_bench == 1 ]]; then
-  section "scene-complexity suite, ${size}x${size}, $spp spp"
-  for backend in query pipeline; do
-    timeout 120 "$bin/rfpt_bench" --suite --size "${size}x${size}" --spp "$spp" --backend "$backend" 2>&1 | tee -a "$out"
-    rc=${PIPESTATUS[0]}
-    say "suite ($backend backend): exit $rc"
-  done
+  section "scene-complexity suite, ${size}x${size}, $spp spp, PT and RF"
+  # The suite's own scenes are written here (tools/make_bench_scenes.py); the external assets
+  # (engine, sponza) join them where RFPT_EXT_ASSETS points at a copy.
+  scenes="$(mktemp -d)/bench_scenes"
+  if python3 tools/make_bench_scenes.py --out "$scenes" ${RFPT_EXT_ASSETS:+--assets "$RFPT_EXT_ASSETS"} >/dev/null 2>"$scenes.err"; then
+    for backend in query pipeline; do
+      if ! "$bin/rfpt" devices --backend "$backend" >/dev/null 2>&1; then
+        say "suite ($backend backend): skipped, the device has no $backend backend (rfpt devices)"
+        continue
+      fi
+      timeout "$bench_timeout" "$bin/rfpt_bench" --suite "$scenes" --size "${size}x${size}" --spp "$spp" --backend "$backend" --rf 2>&1 | tee -a "$out"
+      rc=${PIPESTATUS[0]}
+      [[ $rc == 124 ]] && say "suite ($backend backend): stopped after $bench_timeout s"
+      say "suite ($backend backend): exit $rc"
+      [[ $rc == 0 ]] || status=1
+    done
+  else
+    say "suite: tools/make_bench_scenes.py failed: $(tail -1 "$scenes.err")"
+    status=1
+  fi
 fi
 
 section "done in $(( $(date +%s) - start )) s; summary in $out"

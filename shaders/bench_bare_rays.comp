@@ -1,7 +1,8 @@
 #version 460
 // Benchmark-only baseline: the bare ray-query loop (a primary ray and 3 cosine-sampled bounces,
 // no materials, no NEE) on the same scene and bindings, so rfpt_bench can say how close the
-// full path tracer comes to raw traversal speed.
+// full path tracer comes to raw traversal speed. Its rays see the same surfaces as the path
+// tracer's (the same alpha test), so the two trace the same geometry.
 #extension GL_EXT_ray_query : require
 #extension GL_EXT_nonuniform_qualifier : require
 #extension GL_GOOGLE_include_directive : require
@@ -28,15 +29,15 @@ void main() {
   uint rays = 0u;
   float hits = 0.0;
   for (uint depth = 0u; depth < 4u; ++depth) {
-    rayQueryEXT q;
-    rayQueryInitializeEXT(q, tlas, gl_RayFlagsOpaqueEXT, 0xff, origin, 0.0, dir, 1e30);
-    while (rayQueryProceedEXT(q)) {}
+    // The path tracer's own traversal (trace_closest: alpha-tested where the scene has alpha), so
+    // both trace the same surfaces and the comparison measures shading, NEE and MIS alone.
+    HitRecord hr;
+    bool found = trace_closest(origin, dir, 1e30, hr);
     rays += 1u;
-    if (rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT) break;
+    if (!found) break;
     hits += 1.0;
-    float t = rayQueryGetIntersectionTEXT(q, true);
-    vec3 p = origin + t * dir;
-    SurfaceHit h = committed_hit(committed_record(q), dir);
+    vec3 p = origin + hr.t * dir;
+    SurfaceHit h = committed_hit(hr, dir);
     vec3 n = h.front ? h.ng : -h.ng;
     vec3 tt, bb;
     make_basis(n, tt, bb);
