@@ -257,4 +257,16 @@ class GltfWriter {
   }
 };
 
+// A quad c +- a +- b facing cross(a, b), uv (0,0) at c - a + b and (1,1) at c + a - b (v runs
+// along -b, as glTF's v runs down the image).
+inline int quad_mesh(GltfWriter& w, glm::vec3 c, glm::vec3 a, glm::vec3 b, int material) {
+  glm::vec3 n = glm::normalize(glm::cross(a, b));
+  int pos = w.vec3s({c - a - b, c + a - b, c + a + b, c - a + b});
+  int nrm = w.vec3s({n, n, n, n});
+  int uv = w.vec2s({{0, 1}, {1, 1}, {1, 0}, {0, 0}});
+  int idx = w.indices({0, 1, 2, 0, 2, 3});
+  return w.mesh(primitive({{"POSITION", pos}, {"NORMAL", nrm}, {"TEXCOORD_0", uv}}, idx, material));
+}
+inline void add_node(GltfWriter& w, int mesh) { w.root(w.node("{\"mesh\":" + std::to_string(mesh) + "}")); }
+
 }  // namespace rfpt::test
