@@ -308,6 +308,27 @@ static uint32_t spread10(uint32_t x) {
   return x;
 }
 
+// The order of points along a Morton curve over their bounding box (10 bits per axis; ties keep
+// the input order). Non-finite points count as the origin.
+static std::vector<uint32_t> morton_permutation(std::vector<glm::vec3> c) {
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (glm::vec3& x : c) {
+    if (!std::isfinite(x.x + x.y + x.z)) x = glm::vec3(0.0f);
+    lo = glm::min(lo, x);
+    hi = glm::max(hi, x);
+  }
+  glm::vec3 ext = glm::max(hi - lo, glm::vec3(1e-30f));
+  std::vector<std::pair<uint32_t, uint32_t>> key(c.size());
+  for (size_t i = 0; i < c.size(); ++i) {
+    glm::vec3 q = glm::clamp((c[i] - lo) / ext * 1023.0f, glm::vec3(0.0f), glm::vec3(1023.0f));
+    key[i] = {spread10(uint32_t(q.x)) | spread10(uint32_t(q.y)) << 1 | spread10(uint32_t(q.z)) << 2, (uint32_t)i};
+  }
+  std::sort(key.begin(), key.end());  // (key, index) pairs: equal keys stay in input order
+  std::vector<uint32_t> order(c.size());
+  for (size_t i = 0; i < c.size(); ++i) order[i] = key[i].second;
+  return order;
+}
+
 // Emissive primitives (as build_emitter_table counts them) keep their triangle order and emissive
 // instances their relative order: the emitter table, whose order decides which triangle a light
 // sample picks, then stays the same, so fixed-seed images (the golden tests) do not change.
@@ -324,23 +345,12 @@ static void morton_order(const Scene& scene, SceneGeometry& g) {
       uint32_t* I = g.indices.data() + p.first_index;
       const gpu::Vertex* V = g.vertices.data() + p.vertex_offset;
       std::vector<glm::vec3> c(n);
-      glm::vec3 lo(1e30f), hi(-1e30f);
-      for (uint32_t t = 0; t < n; ++t) {
+      for (uint32_t t = 0; t < n; ++t)
         c[t] = (glm::vec3(V[I[3 * t]].position_u) + glm::vec3(V[I[3 * t + 1]].position_u) + glm::vec3(V[I[3 * t + 2]].position_u)) / 3.0f;
-        if (!std::isfinite(c[t].x + c[t].y + c[t].z)) c[t] = glm::vec3(0.0f);
-        lo = glm::min(lo, c[t]);
-        hi = glm::max(hi, c[t]);
-      }
-      glm::vec3 ext = glm::max(hi - lo, glm::vec3(1e-30f));
-      std::vector<std::pair<uint32_t, uint32_t>> key(n);
-      for (uint32_t t = 0; t < n; ++t) {
-        glm::vec3 q = glm::clamp((c[t] - lo) / ext * 1023.0f, glm::vec3(0.0f), glm::vec3(1023.0f));
-        key[t] = {spread10(uint32_t(q.x)) | spread10(uint32_t(q.y)) << 1 | spread10(uint32_t(q.z)) << 2, t};
-      }
-      std::sort(key.begin(), key.end());
+      std::vector<uint32_t> order = morton_permutation(std::move(c));
       std::vector<uint32_t> sorted(3 * size_t(n));
       for (uint32_t t = 0; t < n; ++t)
-        for (int k = 0; k < 3; ++k) sorted[3 * t + k] = I[3 * key[t].second + k];
+        for (int k = 0; k < 3; ++k) sorted[3 * t + k] = I[3 * order[t] + k];
       std::copy(sorted.begin(), sorted.end(), I);
     }
 }
@@ -362,25 +372,14 @@ static void morton_order_instances(const Scene& scene, SceneGeometry& g) {
         hi_m[m] = glm::max(hi_m[m], x);
       }
   std::vector<glm::vec3> c(n);
-  glm::vec3 lo(1e30f), hi(-1e30f);
   for (size_t i = 0; i < n; ++i) {
     const Instance& inst = g.instances[i];
     glm::vec3 a = lo_m[inst.mesh], b = hi_m[inst.mesh];
     c[i] = a.x <= b.x ? glm::vec3(inst.transform * glm::vec4(0.5f * (a + b), 1.0f)) : glm::vec3(inst.transform[3]);
-    if (!std::isfinite(c[i].x + c[i].y + c[i].z)) c[i] = glm::vec3(0.0f);
-    lo = glm::min(lo, c[i]);
-    hi = glm::max(hi, c[i]);
   }
-  glm::vec3 ext = glm::max(hi - lo, glm::vec3(1e-30f));
-  std::vector<std::pair<uint32_t, uint32_t>> key(n);
-  for (size_t i = 0; i < n; ++i) {
-    glm::vec3 q = glm::clamp((c[i] - lo) / ext * 1023.0f, glm::vec3(0.0f), glm::vec3(1023.0f));
-    key[i] = {spread10(uint32_t(q.x)) | spread10(uint32_t(q.y)) << 1 | spread10(uint32_t(q.z)) << 2, (uint32_t)i};
-  }
-  std::stable_sort(key.begin(), key.end());
   std::vector<Instance> sorted;
   sorted.reserve(n);
-  for (auto& k : key) sorted.push_back(g.instances[k.second]);
+  for (uint32_t i : morton_permutation(std::move(c))) sorted.push_back(g.instances[i]);
   // The slots the sort gave to emissive instances take them in their original order.
   std::vector<Instance> lit_in_order;
   for (const Instance& inst : g.instances)
