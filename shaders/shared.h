@@ -107,6 +107,7 @@ using uint = uint32_t;
 // FilterConstants::mode
 #define RFPT_RF_MODE_COPY 0u
 #define RFPT_RF_MODE_MIS 1u
+#define RFPT_TEMPORAL_MAX_RECORDS 8u   // frames of gather records radiance filtering may keep
 #define RFPT_RF_MAX_TAPS 49u          // the pixels within RFPT_GATHER_APRON = 4 px
 #define RFPT_RF_FLAG_NO_SURFACE_TESTS 1u  // measurement only: drop the plane-distance and normal tests
 #define RFPT_RF_FLAG_NO_BIAS_TEST 2u      // measurement only: drop the per-pixel kernel bias test

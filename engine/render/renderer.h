@@ -31,8 +31,20 @@ struct RfSettings {
   bool bias_test = true;             // shrink kernels whose filtered mean drifts from the pixel's own
 };
 
+// Reuse across camera motion (rfpt view): instead of restarting, set_camera() keeps each pixel's
+// accumulated estimate where reprojection by its primary hit finds the same surface in the previous
+// frame (a bounded history), and radiance filtering also gathers the radiance samples of the last
+// frames, found by their world positions. A camera that never moves renders exactly as without it.
+struct TemporalSettings {
+  bool enabled = false;       // off: every camera change restarts accumulation
+  uint32_t record_frames = 4; // rf: frames of gather records the filter reads, this one included (1..RFPT_TEMPORAL_MAX_RECORDS)
+  float record_decay = 0.5f;  // rf: weight of a history record per frame of its age
+  uint32_t max_history = 32;  // frames a reprojected accumulation may count (an exponential average beyond)
+};
+
 struct RenderSettings {
   Method method = Method::PathTracing;
+  TemporalSettings temporal;
   RfSettings rf;
   AtrousSettings atrous;
   uint32_t width = 512, height = 512;  // what one Renderer renders: the image, or one tile of it
