@@ -10,10 +10,12 @@
 
 #include "apps/args.h"
 #include "apps/backend_option.h"
-#include "apps/scene_options.h"
-#include "scene/light_table.h"
 #include "apps/command_guard.h"
 #include "apps/commands.h"
+#include "apps/render_options.h"
+#include "apps/scene_options.h"
+#include "display/camera_path.h"
+#include "scene/light_table.h"
 #include "io/image_io.h"
 #include "render/renderer.h"
 #include "render/tiled_render.h"
@@ -38,24 +40,18 @@ const char* render_usage() {
          "  --spp N              samples per pixel (default 64)\n"
          "  --seconds S          render for S seconds of wall time instead of a fixed spp\n"
          "  --seed N             random seed (default 0); the same seed gives the same image\n"
-         "  --sampler sobol|independent  pixel jitter and primary light sample: Owen-scrambled Sobol points\n"
-         "                       per pixel (default), or i.i.d. (the variance layer is then unbiased)\n"
+         RFPT_SAMPLER_OPTION_USAGE
          "  --method pt|rf|atrous  pt: path tracing; rf: radiance filtering of the first indirect bounce;\n"
          "                       atrous: path tracing + an SVGF-style edge-avoiding a-trous filter of the\n"
          "                       albedo-demodulated indirect light (5 iterations, sigma_l 4, sigma_n 128)\n"
-         "  --rf-threshold T     rf: relative standard error wanted of the accumulated pixel (default 0.005)\n"
-         "  --rf-max-window W    rf: cap of the kernel window half-size in pixels (default 8)\n"
-         "  --rf-mode copy|mis   rf: reuse neighbours' samples as they are (copy, default) or combine\n"
-         "                       them by the balance heuristic over the gathered pdfs (mis)\n"
-         "  --rf-roughness R     rf: non-Lambertian surfaces smoother than R pass through unfiltered (default 0.1)\n"
-         "  --rf-taps N          rf: at most N taps per pixel and frame, the nearest whole rings of pixels\n"
-         "                       (1..49, default 49; such disks hold 1, 5, 9, 13, 21, 25, 29, 37, 45 or 49 pixels)\n"
-         "  --atrous-iterations N, --atrous-phi-color S, --atrous-phi-normal E, --atrous-phi-depth D\n"
-         "                       atrous: iterations (default 5), luminance stop in std devs (4), normal\n"
-         "                       exponent (128), relative depth stop per pixel of spacing (0.05)\n"
+         RFPT_TUNING_OPTIONS_USAGE
          "  --stats FILE.json    write spp, timings, GPU ms per pass, samples/s, rays/s, dropped samples, device\n"
          "  --quiet              no progress output\n"
          "  --exposure E         PNG exposure multiplier (default 1)\n"
+         "  --camera-path FILE --path-frame K  render from the camera of frame K of a `rfpt view --camera-path`\n"
+         "                       file, interpolated as the viewer does (home: the scene camera after --camera and\n"
+         "                       --scale); the file's resize, method, view, threshold and exposure events are\n"
+         "                       the viewer's and are ignored here. Each needs the other\n"
          "  --camera NAME        use the glTF camera with this name (default: the first camera node)\n"
          "  --scale S            scale the whole scene, camera included (default 1)\n"
          RFPT_ENV_OPTIONS_USAGE
@@ -63,8 +59,7 @@ const char* render_usage() {
          "  --aov LIST           extra EXR layers, comma-separated: variance (of the mean, RGB), count,\n"
          "                       albedo (first-hit base colour), normal (world, X Y Z), depth (camera distance), and for rf:\n"
          "                       radius (kernel radius, pixels), gathered (samples), rfvariance (variance estimate)\n"
-         "  --validate           enable Vulkan validation layers; any message makes the exit code 3\n"
-         "  --device N|NAME      pick a Vulkan device by index or name substring\n"
+         RFPT_DEVICE_OPTIONS_USAGE
          RFPT_BACKEND_OPTION_USAGE
          "\n"
          "exit codes: 0 success, 2 bad input or usage, 3 device or driver failure\n";
@@ -116,17 +111,18 @@ void check_writable(const std::string& path, const char* what) {
 }
 
 int run(int argc, char** argv) {
-  std::set<std::string> value_options = scene_value_options();
-  value_options.insert({"out", "png", "size", "spp", "seconds", "seed", "method", "stats", "exposure", "max-depth", "aov", "device",
-             "sampler", "tile", "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps", "atrous-iterations", "atrous-phi-color",
-             "atrous-phi-normal", "atrous-phi-depth", "backend"});
-  Args args(argc, argv, 2, value_options, {"quiet", "validate", "help"});
+  std::set<std::string> value_options{"out", "png", "spp", "seconds", "stats", "max-depth", "aov", "tile", "camera-path", "path-frame"};
+  std::set<std::string> flags;
+  add_common_options(&value_options, &flags);
+  Args args(argc, argv, 2, value_options, flags);
   if (args.flag("help")) {
     std::fputs(render_usage(), stdout);
     return kExitOk;
   }
-  if (args.positional().size() != 1) throw InputError("render needs exactly one SCENE (see rfpt render --help)");
-  std::string scene_path = args.positional()[0];
+  CommonRules rules;
+  rules.command = "render";
+  CommonOptions common = parse_common_options(args, rules);
+  const std::string& scene_path = common.scene_path;
   if (!args.has("out")) throw InputError("render needs --out FILE.exr");
   std::string out = args.get("out");
   std::string png = args.get("png");
@@ -134,8 +130,7 @@ int run(int argc, char** argv) {
   check_writable(out, "--out");
   if (args.has("png")) check_writable(png, "--png");
   if (args.has("stats")) check_writable(stats_path, "--stats");
-  RenderSettings settings;
-  if (args.has("size")) parse_size(args.get("size"), &settings.width, &settings.height);
+  RenderSettings settings = common.settings;
   uint32_t tile_w = 0, tile_h = 0;
   if (args.has("tile")) {
     std::string t = args.get("tile");
@@ -150,40 +145,9 @@ int run(int argc, char** argv) {
   uint32_t spp = (uint32_t)args.count("spp", 64, 1, 1u << 24);
   double seconds = args.number("seconds", 0.0);
   if (args.has("seconds") && !(seconds > 0.0)) throw InputError("--seconds must be positive");
-  settings.seed = (uint32_t)args.count("seed", 0, 0, 0xffffffffull);
   settings.max_depth = (uint32_t)args.count("max-depth", 64, 32, 1024);
-  std::string sampler = args.get("sampler", "sobol");
-  if (sampler != "sobol" && sampler != "independent") throw InputError("--sampler must be sobol or independent, got '" + sampler + "'");
-  settings.sampler = sampler == "sobol" ? Sampler::Sobol : Sampler::Independent;
-  std::string method = args.get("method", "pt");
-  if (method != "pt" && method != "rf" && method != "atrous") throw InputError("--method must be pt, rf or atrous, got '" + method + "'");
-  settings.method = method == "rf" ? Method::RadianceFiltering : method == "atrous" ? Method::Atrous : Method::PathTracing;
-  settings.rf.threshold = (float)args.number("rf-threshold", settings.rf.threshold);
-  if (!(settings.rf.threshold > 0.0f)) throw InputError("--rf-threshold must be positive, got '" + args.get("rf-threshold") + "'");
-  settings.rf.max_window = (float)args.number("rf-max-window", settings.rf.max_window);
-  if (!(settings.rf.max_window >= 1.0f) || settings.rf.max_window > 64.0f || settings.rf.max_window != std::floor(settings.rf.max_window))
-    throw InputError("--rf-max-window must be an integer in [1, 64], got '" + args.get("rf-max-window") + "'");
-  std::string rf_mode = args.get("rf-mode", "copy");
-  if (rf_mode != "copy" && rf_mode != "mis") throw InputError("--rf-mode must be copy or mis, got '" + rf_mode + "'");
-  settings.rf.mode = rf_mode == "mis" ? RFPT_RF_MODE_MIS : RFPT_RF_MODE_COPY;
-  settings.rf.roughness_threshold = (float)args.number("rf-roughness", settings.rf.roughness_threshold);
-  if (!(settings.rf.roughness_threshold >= 0.0f) || settings.rf.roughness_threshold > 1.0f)
-    throw InputError("--rf-roughness must be in [0, 1]");
-  settings.rf.max_taps = (uint32_t)args.count("rf-taps", settings.rf.max_taps, 1, RFPT_RF_MAX_TAPS);
-  settings.atrous.iterations = (uint32_t)args.count("atrous-iterations", settings.atrous.iterations, 1, 8);
-  settings.atrous.phi_color = (float)args.number("atrous-phi-color", settings.atrous.phi_color);
-  settings.atrous.phi_normal = (float)args.number("atrous-phi-normal", settings.atrous.phi_normal);
-  settings.atrous.phi_depth = (float)args.number("atrous-phi-depth", settings.atrous.phi_depth);
-  if (!(settings.atrous.phi_color > 0.0f) || !(settings.atrous.phi_normal >= 0.0f) || !(settings.atrous.phi_depth > 0.0f))
-    throw InputError("--atrous-phi-* must be positive");
-  if (method != "atrous" && (args.has("atrous-iterations") || args.has("atrous-phi-color") || args.has("atrous-phi-normal") ||
-                             args.has("atrous-phi-depth")))
-    throw InputError("--atrous-* options need --method atrous");
-  if (method != "rf" && (args.has("rf-threshold") || args.has("rf-max-window") || args.has("rf-mode") || args.has("rf-roughness") ||
-                         args.has("rf-taps")))
-    throw InputError("--rf-* options need --method rf");
-  float exposure = (float)args.number("exposure", 1.0);
-  if (!(exposure > 0.0f)) throw InputError("--exposure must be positive");
+  const std::string method = method_word(settings.method);
+  float exposure = common.exposure;
   bool aov_variance = false, aov_count = false, aov_radius = false, aov_gathered = false, aov_rfvariance = false;
   bool aov_albedo = false, aov_normal = false, aov_depth = false;
   if (args.has("aov")) {
@@ -202,18 +166,24 @@ int run(int argc, char** argv) {
     }
   }
   if ((aov_radius || aov_gathered || aov_rfvariance) && method != "rf") throw InputError("--aov radius, gathered and rfvariance need --method rf");
-  bool quiet = args.flag("quiet");
-  settings.backend = parse_backend(args);
+  if (args.has("path-frame") && !args.has("camera-path")) throw InputError("--path-frame needs --camera-path FILE");
+  if (args.has("camera-path") && !args.has("path-frame")) throw InputError("--camera-path needs --path-frame K (the frame whose camera to render)");
+  const uint32_t path_frame = (uint32_t)args.count("path-frame", 0, 0, 100000000);
+  CameraPath path;
+  if (args.has("camera-path")) path = load_camera_path(args.get("camera-path"));
+  bool quiet = common.quiet;
 
-  LoadOptions lo = scene_load_options(args);
-  Scene scene = load_scene(scene_path, lo);
+  Scene scene = load_scene(scene_path, common.load);
+  // Home is the scene camera after --camera and --scale, as in the viewer; resize, method and the
+  // other events are the viewer's and mean nothing to a still render.
+  if (args.has("camera-path")) scene.camera = path.camera_at(path_frame, scene.camera);
   if (!quiet) std::fprintf(stderr, "rfpt: %s: lights: %s\n", scene_path.c_str(), describe_lights(scene).c_str());
   if (!quiet)
     for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());
 
   vk::ContextOptions co;
-  co.validation = args.flag("validate");
-  co.device = args.get("device");
+  co.validation = common.validate;
+  co.device = common.device;
   co.backend = settings.backend;
   vk::Context ctx(co);
   const vk::TraceBackend backend = vk::resolve_backend(ctx, settings.backend);
@@ -275,7 +245,7 @@ int run(int argc, char** argv) {
     js << "{\n";
     js << "  \"scene\": \"" << json_escape(scene_path) << "\",\n";
     js << "  \"method\": \"" << method << "\",\n";
-    js << "  \"sampler\": \"" << sampler << "\",\n";
+    js << "  \"sampler\": \"" << sampler_word(settings.sampler) << "\",\n";
     js << "  \"backend\": \"" << vk::backend_name(backend) << "\",\n";
     js << "  \"width\": " << settings.width << ",\n  \"height\": " << settings.height << ",\n";
     js << "  \"spp\": " << st.frames << ",\n";
@@ -311,7 +281,7 @@ int run(int argc, char** argv) {
         sum += r;
         mx = std::max<double>(mx, r);
       }
-      js << "  \"rf_mode\": \"" << rf_mode << "\",\n";
+      js << "  \"rf_mode\": \"" << rf_mode_word(settings.rf.mode) << "\",\n";
       js << "  \"rf_threshold\": " << settings.rf.threshold << ",\n";
       js << "  \"rf_max_window\": " << settings.rf.max_window << ",\n";
       js << "  \"rf_taps\": " << settings.rf.max_taps << ",\n";

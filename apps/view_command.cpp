@@ -18,10 +18,13 @@
 
 #include "apps/args.h"
 #include "apps/backend_option.h"
-#include "apps/scene_options.h"
-#include "scene/light_table.h"
 #include "apps/command_guard.h"
 #include "apps/commands.h"
+#include "apps/frame_recorder.h"
+#include "apps/render_options.h"
+#include "apps/scene_options.h"
+#include "apps/temporal_options.h"
+#include "scene/light_table.h"
 #include "display/camera_controller.h"
 #include "display/camera_path.h"
 #include "display/display_pass.h"
@@ -39,13 +42,17 @@ const char* view_usage() {
   return "usage: rfpt view SCENE [options]\n"
          "\n"
          "A window in which SCENE (a .gltf/.glb path or builtin:NAME) converges progressively, one\n"
-         "sample per pixel and frame. The render follows the window's size; any change of camera,\n"
-         "method, size or threshold restarts accumulation (exposure and the view do not).\n"
+         "sample per pixel and frame. The render follows the window's size. With --temporal on (the\n"
+         "default) a camera change keeps the reprojected history; with --temporal off it restarts\n"
+         "accumulation. Any change of method, size or threshold restarts it (exposure and the view do not).\n"
          "\n"
          "  --size WxH           initial window and render size (default 256x256)\n"
          "  --method pt|rf|atrous  path tracing, radiance filtering, or path tracing + a-trous filter\n"
-         "  --rf-threshold T     rf: relative standard error wanted of the accumulated pixel (default 0.005)\n"
+         RFPT_TUNING_OPTIONS_USAGE
+         "                       (the rf-* and atrous-* options apply whenever that method is shown)\n"
+         RFPT_TEMPORAL_OPTIONS_USAGE
          "  --seed N             random seed (default 0): frames equal `rfpt render --seed N` ones\n"
+         RFPT_SAMPLER_OPTION_USAGE
          "  --exposure E         display exposure multiplier (default 1)\n"
          "  --view V             color (default), radius (RF kernel radius, heat map 0..window cap),\n"
          "                       variance (log10 variance of the mean, heat map 1e-6..1), albedo, normal\n"
@@ -67,8 +74,13 @@ const char* view_usage() {
          "                         FRAME method pt|rf|atrous      FRAME view V\n"
          "                         FRAME threshold T              FRAME exposure E\n"
          "                       '#' starts a comment; entries apply before their frame renders\n"
-         "  --validate           enable Vulkan validation layers; any message makes the exit code 3\n"
-         "  --device N|NAME      pick a Vulkan device by index or name substring\n"
+         "                       (`rfpt render --camera-path FILE --path-frame K` renders frame K's camera)\n"
+         "  --record DIR         scripted (needs --frames): every displayed frame's linear image, the\n"
+         "                       current method's before tone mapping, as DIR/frame_0000.exr, frame_0001.exr,\n"
+         "                       ... (RGB + variance layer; numbered from 0 by displayed frame). DIR is\n"
+         "                       created if missing; its parent must exist. The writes are not counted in\n"
+         "                       the summary's fps and ms/frame\n"
+         RFPT_DEVICE_OPTIONS_USAGE
          RFPT_BACKEND_OPTION_USAGE
          "  --quiet              no messages but errors and the summary line\n"
          "\n"
@@ -99,26 +111,12 @@ struct GlfwSession {
   ~GlfwSession() { glfwTerminate(); }
 };
 
-const char* method_word(Method m) {
-  switch (m) {
-    case Method::RadianceFiltering: return "rf";
-    case Method::Atrous: return "atrous";
-    default: return "pt";
-  }
-}
 const char* method_label(Method m) {
   switch (m) {
     case Method::RadianceFiltering: return "RF";
     case Method::Atrous: return "a-trous";
     default: return "PT";
   }
-}
-bool parse_method(const std::string& s, Method* m) {
-  if (s == "pt") *m = Method::PathTracing;
-  else if (s == "rf") *m = Method::RadianceFiltering;
-  else if (s == "atrous") *m = Method::Atrous;
-  else return false;
-  return true;
 }
 const Method kMethods[] = {Method::PathTracing, Method::RadianceFiltering, Method::Atrous};
 const size_t kMethodCount = sizeof(kMethods) / sizeof(kMethods[0]);
@@ -143,8 +141,10 @@ struct Options {
   DisplaySettings display;
   uint32_t frames = 0;  // scripted when > 0
   uint32_t max_spp = 0;
-  bool hud = true, quiet = false;
+  bool hud = true, quiet = false, validate = false;
+  std::string device;
   std::string screenshot;  // stem
+  std::string record;      // directory; empty: no recording
   bool has_path = false;
   CameraPath path;
 };
@@ -247,6 +247,7 @@ struct Viewer {
     l1.push_back(std::to_string(spp) + " spp");
     if (paused) l1.push_back("paused");
     else if (o.max_spp && spp >= o.max_spp) l1.push_back("done");
+    std::vector<std::string> l1b{temporal_hud_text(o.settings.temporal, o.settings.method)};
     std::vector<std::string> l2;
     if (ema_frame_ms > 0.0) l2 = {format("%.1f fps", 1000.0 / ema_frame_ms), format("%.1f ms/frame", ema_frame_ms)};
     std::vector<std::string> l3;
@@ -258,7 +259,7 @@ struct Viewer {
     if (o.display.view == DisplayView::Radius) l4[0] += format(" 0-%.0f px", o.display.heat_max);
     if (o.display.view == DisplayView::Variance) l4[0] += " 1e-6..1";
     if (o.display.view == DisplayView::Color) l4.push_back(format("exposure %.2f", o.display.exposure));
-    return {l1, l2, l3, l4};
+    return {l1, l1b, l2, l3, l4};
   }
 
   std::string next_screenshot_stem() {
@@ -328,12 +329,15 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
   vk::GpuTimer display_timer(ctx, 4);
   Viewer v(ctx, scene, o);
   bool scripted = o.frames > 0;
+  std::unique_ptr<FrameRecorder> recorder;
+  if (!o.record.empty()) recorder = std::make_unique<FrameRecorder>(o.record);
   if (!scripted) install_input(window, &v);
 
   uint32_t frame = 0, swap_w = 0, swap_h = 0;
   std::map<std::string, double> total_ms;  // per pass, over the frames it ran in (methods may switch)
   std::map<std::string, uint32_t> pass_frames;
   double build_seconds = 0.0;  // renderer (re)builds: pipelines and acceleration structures, not frames
+  double record_seconds = 0.0;
   auto clock = std::chrono::steady_clock::now;
   auto t_start = clock(), t_last = clock(), t_title = clock();
   while (!v.quit && !glfwWindowShouldClose(window)) {
@@ -411,6 +415,11 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
       v.renderer->render(1);
       v.renderer->run_image_filter();  // a-trous: the displayed frame shows the filtered image
       for (auto& [pass, ms] : v.renderer->stats().gpu_ms) pass_ms[pass] = ms - before[pass];
+      if (recorder) {  // resolve() reuses the filtered image; the readback and write are no frame time
+        auto tr = clock();
+        recorder->write(frame, v.renderer->resolve());
+        record_seconds += std::chrono::duration<double>(clock() - tr).count();
+      }
     }
 
     uint32_t spp = v.renderer->stats().frames;
@@ -460,8 +469,9 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
       glfwSetWindowTitle(window, title.c_str());
     }
   }
-  double seconds = std::chrono::duration<double>(clock() - t_start).count() - build_seconds;
+  double seconds = std::chrono::duration<double>(clock() - t_start).count() - build_seconds - record_seconds;
   if (scripted && !o.screenshot.empty() && v.renderer) v.write_screenshot(o.screenshot);
+  if (recorder && !o.quiet) std::fprintf(stderr, "rfpt: view: recorded %u frames in %s\n", recorder->written(), recorder->dir().c_str());
 
   std::string summary = "view: " + std::to_string(frame) + " frames, " + format("%.2f fps", frame / std::max(seconds, 1e-9)) + ", " +
                         format("%.1f ms/frame", 1000.0 * seconds / std::max(frame, 1u));
@@ -478,33 +488,33 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
 }
 
 int run(int argc, char** argv) {
-  std::set<std::string> value_options = scene_value_options();
-  value_options.insert({"size", "method", "rf-threshold", "seed", "exposure", "view", "max-spp", "screenshot", "frames", "camera-path",
-             "device", "backend"});
-  Args args(argc, argv, 2, value_options, {"no-hud", "validate", "quiet", "help"});
+  std::set<std::string> value_options{"view", "max-spp", "screenshot", "frames", "camera-path", "record"};
+  std::set<std::string> flags{"no-hud"};
+  add_common_options(&value_options, &flags);
+  add_temporal_options(&value_options);
+  Args args(argc, argv, 2, value_options, flags);
   if (args.flag("help")) {
     std::fputs(view_usage(), stdout);
     return kExitOk;
   }
-  if (args.positional().size() != 1) throw InputError("view needs exactly one SCENE (see rfpt view --help)");
+  CommonRules rules;
+  rules.command = "view";
+  rules.width = rules.height = 256;
+  rules.tuning_needs_method = false;
+  CommonOptions common = parse_common_options(args, rules);
   Options o;
-  o.scene_path = args.positional()[0];
-  o.settings.width = o.settings.height = 256;
-  if (args.has("size")) parse_size(args.get("size"), &o.settings.width, &o.settings.height);
-  std::string method = args.get("method", "pt");
-  if (!parse_method(method, &o.settings.method)) throw InputError("--method must be pt, rf or atrous, got '" + method + "'");
-  o.settings.rf.threshold = (float)args.number("rf-threshold", o.settings.rf.threshold);
-  if (!(o.settings.rf.threshold > 0.0f)) throw InputError("--rf-threshold must be positive");
-  o.settings.seed = (uint32_t)args.count("seed", 0, 0, 0xffffffffull);
-  o.settings.backend = parse_backend(args);
-  o.display.exposure = (float)args.number("exposure", 1.0);
-  if (!(o.display.exposure > 0.0f)) throw InputError("--exposure must be positive");
+  o.scene_path = common.scene_path;
+  o.settings = common.settings;
+  o.settings.temporal = parse_temporal_options(args);
+  o.display.exposure = common.exposure;
+  o.quiet = common.quiet;
+  o.validate = common.validate;
+  o.device = common.device;
   if (args.has("view") && !parse_display_view(args.get("view"), &o.display.view))
     throw InputError("--view must be one of " + display_view_names() + ", got '" + args.get("view") + "'");
   o.max_spp = (uint32_t)args.count("max-spp", 0, 1, 1u << 24);
   o.frames = (uint32_t)args.count("frames", 0, 1, 1u << 24);
   o.hud = !args.flag("no-hud");
-  o.quiet = args.flag("quiet");
   if (args.has("screenshot")) {
     o.screenshot = args.get("screenshot");
     for (const char* ext : {".exr", ".png"})
@@ -517,8 +527,12 @@ int run(int argc, char** argv) {
     o.path = load_camera_path(args.get("camera-path"));
     o.has_path = true;
   }
-  LoadOptions lo = scene_load_options(args);
-  Scene scene = load_scene(o.scene_path, lo);
+  if (args.has("record")) {
+    if (!o.frames) throw InputError("--record needs --frames N (it records scripted runs)");
+    o.record = args.get("record");
+    FrameRecorder::check(o.record);
+  }
+  Scene scene = load_scene(o.scene_path, common.load);
   if (!o.quiet)
     for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());
 
@@ -528,8 +542,8 @@ int run(int argc, char** argv) {
   const char** exts = glfwGetRequiredInstanceExtensions(&n_ext);
   if (!exts) throw DeviceError("rfpt view: this display has no Vulkan surface extension (" + g_glfw_error + ")");
   vk::ContextOptions co;
-  co.validation = args.flag("validate");
-  co.device = args.get("device");
+  co.validation = o.validate;
+  co.device = o.device;
   co.backend = o.settings.backend;
   co.instance_extensions.assign(exts, exts + n_ext);
   std::atomic<uint32_t> messages{0};

@@ -450,7 +450,8 @@ TEST_F(RenderCli, SecondsBudgetRendersAtLeastOneSample) {
 // ---------------------------------------------------------------------------------------------
 // Help
 
-const char* kOptions[] = {"--out", "--png", "--size", "--spp", "--seconds", "--seed", "--method", "--stats", "--quiet", "--tile", "--backend"};
+const char* kOptions[] = {"--out",   "--png",  "--size", "--spp",  "--seconds",     "--seed",      "--method",
+                          "--stats", "--quiet", "--tile", "--backend", "--camera-path", "--path-frame", "--rf-taps"};
 
 TEST_F(RenderCli, RenderHelpListsEveryOption) {
   RunResult r = run_rfpt({"render", "--help"});
@@ -552,6 +553,12 @@ const std::vector<ErrorCase>& error_cases() {
       {"UnknownSampler", {"builtin:cornell", "--out", "OUT", "--sampler", "halton", "--validate"}, "--sampler"},
       {"RfOptionWithoutRf", {"builtin:cornell", "--out", "OUT", "--rf-threshold", "0.1", "--validate"}, "--method rf"},
       {"RfAovWithoutRf", {"builtin:cornell", "--out", "OUT", "--aov", "radius", "--validate"}, "--method rf"},
+      {"PathFrameWithoutCameraPath", {"builtin:cornell", "--out", "OUT", "--path-frame", "0", "--validate"}, "--camera-path"},
+      {"CameraPathWithoutPathFrame", {"builtin:cornell", "--out", "OUT", "--camera-path", "DIR/camera.path", "--validate"}, "--path-frame"},
+      {"PathFrameNegative", {"builtin:cornell", "--out", "OUT", "--camera-path", "DIR/camera.path", "--path-frame", "-1", "--validate"}, "--path-frame"},
+      {"PathFrameNotANumber", {"builtin:cornell", "--out", "OUT", "--camera-path", "DIR/camera.path", "--path-frame", "x", "--validate"}, "--path-frame"},
+      {"CameraPathMissing", {"builtin:cornell", "--out", "OUT", "--camera-path", "DIR/missing.path", "--path-frame", "0", "--validate"}, "missing.path"},
+      {"CameraPathMalformed", {"builtin:cornell", "--out", "OUT", "--camera-path", "DIR/bad.path", "--path-frame", "0", "--validate"}, "bad.path:2:"},
   };
   return cases;
 }
@@ -563,7 +570,9 @@ TEST_P(RenderCliUsageError, ExitsTwoWithOneLineAndWritesNothing) {
   write_file(path("broken.gltf"), kBrokenGltf);
   write_file(path("scene.txt"), "not a scene\n");
   write_file(path("draco.gltf"), kDracoGltf);
-  const std::vector<std::string> inputs{"broken.gltf", "draco.gltf", "malformed.gltf", "scene.txt"};
+  write_file(path("camera.path"), "0 home\n");
+  write_file(path("bad.path"), "0 home\n3 0 0 4  0 0\n");
+  const std::vector<std::string> inputs{"bad.path", "broken.gltf", "camera.path", "draco.gltf", "malformed.gltf", "scene.txt"};
 
   std::vector<std::string> args;
   bool has_out = false;
@@ -802,6 +811,40 @@ TEST_F(RenderCli, BackendQueryWithoutRayQueriesExitsThreeNamingIt) {
   EXPECT_NE(r.err.find(VK_KHR_RAY_QUERY_EXTENSION_NAME), std::string::npos) << "the message should name what it lacks\n" << r;
   EXPECT_NE(r.err.find("--backend query"), std::string::npos) << "the message should say what needs it\n" << r;
   expect_dir_contents({});
+}
+
+// ---------------------------------------------------------------------------------------------
+// --camera-path FILE --path-frame K: the camera the viewer has at frame K.
+
+TEST_F(RenderCli, CameraPathFrameIsTheViewersCamera) {
+  // Home holds until the next key (frames 0..3); the viewer-only events must change nothing.
+  write_file(path("walk.path"),
+             "0 home\n"
+             "1 resize 8 8\n"
+             "2 method rf\n"
+             "4 0.6 0.3 3.6  0 0 0\n"
+             "8 -0.6 0 3.6  0 0 0 45\n");
+  auto render = [&](const std::string& stem, std::vector<std::string> extra) {
+    extra.insert(extra.begin(), {"--spp", "2", "--seed", "3"});
+    RunResult r = run_rfpt(tiny_render(stem, extra));
+    EXPECT_EQ(r.exit_code, 0) << r;
+    return rfpt::read_exr(path(stem + ".exr"));
+  };
+  auto frame = [&](const char* k) { return render(std::string("frame") + k, {"--camera-path", path("walk.path"), "--path-frame", k}); };
+  rfpt::RgbImage plain = render("plain", {}), f0 = frame("0"), f2 = frame("2"), f4 = frame("4"), f6 = frame("6");
+  for (const rfpt::RgbImage* img : {&plain, &f0, &f2, &f4, &f6}) {
+    ASSERT_EQ(img->width, 16);
+    ASSERT_EQ(img->height, 16);
+    ASSERT_EQ(img->rgb.size(), plain.rgb.size());
+  }
+  auto same = [](const rfpt::RgbImage& a, const rfpt::RgbImage& b) {
+    return std::memcmp(a.rgb.data(), b.rgb.data(), a.rgb.size() * sizeof(float)) == 0;
+  };
+  EXPECT_TRUE(same(f0, plain)) << "frame 0 of a path that starts at home is the scene camera";
+  EXPECT_TRUE(same(f2, plain)) << "a home key holds until the next key";
+  EXPECT_FALSE(same(f4, plain)) << "frame 4's key moves the camera";
+  EXPECT_FALSE(same(f6, f4)) << "frame 6 lies between two keys";
+  expect_dir_contents({"frame0.exr", "frame2.exr", "frame4.exr", "frame6.exr", "plain.exr", "walk.path"});
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -9,6 +9,8 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
@@ -20,6 +22,7 @@
 #include <stb_image.h>
 #pragma GCC diagnostic pop
 
+#include "apps/temporal_options.h"
 #include "display/display_pass.h"
 #include "io/image_io.h"
 #include "io/metrics.h"
@@ -139,7 +142,9 @@ TEST(ViewerCli, HelpDocumentsKeysAndCameraPaths) {
   Result r = run(rfpt() + " view --help");
   EXPECT_EQ(r.code, 0);
   for (const char* s : {"--frames N", "--screenshot FILE", "--camera-path FILE", "FRAME home", "FRAME resize W H", "left drag: orbit",
-                        "W A S D", "F: frame", "R: back", "[ ]", "P: screenshot"})
+                        "W A S D", "F: frame", "R: back", "[ ]", "P: screenshot", "--record DIR", "frame_0000.exr",
+                        "--temporal on|off", "--temporal-records K", "--temporal-history H", "--temporal-decay D", "--rf-max-window W",
+                        "--rf-taps N", "--atrous-iterations N", "--sampler sobol|independent", "keeps the reprojected history"})
     EXPECT_NE(r.output.find(s), std::string::npos) << s;
   EXPECT_NE(run(rfpt() + " --help").output.find("view SCENE"), std::string::npos);
 }
@@ -156,6 +161,64 @@ TEST(ViewerCli, BadInputIsAUsageError) {
   EXPECT_NE(p.output.find(path + ":2: 'resize' takes 2 value(s)"), std::string::npos) << p.output;
   EXPECT_EQ(run(rfpt() + " view builtin:cornell --camera-path " + path).code, 2);  // needs --frames
   EXPECT_EQ(run(rfpt() + " view builtin:nothing --frames 1").code, 2);
+}
+
+// Option errors are found before any window opens: without a display they are still exit code 2
+// with one line naming the option, and good options get as far as the missing display (3).
+Result run_without_display(const std::string& args) { return run("env -u DISPLAY -u WAYLAND_DISPLAY " + rfpt() + " view " + args); }
+
+void expect_usage_error(const std::string& args, const std::string& mentions) {
+  Result r = run_without_display(args);
+  EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+  EXPECT_NE(r.output.find(mentions), std::string::npos) << args << "\n" << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line: " << r.output;
+}
+
+TEST(ViewerCli, SharedAndTemporalOptionsAreValidatedLikeRenders) {
+  const std::string scene = "builtin:cornell --frames 2 --size 16x16 ";
+  expect_usage_error(scene + "--rf-max-window 2.5", "--rf-max-window must be an integer in [1, 64]");
+  expect_usage_error(scene + "--rf-taps 50", "--rf-taps");
+  expect_usage_error(scene + "--rf-threshold 0", "--rf-threshold must be positive");
+  expect_usage_error(scene + "--atrous-phi-color 0", "--atrous-phi-*");
+  expect_usage_error(scene + "--sampler halton", "--sampler must be sobol or independent");
+  expect_usage_error(scene + "--temporal maybe", "--temporal must be on or off");
+  expect_usage_error(scene + "--temporal-records 0", "--temporal-records");
+  expect_usage_error(scene + "--temporal-records 9", "--temporal-records");
+  expect_usage_error(scene + "--temporal-history 4097", "--temporal-history");
+  expect_usage_error(scene + "--temporal-decay 1.5", "--temporal-decay must be in [0, 1]");
+  expect_usage_error(scene + "--temporal off --temporal-records 2", "need --temporal on");
+  // The viewer switches methods at run time, so tuning another method's options is no error.
+  for (const char* ok : {"--method pt --rf-taps 9 --atrous-iterations 2", "--temporal off", "--sampler independent",
+                         "--temporal-records 8 --temporal-history 4096 --temporal-decay 0"}) {
+    Result r = run_without_display(scene + ok);
+    EXPECT_EQ(r.code, 3) << ok << ": should pass parsing and stop at the missing display\n" << r.output;
+    EXPECT_NE(r.output.find("needs a display"), std::string::npos) << ok << "\n" << r.output;
+  }
+}
+
+TEST(ViewerCli, RecordErrorsComeBeforeTheWindow) {
+  std::string dir = output_path("viewer_record_errors");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/file") << "not a directory\n";
+  expect_usage_error("builtin:cornell --record " + dir + "/rec", "--record needs --frames");
+  expect_usage_error("builtin:cornell --frames 2 --record " + dir + "/missing/rec", "--record's parent directory does not exist");
+  expect_usage_error("builtin:cornell --frames 2 --record " + dir + "/file", "--record is not a directory");
+  expect_usage_error("builtin:cornell --frames 2 --record=", "--record needs a directory name");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/rec")) << "a refused run creates nothing";
+  EXPECT_FALSE(std::filesystem::exists(dir + "/missing"));
+}
+
+TEST(ViewerHud, ShowsTheTemporalState) {
+  TemporalSettings t;
+  t.enabled = true;
+  t.record_frames = 4;
+  t.max_history = 32;
+  EXPECT_EQ(temporal_hud_text(t, Method::RadianceFiltering), "temporal: 4 record frames, history <=32");
+  EXPECT_EQ(temporal_hud_text(t, Method::PathTracing), "temporal: history <=32");
+  EXPECT_EQ(temporal_hud_text(t, Method::Atrous), "temporal: history <=32");
+  t.enabled = false;
+  EXPECT_EQ(temporal_hud_text(t, Method::RadianceFiltering), "temporal off");
 }
 
 TEST(ViewerCli, WithoutADisplayFailsWithAClearMessage) {
@@ -214,8 +277,9 @@ TEST(Viewer, ResizeCameraMoveAndMethodSwitchStayCleanAndConverge) {
                          "14 home\n";
   std::string shot = output_path("viewer_script_shot");
   std::remove((shot + ".exr").c_str());
-  Result r = run_xvfb(rfpt() + " view builtin:cornell --size 64x64 --frames 22 --seed 1 --validate --quiet --camera-path " + path +
-                 " --screenshot " + shot);
+  // --temporal off: this test is about restarts; with reuse the camera's return home would keep history.
+  Result r = run_xvfb(rfpt() + " view builtin:cornell --size 64x64 --frames 22 --seed 1 --validate --quiet --temporal off --camera-path " +
+                      path + " --screenshot " + shot);
   ASSERT_EQ(r.code, 0) << r.output;
   expect_no_validation_messages(r);
   EXPECT_NE(r.output.find("view: 22 frames"), std::string::npos) << r.output;
@@ -226,6 +290,49 @@ TEST(Viewer, ResizeCameraMoveAndMethodSwitchStayCleanAndConverge) {
   // The last 8 frames accumulate from the scene camera after the last restart.
   expect_matches_render(shot, "--size 64x64 --spp 8 --method atrous", "script", true);
 }
+
+// --record DIR: one EXR per displayed frame, and with a still camera and no reuse the last is the
+// render of as many samples from the same camera (given by --path-frame, from a non-home key so
+// that the path's camera, not only the scene's, is what both sides use).
+class ViewerRecord : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ViewerRecord, WritesEveryFrameAndTheLastEqualsRender) {
+  const std::string method = GetParam();
+  const std::string path = output_path("viewer_record_" + method + ".path");
+  std::ofstream(path) << "0 0.5 0.2 3.6  0 0 0\n";
+  const std::string dir = output_path("viewer_record_" + method);
+  std::filesystem::remove_all(dir);  // the run creates it
+  Result r = run_xvfb(rfpt() + " view builtin:cornell --size 32x32 --frames 3 --seed 1 --validate --quiet --temporal off --method " +
+                      method + " --camera-path " + path + " --record " + dir);
+  ASSERT_EQ(r.code, 0) << r.output;
+  expect_no_validation_messages(r);
+  std::vector<std::string> names;
+  for (auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  ASSERT_EQ(names, (std::vector<std::string>{"frame_0000.exr", "frame_0001.exr", "frame_0002.exr"}));
+  std::vector<RgbImage> frames;
+  for (const std::string& n : names) {
+    frames.push_back(read_exr(dir + "/" + n));
+    EXPECT_EQ(frames.back().width, 32) << n;
+    EXPECT_EQ(frames.back().height, 32) << n;
+    int w = 0, h = 0;
+    EXPECT_EQ(read_exr_channel(dir + "/" + n, "variance.R", &w, &h).size(), size_t(32 * 32)) << n;
+  }
+  EXPECT_NE(std::memcmp(frames[0].rgb.data(), frames[2].rgb.data(), frames[0].rgb.size() * sizeof(float)), 0)
+      << "frames 0 and 2 should hold one and three samples";
+
+  std::string ref = output_path("viewer_record_" + method + "_render.exr");
+  Result rr = run(rfpt() + " render builtin:cornell --quiet --validate --size 32x32 --spp 3 --seed 1 --method " + method +
+                  " --camera-path " + path + " --path-frame 2 --out " + ref);
+  ASSERT_EQ(rr.code, 0) << rr.output;
+  RgbImage b = read_exr(ref);
+  ASSERT_EQ(b.rgb.size(), frames[2].rgb.size());
+  ImageMetrics m = compare_images(frames[2].rgb, b.rgb);
+  EXPECT_EQ(m.nonfinite, 0u);
+  EXPECT_LE(m.relmse, 1e-10) << "the last recorded frame differs from rfpt render of the same camera, seed and spp";
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, ViewerRecord, ::testing::Values("pt", "atrous"), [](const auto& info) { return info.param; });
 
 // The display pass in-process: the colour view is tonemap_channel at any exposure, and the AOV
 // views run validation-clean.
