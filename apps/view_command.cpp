@@ -251,7 +251,7 @@ struct Viewer {
     std::vector<std::string> l2;
     if (ema_frame_ms > 0.0) l2 = {format("%.1f fps", 1000.0 / ema_frame_ms), format("%.1f ms/frame", ema_frame_ms)};
     std::vector<std::string> l3;
-    for (const char* p : {"path_trace", "filter", "atrous", "display"}) {
+    for (const char* p : {"path_trace", "reproject", "filter", "atrous", "display"}) {
       auto it = ema_ms.find(p);
       if (it != ema_ms.end()) l3.push_back(std::string(p) + format(" %.1f ms", it->second));
     }
@@ -475,7 +475,7 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
 
   std::string summary = "view: " + std::to_string(frame) + " frames, " + format("%.2f fps", frame / std::max(seconds, 1e-9)) + ", " +
                         format("%.1f ms/frame", 1000.0 * seconds / std::max(frame, 1u));
-  for (const char* p : {"path_trace", "filter", "atrous", "display"})
+  for (const char* p : {"path_trace", "reproject", "filter", "atrous", "display"})
     if (total_ms.count(p)) summary += std::string(", ") + p + format(" %.2f ms", total_ms[p] / std::max(pass_frames[p], 1u));
   if (v.renderer)
     summary += " (" + std::to_string(v.renderer->settings().width) + "x" + std::to_string(v.renderer->settings().height) + ", " +

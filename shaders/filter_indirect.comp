@@ -10,6 +10,7 @@
 #include "shared.h"
 #include "common/bsdf.glsl"
 #include "common/accumulate.glsl"
+#include "common/view_projection.glsl"
 
 layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FilterConstants pc; };
@@ -25,6 +26,10 @@ layout(std430, binding = RFPT_FILTER_BINDING_ACCUM) buffer AccumBuffer { AccumPi
 layout(std430, binding = RFPT_FILTER_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 layout(std430, binding = RFPT_FILTER_BINDING_AOV) writeonly buffer AovBuffer { FilterAov aov[]; };
 layout(binding = RFPT_FILTER_BINDING_GATHER) uniform utextureBuffer records;  // GatherRecord = 2 texels
+// Under camera motion (RFPT_RF_FLAG_TEMPORAL): the records of earlier frames, one image's worth per
+// ring slot, and the cameras they were traced with.
+layout(binding = RFPT_FILTER_BINDING_RECORD_HISTORY) uniform utextureBuffer history_records;
+layout(std430, binding = RFPT_FILTER_BINDING_TEMPORAL) readonly buffer TemporalBuffer { TemporalConstants tc; };
 
 const int MIS_MAX_TAPS = 64;  // MIS costs taps^2 pdf evaluations
 const float PLANE_EPS = 0.1;  // thin walls: |n . (x_j - x)| must stay below this fraction of the radius
@@ -98,9 +103,7 @@ struct Tap {
 // The tests are plain bools combined without short circuits: on a SIMD device each && would
 // otherwise become a branch on the lanes' mask. Directions below this pixel's geometric
 // hemisphere cannot light it; the plane and normal tests keep the kernel on this pixel's surface.
-Tap read_tap(TapContext c, int ri, int dx, int dy) {
-  uvec4 pn = texelFetch(records, 2 * ri);
-  uvec4 td = texelFetch(records, 2 * ri + 1);
+Tap make_tap(TapContext c, uvec4 pn, uvec4 td, int dx) {
   vec3 d = uintBitsToFloat(pn.xyz) - c.x;
   Tap t;
   t.w = exp2(dot(d, d) * c.gauss2);
@@ -119,6 +122,14 @@ Tap read_tap(TapContext c, int ri, int dx, int dy) {
   t.ok = all(bvec3(in_reach, real, all(bvec4(weighty, above, on_plane, aligned))));
   return t;
 }
+Tap read_tap(TapContext c, int ri, int dx, int dy) {
+  return make_tap(c, texelFetch(records, 2 * ri), texelFetch(records, 2 * ri + 1), dx);
+}
+// A record of an earlier frame: the same tests, so a record that landed on another surface (the
+// camera moved, the view changed) is rejected as a neighbour's would be.
+Tap read_history_tap(TapContext c, int ri, int dx) {
+  return make_tap(c, texelFetch(history_records, 2 * ri), texelFetch(history_records, 2 * ri + 1), dx);
+}
 
 // The taps of row dy within a squared pixel distance r2: |dx| <= row_half_width(r2, dy) for the
 // loop bound all pixels share, |dx| <= row_reach(reach2, dy) for this pixel (negative beyond it).
@@ -126,6 +137,18 @@ int row_half_width(int r2, int dy) { return int(sqrt(float(r2 - dy * dy)) + 1e-3
 float row_reach(float reach2, int dy) {
   float dy2 = float(dy * dy);
   return reach2 >= dy2 ? sqrt(reach2 - dy2) : -1.0;
+}
+
+// Ring slot j's weight (0: nothing to read there) and the gather index, in the history buffer, of
+// the record at the pixel where that slot's camera saw x.
+float history_slot(int j, vec3 x, out int base) {
+  base = 0;
+  float w = tc.records[j].forward.w;
+  vec2 p;
+  if (!(w > 0.0) || !project_point(tc.records[j], x, pc.width, pc.height, p)) return 0.0;
+  uvec2 hp = uvec2(p);
+  base = j * int(tc.record_stride) + int(gather_index(hp.x, hp.y, pc.width));
+  return w;
 }
 
 uint kind_of(GBufferTexel g) { return uint(g.specular.w + 0.5); }
@@ -139,7 +162,10 @@ void main() {
   AccumPixel acc = accum[index];
   vec3 dir_light = texelFetch(direct, int(index)).rgb;
   uint kind = kind_of(g);
-  float t = float(pc.frame + 1u);
+  bool temporal = (pc.flags & RFPT_RF_FLAG_TEMPORAL) != 0u;
+  // Frames this pixel's estimate holds, this one included: after camera motion each pixel's own
+  // (reprojected) count, so a disoccluded pixel filters as on the first frame.
+  float t = temporal ? acc.sum.w + 1.0 : float(pc.frame + 1u);
 
   vec3 indirect = vec3(0.0);
   float radius_px = 0.0, gathered = 1.0, variance = 0.0, radius_world = 0.0;
@@ -184,7 +210,8 @@ void main() {
       // it in proportion. Only pixels whose every frame was a filtered hit have comparable sums
       // (the moments already hold this frame, the accumulator does not yet).
       float nf = st.moments.w, na = acc.sum.w;
-      if ((pc.flags & RFPT_RF_FLAG_NO_BIAS_TEST) == 0u && na >= 16.0 && na + 1.0 == nf) {
+      // (Reprojected counts are fractional: equal to within float rounding.)
+      if ((pc.flags & RFPT_RF_FLAG_NO_BIAS_TEST) == 0u && na >= 16.0 && abs(na + 1.0 - nf) <= 1e-4 * nf) {
         float unfiltered = st.moments.x / nf;
         float var_mean = max(st.moments.y / nf - unfiltered * unfiltered, 0.0) / (nf - 1.0);
         float filtered = luminance((acc.sum.xyz - acc.comp.xyz) / na) - st.moments.z / nf;
@@ -238,6 +265,9 @@ void main() {
         c.gauss2 = gauss2;
         c.plane_limit = surface_tests ? PLANE_EPS * radius : 1e30;
         c.normal_limit = surface_tests ? NORMAL_COS * 511.0 : -1e30;
+        // History records (copy mode): the pixels within history_r2 of where each earlier frame saw
+        // this point, weighted by that frame's age.
+        int hr = temporal ? int(sqrt(float(tc.history_r2)) + 1e-3) : 0;
         // One loop per kind of receiver: a SIMD device skips a branch only when no lane takes it,
         // so the Lambertian loop (all of most groups) carries no BSDF evaluation.
         if (mis) {
@@ -273,6 +303,23 @@ void main() {
               lambert_sum += tap.ok ? (tap.w * cos_j) * tap.lp : vec3(0.0);
             }
           }
+          for (int j = 0; temporal && j < int(RFPT_TEMPORAL_MAX_RECORDS) - 1; ++j) {
+            int hbase;
+            float wr = history_slot(j, c.x, hbase);
+            if (!(wr > 0.0)) continue;
+            for (int dy = -hr; dy <= hr; ++dy) {
+              int half_row = row_half_width(int(tc.history_r2), dy);
+              c.half_row = row_reach(reach2, dy);
+              for (int dx = -half_row; dx <= half_row; ++dx) {
+                Tap tap = read_history_tap(c, hbase + dy * stride + dx, dx);
+                float w = wr * tap.w;
+                cnt += tap.ok ? 1.0 : 0.0;
+                wsum += tap.ok ? w : 0.0;
+                float cos_j = max(dot(s.n, tap.wj), 0.0) * tap.inv_len;
+                lambert_sum += tap.ok ? (w * cos_j) * tap.lp : vec3(0.0);
+              }
+            }
+          }
           sum = y_self + lambert_sum * albedo_pi;
         } else {
           for (int dy = -r_all; dy <= r_all; ++dy) {
@@ -284,6 +331,23 @@ void main() {
               wsum += tap.ok ? tap.w : 0.0;
               vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
               sum += tap.ok ? tap.w * f * tap.lp : vec3(0.0);
+            }
+          }
+          for (int j = 0; temporal && j < int(RFPT_TEMPORAL_MAX_RECORDS) - 1; ++j) {
+            int hbase;
+            float wr = history_slot(j, c.x, hbase);
+            if (!(wr > 0.0)) continue;
+            for (int dy = -hr; dy <= hr; ++dy) {
+              int half_row = row_half_width(int(tc.history_r2), dy);
+              c.half_row = row_reach(reach2, dy);
+              for (int dx = -half_row; dx <= half_row; ++dx) {
+                Tap tap = read_history_tap(c, hbase + dy * stride + dx, dx);
+                float w = wr * tap.w;
+                cnt += tap.ok ? 1.0 : 0.0;
+                wsum += tap.ok ? w : 0.0;
+                vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
+                sum += tap.ok ? w * f * tap.lp : vec3(0.0);
+              }
             }
           }
         }

@@ -111,6 +111,25 @@ using uint = uint32_t;
 #define RFPT_RF_MAX_TAPS 49u          // the pixels within RFPT_GATHER_APRON = 4 px
 #define RFPT_RF_FLAG_NO_SURFACE_TESTS 1u  // measurement only: drop the plane-distance and normal tests
 #define RFPT_RF_FLAG_NO_BIAS_TEST 2u      // measurement only: drop the per-pixel kernel bias test
+#define RFPT_RF_FLAG_TEMPORAL 4u          // the camera moved since the reset: per-pixel frame counts, history records
+
+// Temporal reuse under camera motion (engine/passes/reproject_pass.h, filter_indirect.comp).
+#define RFPT_FILTER_BINDING_RECORD_HISTORY 9   // GatherRecords of earlier frames, one image's worth per ring slot
+#define RFPT_FILTER_BINDING_TEMPORAL 10        // TemporalConstants
+#define RFPT_REPROJECT_BINDING_ACCUM 0          // this frame's buffers (rw): only this frame's sample so far
+#define RFPT_REPROJECT_BINDING_AUX 1
+#define RFPT_REPROJECT_BINDING_STATS 2
+#define RFPT_REPROJECT_BINDING_DIRECT_ACCUM 3
+#define RFPT_REPROJECT_BINDING_HISTORY_ACCUM 4  // the previous frame's (read)
+#define RFPT_REPROJECT_BINDING_HISTORY_AUX 5
+#define RFPT_REPROJECT_BINDING_HISTORY_STATS 6
+#define RFPT_REPROJECT_BINDING_HISTORY_DIRECT_ACCUM 7
+#define RFPT_REPROJECT_BINDING_TEMPORAL 8
+#define RFPT_REPROJECT_BINDING_AUX_HISTORY 9    // the aux history each pixel takes, added in a second dispatch
+#define RFPT_REPROJECT_GATHER 0u   // push constant: reproject (reads this frame's aux of the neighbours)
+#define RFPT_REPROJECT_MERGE 1u    // then add the aux history (the first dispatch must not change what neighbours read)
+#define RFPT_REPROJECT_STATS 1u          // TemporalConstants::flags: reproject the RF moments
+#define RFPT_REPROJECT_DIRECT_ACCUM 2u   // and the a-trous direct-light accumulation
 
 #define RFPT_ALPHA_OPAQUE 0u
 #define RFPT_ALPHA_MASK 1u
@@ -253,12 +272,36 @@ struct FilterConstants {
   uint pad2;
 };
 
+// A pinhole camera as FrameConstants holds it (right and up scaled by the half-angle tangents).
+struct ViewCamera {
+  vec4 position;  // xyz; w unused
+  vec4 right;
+  vec4 up;
+  vec4 forward;   // xyz; w: for a record ring slot, the weight of its records (0: none to read)
+};
+
+// Read by the reprojection pass and, under motion, the radiance filter. Host-written per frame.
+struct TemporalConstants {
+  ViewCamera current;
+  ViewCamera previous;  // the camera of the frame the history buffers hold
+  ViewCamera records[RFPT_TEMPORAL_MAX_RECORDS - 1];  // the camera each record ring slot was traced with
+  uint width;
+  uint height;
+  uint record_stride;   // GatherRecords per ring slot (gather_record_count)
+  uint flags;           // RFPT_REPROJECT_*
+  float max_history;    // frames a reprojected accumulation may count
+  uint history_r2;      // record taps: the pixels within this squared distance of the reprojected pixel
+  uint pad0;
+  uint pad1;
+};
+
 // Per-pixel sums of first-hit features over frames (background: zeros). Divide by the count in
 // albedo.w: denoiser guides (OIDN), the a-trous edge stops and the --aov albedo,normal layers.
 struct AuxPixel {
   vec4 albedo;    // rgb sum of the base colour, w = frames
-  vec4 normal;    // xyz sum of the shading normal (world), w = unused
+  vec4 normal;    // xyz sum of the shading normal (world), w = frames that hit a surface
   vec4 position;  // xyz sum of the world position, w = sum of the camera distance
+  vec4 emission;  // rgb sum of the emitted radiance, w = sum of its luminance squared (reprojection tells lights from what they light)
 };
 
 struct AtrousConstants {
@@ -352,10 +395,12 @@ static_assert(sizeof(GBufferTexel) == 96);
 static_assert(sizeof(GBufferGeometry) == 48 && sizeof(GBufferMaterial) == 48);
 static_assert(sizeof(RadianceSample) == 32);
 static_assert(sizeof(PixelStats) == 16);
-static_assert(sizeof(AuxPixel) == 48);
+static_assert(sizeof(AuxPixel) == 64);
 static_assert(sizeof(AtrousConstants) == 32);
 static_assert(sizeof(FilterAov) == 16);
 static_assert(sizeof(FilterConstants) == 64);
+static_assert(sizeof(ViewCamera) == 64);
+static_assert(sizeof(TemporalConstants) == 64 * (RFPT_TEMPORAL_MAX_RECORDS + 1) + 32);
 static_assert(sizeof(FrameConstants) == 112);
 static_assert(sizeof(FrameConstants) <= 128, "push constant limit");
 static_assert(sizeof(BsdfTestConstants) <= 128, "push constant limit");

@@ -130,7 +130,7 @@ struct FlatPlane {
   static constexpr float albedo = 0.5f, spacing = 0.01f;
   size_t n = size_t(W) * H;
   std::vector<gpu::GBufferTexel> g;  // the G-buffer, stored split as the trace pass stores it
-  vk::Buffer gbuffer_geometry, gbuffer_material, samples, direct, stats, accum, counters, aov, records;
+  vk::Buffer gbuffer_geometry, gbuffer_material, samples, direct, stats, accum, counters, aov, records, record_history, temporal;
   std::unique_ptr<FilterPass> pass;
   std::mt19937 rng{1234};
   FlatPlane(const vk::Context& ctx) {
@@ -146,6 +146,8 @@ struct FlatPlane {
     aov = vk::Buffer(ctx, n * sizeof(gpu::FilterAov), sb, true);
     size_t nr = gpu::gather_record_count(W, H);
     records = vk::Buffer(ctx, nr * sizeof(gpu::GatherRecord), tb, true);
+    record_history = vk::Buffer(ctx, sizeof(gpu::GatherRecord), tb, true);  // read only under motion (RFPT_RF_FLAG_TEMPORAL)
+    temporal = vk::Buffer(ctx, sizeof(gpu::TemporalConstants), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
     std::memset(records.mapped(), 0, nr * sizeof(gpu::GatherRecord));  // the apron: empty records
     std::memset(stats.mapped(), 0, n * sizeof(gpu::PixelStats));
     std::memset(accum.mapped(), 0, n * sizeof(gpu::AccumPixel));
@@ -170,7 +172,7 @@ struct FlatPlane {
       geometry[i] = {g[i].position, g[i].normal, g[i].shading};
       material[i] = {g[i].base_color, g[i].specular, g[i].wo};
     }
-    pass = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry, gbuffer_material, samples, direct, stats, accum, counters, aov, records});
+    pass = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry, gbuffer_material, samples, direct, stats, accum, counters, aov, records, record_history, temporal});
   }
   // One frame: radiance scale(i) per pixel, then the filter pass with these constants.
   template <class Scale>

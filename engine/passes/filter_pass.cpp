@@ -15,7 +15,9 @@ FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
                                    {RFPT_FILTER_BINDING_COUNTERS, SB},
                                    {RFPT_FILTER_BINDING_AOV, SB},
                                    {RFPT_FILTER_BINDING_GATHER, TB},
-                                   {RFPT_FILTER_BINDING_GBUFFER_MATERIAL, TB}},
+                                   {RFPT_FILTER_BINDING_GBUFFER_MATERIAL, TB},
+                                   {RFPT_FILTER_BINDING_RECORD_HISTORY, TB},
+                                   {RFPT_FILTER_BINDING_TEMPORAL, SB}},
                                   sizeof(gpu::FilterConstants));
   set_ = vk::DescriptorSet(ctx, pipeline_);
   auto texels = [&](uint32_t binding, const vk::Buffer& buffer, VkFormat format) {
@@ -28,6 +30,8 @@ FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
   texels(RFPT_FILTER_BINDING_DIRECT, b.direct, VK_FORMAT_R32G32B32A32_SFLOAT);
   texels(RFPT_FILTER_BINDING_STATS, b.stats, VK_FORMAT_R32G32B32A32_SFLOAT);
   texels(RFPT_FILTER_BINDING_GATHER, b.gather, VK_FORMAT_R32G32B32A32_UINT);
+  texels(RFPT_FILTER_BINDING_RECORD_HISTORY, b.record_history, VK_FORMAT_R32G32B32A32_UINT);
+  set_.buffer(RFPT_FILTER_BINDING_TEMPORAL, b.temporal);
   set_.buffer(RFPT_FILTER_BINDING_ACCUM, b.accum);
   set_.buffer(RFPT_FILTER_BINDING_COUNTERS, b.counters);
   set_.buffer(RFPT_FILTER_BINDING_AOV, b.aov);

@@ -20,6 +20,8 @@ struct FilterBuffers {
   const vk::Buffer& counters;
   const vk::Buffer& aov;
   const vk::Buffer& gather;  // GatherRecords of the image and its apron (gather_index), written by the trace pass
+  const vk::Buffer& record_history;  // earlier frames' GatherRecords, one image's worth per ring slot (read under motion)
+  const vk::Buffer& temporal;        // TemporalConstants (read under motion)
 };
 
 class FilterPass {

@@ -58,6 +58,8 @@ std::string image_size_error(const vk::Context& ctx, const RenderSettings& s) {
     needs.push_back({"radiance sample buffer", pixels, sizeof(gpu::RadianceSample), false});
     needs.push_back({"gather record buffer", records, sizeof(gpu::GatherRecord), false});
     needs.push_back({"gather record buffer", records, sizeof(gpu::GatherRecord), true});
+    if (s.temporal.enabled && s.temporal.record_frames > 1)
+      needs.push_back({"gather record history", records * (s.temporal.record_frames - 1), sizeof(gpu::GatherRecord), true});
   }
   if (s.method == Method::Atrous) needs.push_back({"direct-light accumulation buffer", pixels, sizeof(gpu::AccumPixel), false});
   for (const Need& n : needs) {
@@ -92,6 +94,11 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   if (std::string e = image_size_error(ctx, settings); !e.empty()) throw InputError(e);
   uint32_t iw = settings.image_width ? settings.image_width : settings.width;
   uint32_t ih = settings.image_height ? settings.image_height : settings.height;
+  const TemporalSettings& ts = settings.temporal;
+  if (ts.enabled && (ts.record_frames < 1 || ts.record_frames > RFPT_TEMPORAL_MAX_RECORDS || ts.max_history < 1 || ts.record_r2 > 16 ||
+                     !(ts.record_decay >= 0.0f && ts.record_decay <= 1.0f)))
+    throw InputError("temporal settings out of range: record frames 1.." + std::to_string(RFPT_TEMPORAL_MAX_RECORDS) +
+                     ", history >= 1, record taps r2 <= 16, decay in [0, 1]");
   if (iw > 65535 || ih > 65535 || settings.tile_x + settings.width > iw || settings.tile_y + settings.height > ih)
     throw InputError("tile " + std::to_string(settings.width) + "x" + std::to_string(settings.height) + " at " + std::to_string(settings.tile_x) +
                      "," + std::to_string(settings.tile_y) + " does not lie within the " + std::to_string(iw) + "x" + std::to_string(ih) + " image");
@@ -125,7 +132,30 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
       ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_geometry_, gbuffer_material_, samples_, direct_, aux_, direct_accum_, stats_buf_, gather_}, settings.trace_shader,
       settings.shader_features ? settings.shader_features : scene_->features(), backend_);
   if (atrous) atrous_ = std::make_unique<AtrousPass>(ctx, AtrousPass::Buffers{accum_, direct_accum_, aux_, ping_, pong_, atrous_out_});
-  if (rf) filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry_, gbuffer_material_, samples_, direct_, stats_buf_, accum_, counters_, aov_, gather_});
+
+  // Temporal reuse: copies of this frame's sums for the next one to reproject, and for rf the ring
+  // of earlier frames' records. Every method keeps accum and aux; rf also its moments, a-trous its
+  // direct part.
+  bool temporal = ts.enabled;
+  VkDeviceSize t_pixels = temporal ? pixels : 1;
+  const VkBufferUsageFlags hb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  history_accum_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::AccumPixel), hb, false);
+  history_aux_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::AuxPixel), hb, false);
+  aux_scratch_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::AuxPixel), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, false);
+  history_stats_ = vk::Buffer(ctx, (temporal && rf ? pixels : 1) * sizeof(gpu::PixelStats), hb, false);
+  history_direct_accum_ = vk::Buffer(ctx, (temporal && atrous ? pixels : 1) * sizeof(gpu::AccumPixel), hb, false);
+  ring_slots_ = temporal && rf ? ts.record_frames - 1 : 0;
+  ring_.assign(ring_slots_, RingSlot{});
+  record_ring_ = vk::Buffer(ctx, std::max<VkDeviceSize>(1, ring_slots_ * rf_records) * sizeof(gpu::GatherRecord),
+                            hb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
+  temporal_constants_ = vk::Buffer(ctx, sizeof(gpu::TemporalConstants), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+  std::memset(temporal_constants_.mapped(), 0, sizeof(gpu::TemporalConstants));
+  if (temporal)
+    reproject_ = std::make_unique<ReprojectPass>(ctx, ReprojectPass::Buffers{accum_, aux_, stats_buf_, direct_accum_, history_accum_, history_aux_,
+                                                                             history_stats_, history_direct_accum_, temporal_constants_, aux_scratch_});
+  if (rf)
+    filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry_, gbuffer_material_, samples_, direct_, stats_buf_, accum_, counters_, aov_,
+                                                              gather_, record_ring_, temporal_constants_});
 
   cmd_ = vk::CommandBuffer(ctx);
 }
@@ -133,6 +163,17 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
 Renderer::~Renderer() { vkDeviceWaitIdle(ctx_.device()); }
 
 void Renderer::set_camera(const Camera& cam) {
+  uint32_t iw = settings_.image_width ? settings_.image_width : settings_.width;
+  uint32_t ih = settings_.image_height ? settings_.image_height : settings_.height;
+  bool untiled = iw == settings_.width && ih == settings_.height;
+  if (settings_.temporal.enabled && untiled && stats_.frames > 0 && !needs_clear_) {
+    if (!pending_move_) previous_camera_ = camera_;  // several moves between frames: the history is still the last frame's
+    camera_ = cam;
+    pending_move_ = true;
+    temporal_active_ = true;
+    frames_since_move_ = 0;
+    return;
+  }
   camera_ = cam;
   reset();
 }
@@ -153,6 +194,9 @@ void Renderer::set_tile(uint32_t x, uint32_t y, uint32_t w, uint32_t h) {
 
 void Renderer::reset() {
   needs_clear_ = true;
+  temporal_active_ = pending_move_ = false;
+  frames_since_move_ = 0;
+  ring_.assign(ring_slots_, RingSlot{});
   filtered_frames_ = ~0u;
   stats_ = RenderStats{};
 }
@@ -185,12 +229,15 @@ gpu::FilterConstants Renderer::filter_constants(const gpu::FrameConstants& fc) c
   pc.max_window = settings_.rf.max_window;
   pc.alpha = settings_.rf.alpha;
   pc.tap_radius2 = tap_radius2_for_budget(settings_.rf.max_taps);
-  pc.flags = (settings_.rf.surface_tests ? 0u : RFPT_RF_FLAG_NO_SURFACE_TESTS) | (settings_.rf.bias_test ? 0u : RFPT_RF_FLAG_NO_BIAS_TEST);
-  pc.frame = fc.frame_index;
+  pc.flags = (settings_.rf.surface_tests ? 0u : RFPT_RF_FLAG_NO_SURFACE_TESTS) | (settings_.rf.bias_test ? 0u : RFPT_RF_FLAG_NO_BIAS_TEST) |
+             (temporal_active_ ? RFPT_RF_FLAG_TEMPORAL : 0u);
+  // Under motion every pixel's kernel follows its own frame count; `frame` then only bounds the
+  // loops, and every pixel has accumulated at least the frames since the last move.
+  pc.frame = temporal_active_ ? frames_since_move_ : fc.frame_index;
   return pc;
 }
 
-void Renderer::record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, const gpu::FilterConstants& pc) {
+void Renderer::record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, const gpu::FilterConstants& pc, bool reproject) {
   // Both backends' trace pass and the compute passes read and write each other's buffers.
   const VkPipelineStageFlags shaders = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | path_trace_->stage();
   auto barrier = [&]() {
@@ -200,12 +247,76 @@ void Renderer::record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, 
   path_trace_->record(cmd, fc);
   barrier();
   timer_.end(cmd, "path_trace");
+  if (reproject) {
+    timer_.begin(cmd, "reproject");
+    reproject_->record(cmd, settings_.width, settings_.height);
+    barrier();
+    timer_.end(cmd, "reproject");
+  }
   if (filter_) {
     timer_.begin(cmd, "filter");
     filter_->record(cmd, pc);
     barrier();
     timer_.end(cmd, "filter");
   }
+  if (ring_slots_) {
+    // This frame's records join the ring (in the oldest slot, which the filter has just read).
+    uint32_t slot = fc.frame_index % ring_slots_;
+    VkDeviceSize bytes = gpu::gather_record_count(settings_.width, settings_.height) * sizeof(gpu::GatherRecord);
+    VkBufferCopy region{0, slot * bytes, bytes};
+    vkCmdCopyBuffer(cmd, gather_.get(), record_ring_.get(), 1, &region);
+    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, shaders, VK_ACCESS_SHADER_READ_BIT);
+    // The next frame's trace pass overwrites gather_ only after the copy has read it.
+    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT, shaders, VK_ACCESS_SHADER_WRITE_BIT);
+  }
+}
+
+namespace {
+gpu::ViewCamera view_camera(const Camera& cam, uint32_t width, uint32_t height) {
+  gpu::FrameConstants fc = make_frame_constants(cam, width, height);
+  return gpu::ViewCamera{fc.camera_position, fc.camera_right, fc.camera_up, fc.camera_forward};
+}
+}  // namespace
+
+void Renderer::write_temporal_constants() {
+  auto* tc = static_cast<gpu::TemporalConstants*>(temporal_constants_.mapped());
+  *tc = gpu::TemporalConstants{};
+  tc->current = view_camera(camera_, settings_.width, settings_.height);
+  tc->previous = view_camera(previous_camera_, settings_.width, settings_.height);
+  tc->width = settings_.width;
+  tc->height = settings_.height;
+  tc->record_stride = gpu::gather_record_count(settings_.width, settings_.height);
+  tc->flags = (filter_ ? RFPT_REPROJECT_STATS : 0u) | (atrous_ ? RFPT_REPROJECT_DIRECT_ACCUM : 0u);
+  tc->max_history = float(settings_.temporal.max_history);
+  tc->history_r2 = settings_.temporal.record_r2;
+  // The ring's records count only once the camera has moved (a still camera renders as without
+  // temporal reuse), each weighted by its age in frames.
+  for (uint32_t j = 0; j < ring_slots_; ++j) {
+    const RingSlot& r = ring_[j];
+    tc->records[j] = view_camera(r.camera, settings_.width, settings_.height);
+    uint32_t age = stats_.frames - r.frame;
+    bool usable = temporal_active_ && r.valid && age >= 1 && age <= ring_slots_;
+    tc->records[j].forward.w = usable ? std::pow(settings_.temporal.record_decay, float(age)) : 0.0f;
+  }
+}
+
+void Renderer::record_history_copy(VkCommandBuffer cmd) {
+  // The last frame's sums become the history; this frame starts from zero and the reprojection
+  // pass adds the history back where it finds the same surface.
+  const VkPipelineStageFlags shaders = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | path_trace_->stage();
+  vk::buffer_barrier(cmd, shaders, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+  auto copy = [&](const vk::Buffer& from, const vk::Buffer& to) {
+    VkBufferCopy region{0, 0, std::min(from.size(), to.size())};
+    vkCmdCopyBuffer(cmd, from.get(), to.get(), 1, &region);
+  };
+  copy(accum_, history_accum_);
+  copy(aux_, history_aux_);
+  if (filter_) copy(stats_buf_, history_stats_);
+  if (atrous_) copy(direct_accum_, history_direct_accum_);
+  vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                     VK_ACCESS_TRANSFER_WRITE_BIT);
+  for (const vk::Buffer* b : {&accum_, &aux_, &stats_buf_, &direct_accum_}) vkCmdFillBuffer(cmd, b->get(), 0, VK_WHOLE_SIZE, 0);
+  vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, shaders, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
 }
 
 std::map<std::string, std::vector<double>> Renderer::time_passes(uint32_t reps) {
@@ -217,7 +328,7 @@ std::map<std::string, std::vector<double>> Renderer::time_passes(uint32_t reps) 
   for (uint32_t i = 0; i < reps; ++i) {
     VkCommandBuffer cmd = cmd_.begin();
     timer_.reset(cmd);
-    record_frame(cmd, fc, pc);
+    record_frame(cmd, fc, pc, false);
     cmd_.end();
     cmd_.submit_and_wait(ctx_);
     for (auto& [pass, t] : timer_.spans_ms()) ms[pass].push_back(t);
@@ -229,7 +340,15 @@ std::map<std::string, std::vector<double>> Renderer::time_passes(uint32_t reps) 
 }
 
 void Renderer::render(uint32_t frames) {
+  // With temporal reuse the host writes each frame's TemporalConstants (ring ages, cameras), so
+  // every frame is its own submit.
+  uint32_t batch = settings_.temporal.enabled ? 1 : std::max(frames, 1u);
+  for (uint32_t done = 0; done < frames; done += batch) render_batch(std::min(batch, frames - done));
+}
+
+void Renderer::render_batch(uint32_t frames) {
   if (frames == 0) return;
+  if (settings_.temporal.enabled) write_temporal_constants();
   VkCommandBuffer cmd = cmd_.begin();
   timer_.reset(cmd);
   if (needs_clear_) {
@@ -242,13 +361,15 @@ void Renderer::render(uint32_t frames) {
                        VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | path_trace_->stage(), VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     needs_clear_ = false;
   }
+  bool reproject = pending_move_;
+  if (reproject) record_history_copy(cmd);
   gpu::FrameConstants fc = frame_constants();
-  gpu::FilterConstants pc = filter_constants(fc);
   // Timestamps bracket every pass of every frame (a batch holds at most 256 frames).
   for (uint32_t i = 0; i < frames; ++i) {
     fc.frame_index = stats_.frames + i;
-    pc.frame = fc.frame_index;
-    record_frame(cmd, fc, pc);
+    gpu::FilterConstants pc = filter_constants(fc);
+    if (temporal_active_) pc.frame = frames_since_move_ + i;
+    record_frame(cmd, fc, pc, reproject && i == 0);
   }
   vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | path_trace_->stage(), VK_ACCESS_SHADER_WRITE_BIT,
                      VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
@@ -260,7 +381,13 @@ void Renderer::render(uint32_t frames) {
   stats_.dropped_samples += c->dropped_samples;
   stats_.rays += c->rays;
   std::memset(c, 0, sizeof(gpu::Counters));
+  for (uint32_t i = 0; i < frames && ring_slots_; ++i) {
+    uint32_t f = stats_.frames + i;
+    ring_[f % ring_slots_] = RingSlot{true, f, camera_};
+  }
   stats_.frames += frames;
+  if (temporal_active_) frames_since_move_ += frames;
+  pending_move_ = false;
 }
 
 void Renderer::run_image_filter() {

@@ -8,6 +8,7 @@
 #include "passes/atrous_pass.h"
 #include "passes/filter_pass.h"
 #include "passes/path_trace_pass.h"
+#include "passes/reproject_pass.h"
 #include "scene/gpu_scene.h"
 #include "vk/timer.h"
 
@@ -40,6 +41,7 @@ struct TemporalSettings {
   uint32_t record_frames = 4; // rf: frames of gather records the filter reads, this one included (1..RFPT_TEMPORAL_MAX_RECORDS)
   float record_decay = 0.5f;  // rf: weight of a history record per frame of its age
   uint32_t max_history = 32;  // frames a reprojected accumulation may count (an exponential average beyond)
+  uint32_t record_r2 = 2;     // rf: a history frame's taps are the pixels within this squared distance (<= 16) of the point's pixel there
 };
 
 struct RenderSettings {
@@ -109,6 +111,8 @@ class Renderer {
  public:
   Renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings);
   ~Renderer();
+  // Restarts accumulation, or, with settings.temporal.enabled and an image to reuse, keeps the
+  // reprojected history (the next render() reprojects it; see TemporalSettings).
   void set_camera(const Camera& cam);
   void reset();
   // Renders another tile of the same image from now on (origin x, y, size w x h, which must not
@@ -126,6 +130,10 @@ class Renderer {
   const RenderStats& stats() const { return stats_; }
   const RenderSettings& settings() const { return settings_; }
   vk::TraceBackend backend() const { return backend_; }  // the one in use: Query or Pipeline
+  // True once the camera moved since the last reset with temporal reuse on: the image holds
+  // reprojected history, and rf reads the record ring.
+  bool temporal_active() const { return temporal_active_; }
+  uint32_t frames_since_move() const { return frames_since_move_; }
   const GpuScene& gpu_scene() const { return *scene_; }
   const Camera& camera() const { return camera_; }
   // Device buffers for passes that read the accumulation (display, image filters).
@@ -137,7 +145,10 @@ class Renderer {
  private:
   gpu::FrameConstants frame_constants() const;
   gpu::FilterConstants filter_constants(const gpu::FrameConstants& fc) const;
-  void record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, const gpu::FilterConstants& pc);
+  void record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, const gpu::FilterConstants& pc, bool reproject);
+  void render_batch(uint32_t frames);
+  void write_temporal_constants();
+  void record_history_copy(VkCommandBuffer cmd);
 
   const vk::Context& ctx_;
   RenderSettings settings_;
@@ -151,6 +162,20 @@ class Renderer {
   std::unique_ptr<PathTracePass> path_trace_;
   std::unique_ptr<FilterPass> filter_;
   std::unique_ptr<AtrousPass> atrous_;
+  // Temporal reuse (1 element each where unused): the previous frame's sums, the ring of earlier
+  // frames' gather records, the host-written TemporalConstants.
+  vk::Buffer history_accum_, history_aux_, history_stats_, history_direct_accum_, record_ring_, temporal_constants_, aux_scratch_;
+  std::unique_ptr<ReprojectPass> reproject_;
+  uint32_t ring_slots_ = 0;  // record_frames - 1 for rf with temporal reuse, else 0
+  struct RingSlot {
+    bool valid = false;
+    uint32_t frame = 0;  // stats_.frames when it was traced
+    Camera camera;
+  };
+  std::vector<RingSlot> ring_;
+  bool temporal_active_ = false, pending_move_ = false;
+  Camera previous_camera_;  // the camera of the last rendered frame, which the history buffers will hold
+  uint32_t frames_since_move_ = 0;
   vk::GpuTimer timer_;
   vk::CommandBuffer cmd_;
   RenderStats stats_;

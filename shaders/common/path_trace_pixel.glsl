@@ -28,8 +28,10 @@ void accumulate_aux(uint index, PathResult r) {
   albedo.w += 1.0;
   if (r.hit) {
     albedo.rgb += r.primary.base_color;
-    aux[index].normal.xyz += r.primary.ns;
+    aux[index].normal += vec4(r.primary.ns, 1.0);
     aux[index].position += vec4(r.primary.p, distance(r.primary.p, fc.camera_position.xyz));
+    vec3 le = surface_emission(r.primary);
+    aux[index].emission += vec4(le, luminance(le) * luminance(le));
   }
   aux[index].albedo = albedo;
 }
