@@ -24,103 +24,76 @@ layout(std430, binding = RFPT_REPROJECT_BINDING_HISTORY_STATS) readonly buffer H
 layout(std430, binding = RFPT_REPROJECT_BINDING_HISTORY_DIRECT_ACCUM) readonly buffer HDirectBuffer { AccumPixel h_direct[]; };
 layout(std430, binding = RFPT_REPROJECT_BINDING_TEMPORAL) readonly buffer TemporalBuffer { TemporalConstants tc; };
 layout(std430, binding = RFPT_REPROJECT_BINDING_AUX_HISTORY) buffer AuxHistoryBuffer { AuxPixel aux_history[]; };
+layout(std430, binding = RFPT_REPROJECT_BINDING_TEMPORAL_AUX) buffer TemporalAuxBuffer { TemporalAuxPixel taux[]; };
+layout(std430, binding = RFPT_REPROJECT_BINDING_HISTORY_TEMPORAL_AUX) readonly buffer HTemporalAuxBuffer { TemporalAuxPixel h_taux[]; };
+layout(std430, binding = RFPT_REPROJECT_BINDING_TEMPORAL_AUX_HISTORY) buffer TemporalAuxHistoryBuffer { TemporalAuxPixel taux_history[]; };
 layout(push_constant) uniform Push { uint mode; };
 
-// Same surface, judged against this frame's 3x3 neighbourhood rather than its one sample: a pixel
-// on an edge (a silhouette, a corner, the border of a light) accumulates samples of both sides, so
-// its history is a mixture no single sample matches, and rejecting it would leave every edge at
-// one sample per frame. A history pixel passes where its mean camera distance, normal and albedo
-// lie within what the neighbourhood's samples span (within 1 % of the distance, ~25 degrees, 0.1):
-// inside a surface that is as strict as a test of the sample itself, and at an edge it admits the
-// mixtures of the surfaces meeting there, and nothing else.
+// Which history pixels hold this pixel's surface: those whose means match this frame's sample.
+// Depth within 1 % of the sample's tangent plane, normal within ~25 degrees, the same emission,
+// and an albedo within the range of this frame's 3x3 neighbourhood (a texture varies within a
+// pixel). A pixel whose footprint straddles an edge (a silhouette, a corner, a light's border)
+// holds a mixture that no single sample matches; it then restarts from its sample, noisy but not
+// biased. Alternatives that let such pixels keep a mixed history (neighbourhood ranges, nearest
+// pixel only at edges, plausibility within the history's spread) were measured and were worse:
+// each let a light spread into the ceiling beside it, where the relative error is largest
+// (notes/temporal/README.md).
 const float DEPTH_REL = 0.01;
 const float NORMAL_COS = 0.9;
 const float ALBEDO_SLACK = 0.1;
 const float EMISSION_REL = 0.05;
 
 struct Neighbourhood {
-  bool any_hit, any_background;
-  float d_min, d_max;      // camera distances of the hits
-  vec3 a_min, a_max;       // albedos of the hits
-  float e_min, e_max;      // emitted luminance of the hits
-  float cos_min;           // least cosine between the centre's normal and a hit's
-  vec3 n;                  // the centre's normal (0 on the background)
-  vec3 camera;
+  vec3 a_min, a_max;       // albedos of this frame's hits in the 3x3
+  vec3 n, x;               // the centre sample's normal and position (0 on the background)
+  float d, e;              // and its camera distance and emitted luminance
 };
 
 Neighbourhood neighbourhood(ivec2 pix) {
   Neighbourhood nb;
-  nb.any_hit = nb.any_background = false;
-  nb.d_min = 1e30;
-  nb.d_max = 0.0;
   nb.a_min = vec3(1e30);
   nb.a_max = vec3(-1e30);
-  nb.e_min = 1e30;
-  nb.e_max = 0.0;
-  nb.cos_min = 1.0;
-  AuxPixel centre = aux[uint(pix.y) * tc.width + uint(pix.x)];
+  uint ci = uint(pix.y) * tc.width + uint(pix.x);
+  AuxPixel centre = aux[ci];  // this frame's sample alone
   nb.n = centre.normal.w > 0.5 ? normalize(centre.normal.xyz) : vec3(0.0);
-  nb.camera = tc.current.position.xyz;
+  nb.x = centre.position.xyz;
+  nb.d = centre.position.w;
+  nb.e = luminance(taux[ci].emission.rgb);
   for (int dy = -1; dy <= 1; ++dy)
     for (int dx = -1; dx <= 1; ++dx) {
       ivec2 t = clamp(pix + ivec2(dx, dy), ivec2(0), ivec2(tc.width - 1u, tc.height - 1u));
-      AuxPixel a = aux[uint(t.y) * tc.width + uint(t.x)];  // this frame's sample alone
+      AuxPixel a = aux[uint(t.y) * tc.width + uint(t.x)];
       if (a.normal.w > 0.5) {
-        nb.any_hit = true;
-        nb.d_min = min(nb.d_min, a.position.w);
-        nb.d_max = max(nb.d_max, a.position.w);
         nb.a_min = min(nb.a_min, a.albedo.rgb);
         nb.a_max = max(nb.a_max, a.albedo.rgb);
-        float e = luminance(a.emission.rgb);
-        nb.e_min = min(nb.e_min, e);
-        nb.e_max = max(nb.e_max, e);
-        if (centre.normal.w > 0.5) nb.cos_min = min(nb.cos_min, dot(nb.n, normalize(a.normal.xyz)));
-      } else {
-        nb.any_background = true;
       }
     }
   return nb;
 }
 
-// Whether history pixel t saw what this pixel sees now. Either its means match this frame's sample
-// (its depth within 1 % of the sample's tangent plane, normals within ~25 degrees, the same
-// emission), or it is itself a mixture (it saw the background and a surface, two normals, an
-// emitter's edge) and everything it holds lies within what the 3x3 neighbourhood sees now.
-// Albedo is always judged against the neighbourhood's range: a textured surface varies within a
-// pixel. (A mixture of depths along one normal is not detectable from the sums: such silhouette
-// pixels restart, noisy but unbiased, rather than blend.)
-bool same_surface(ivec2 t, Neighbourhood nb, bool hit, vec3 x, float e) {
+bool emission_matches(float a, float b) { return abs(a - b) <= EMISSION_REL * max(a, b) + 1e-3; }
+
+// Whether history pixel t holds this pixel's surface (see above).
+bool same_surface(ivec2 t, Neighbourhood nb, bool hit) {
   if (any(lessThan(t, ivec2(0))) || t.x >= int(tc.width) || t.y >= int(tc.height)) return false;
-  AuxPixel o = h_aux[uint(t.y) * tc.width + uint(t.x)];
+  uint oi = uint(t.y) * tc.width + uint(t.x);
+  AuxPixel o = h_aux[oi];
   float frames = o.albedo.w, hits = o.normal.w;
   if (!(frames > 0.0)) return false;
-  float hit_fraction = hits / frames;
-  if (!(hits > 0.0)) return !hit;
-  vec3 xo = o.position.xyz / hits;
-  vec3 ao = o.albedo.rgb / hits;
-  float eo = luminance(o.emission.rgb) / hits;
-  float e_var = max(o.emission.w / hits - eo * eo, 0.0);
-  float n_len = length(o.normal.xyz) / hits;
-  bool albedo_ok = all(greaterThanEqual(ao, nb.a_min - ALBEDO_SLACK)) && all(lessThanEqual(ao, nb.a_max + ALBEDO_SLACK));
-  bool mixture = (hit_fraction > 0.05 && hit_fraction < 0.95) || n_len < 0.95 || e_var > 1e-4 * eo * eo + 1e-6;
-  if (mixture) {
-    if (!(nb.any_hit && nb.any_background) && (hit_fraction >= 0.5) != hit) return false;
-    float d = distance(xo, nb.camera);
-    bool depth_ok = d >= nb.d_min * (1.0 - DEPTH_REL) && d <= nb.d_max * (1.0 + DEPTH_REL);
-    bool normal_ok = !hit || dot(nb.n, o.normal.xyz) >= (min(NORMAL_COS, nb.cos_min) - 0.05) * length(o.normal.xyz);
-    bool emission_ok = eo >= nb.e_min * (1.0 - EMISSION_REL) && eo <= nb.e_max * (1.0 + EMISSION_REL) + 1e-3;
-    return depth_ok && albedo_ok && normal_ok && emission_ok;
-  }
-  if (!hit) return false;
-  bool on_plane = abs(dot(nb.n, xo - x)) <= DEPTH_REL * distance(x, nb.camera);
+  if (!hit) return hits < 0.5 * frames;
+  if (hits < 0.5 * frames) return false;
+  float inv = 1.0 / hits;
+  vec3 xo = o.position.xyz * inv, ao = o.albedo.rgb * inv;
+  float eo = luminance(h_taux[oi].emission.rgb) * inv;
+  bool on_plane = abs(dot(nb.n, xo - nb.x)) <= DEPTH_REL * nb.d;
   bool aligned = dot(nb.n, o.normal.xyz) >= NORMAL_COS * length(o.normal.xyz);
-  bool emission_ok = abs(eo - e) <= EMISSION_REL * max(eo, e) + 1e-3;
-  return on_plane && aligned && emission_ok && albedo_ok;
+  bool albedo_ok = all(greaterThanEqual(ao, nb.a_min - ALBEDO_SLACK)) && all(lessThanEqual(ao, nb.a_max + ALBEDO_SLACK));
+  return on_plane && aligned && albedo_ok && emission_matches(eo, nb.e);
 }
 
 struct History {
   vec4 sum, sum_sq;      // accum: rgb sums (compensation folded in), w count
-  vec4 albedo, normal, position, emission;  // aux sums
+  vec4 albedo, normal, position, emission;  // aux and temporal aux sums
   vec4 moments;          // stats
   vec4 d_sum, d_sum_sq;  // direct_accum
 };
@@ -133,7 +106,7 @@ void add(inout History h, float w, uint q) {
   h.albedo += w * x.albedo;
   h.normal += w * x.normal;
   h.position += w * x.position;
-  h.emission += w * x.emission;
+  h.emission += w * h_taux[q].emission;
   if ((tc.flags & RFPT_REPROJECT_STATS) != 0u) h.moments += w * h_stats[q].moments;
   if ((tc.flags & RFPT_REPROJECT_DIRECT_ACCUM) != 0u) {
     AccumPixel d = h_direct[q];
@@ -151,10 +124,10 @@ void main() {
     aux[index].albedo = a.albedo + add.albedo;
     aux[index].normal = a.normal + add.normal;
     aux[index].position = a.position + add.position;
-    aux[index].emission = a.emission + add.emission;
+    taux[index].emission += taux_history[index].emission;
     return;
   }
-  aux_history[index].albedo = aux_history[index].normal = aux_history[index].position = aux_history[index].emission = vec4(0.0);
+  aux_history[index].albedo = aux_history[index].normal = aux_history[index].position = taux_history[index].emission = vec4(0.0);
   AuxPixel cur = aux[index];
   bool hit = cur.normal.w > 0.5;
   vec3 x = cur.position.xyz;
@@ -165,20 +138,18 @@ void main() {
   vec2 p;
   if (!project_direction(tc.previous, d, tc.width, tc.height, p)) return;
   Neighbourhood nb = neighbourhood(ivec2(pix));
-  float e = luminance(cur.emission.rgb);
   vec2 q = p - 0.5;
   ivec2 q0 = ivec2(floor(q));
   vec2 f = q - vec2(q0);
   History h;
   h.sum = h.sum_sq = h.albedo = h.normal = h.position = h.emission = h.moments = h.d_sum = h.d_sum_sq = vec4(0.0);
   float wsum = 0.0;
-  // Bilinear first; where every one of its taps fails (a silhouette pixel whose jittered samples
-  // hit two surfaces has a history of neither), SVGF's fallback: the passing pixels of the 3x3
-  // around it, equally weighted.
+  // Bilinear where its taps pass; where none does, SVGF's fallback: the passing pixels of the 3x3
+  // around the reprojected point, equally weighted.
   for (int j = 0; j < 4; ++j) {
     ivec2 t = q0 + ivec2(j & 1, j >> 1);
     float w = ((j & 1) != 0 ? f.x : 1.0 - f.x) * ((j >> 1) != 0 ? f.y : 1.0 - f.y);
-    if (w > 0.0 && same_surface(t, nb, hit, x, e)) {
+    if (w > 0.0 && same_surface(t, nb, hit)) {
       add(h, w, uint(t.y) * tc.width + uint(t.x));
       wsum += w;
     }
@@ -189,7 +160,7 @@ void main() {
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         ivec2 t = c + ivec2(dx, dy);
-        if (same_surface(t, nb, hit, x, e)) {
+        if (same_surface(t, nb, hit)) {
           add(h, 1.0, uint(t.y) * tc.width + uint(t.x));
           wsum += 1.0;
         }
@@ -208,7 +179,7 @@ void main() {
   aux_history[index].albedo = s * h.albedo;
   aux_history[index].normal = s * h.normal;
   aux_history[index].position = s * h.position;
-  aux_history[index].emission = s * h.emission;
+  taux_history[index].emission = s * h.emission;
   if ((tc.flags & RFPT_REPROJECT_STATS) != 0u) stats[index].moments += s * h.moments;
   if ((tc.flags & RFPT_REPROJECT_DIRECT_ACCUM) != 0u) {
     AccumPixel dd = direct_accum[index];

@@ -40,6 +40,7 @@ using uint = uint32_t;
 #define RFPT_BINDING_LIGHT_INFO 18          // LightInfo: light selection and environment parameters
 #define RFPT_BINDING_PUNCTUAL_LIGHTS 19     // PunctualLight[] (KHR_lights_punctual)
 #define RFPT_BINDING_ENV_TEXELS 20          // environment, vec4 per texel (rows from +Y down): rgb radiance, w = probability of the texel
+#define RFPT_BINDING_TEMPORAL_AUX 22          // TemporalAuxPixel (temporal reuse)
 #define RFPT_BINDING_ENV_CDF 21             // environment sampling: marginal CDF over rows (H+1 floats), then per row a conditional CDF (W+1 floats)
 
 // The ray-tracing-pipeline backend (path_trace.rgen): payload locations and miss-shader indices
@@ -97,6 +98,7 @@ using uint = uint32_t;
 #define RFPT_FLAG_INJECT_NAN 1u    // tests: pixel 0 produces a NaN sample every frame
 #define RFPT_FLAG_RF_SAMPLES 2u    // write G-buffer, direct light and radiance samples instead of accumulating
 #define RFPT_FLAG_SPLIT_ACCUM 4u   // also accumulate the direct part alone (a-trous filters the rest)
+#define RFPT_FLAG_TEMPORAL_AUX 16u        // also sum TemporalAuxPixel (temporal reuse)
 #define RFPT_FLAG_INDEPENDENT_SAMPLES 8u  // tests: i.i.d. pixel jitter and light samples (no Sobol), for variance estimates
 
 // GBufferTexel::specular.w
@@ -126,6 +128,9 @@ using uint = uint32_t;
 #define RFPT_REPROJECT_BINDING_HISTORY_DIRECT_ACCUM 7
 #define RFPT_REPROJECT_BINDING_TEMPORAL 8
 #define RFPT_REPROJECT_BINDING_AUX_HISTORY 9    // the aux history each pixel takes, added in a second dispatch
+#define RFPT_REPROJECT_BINDING_TEMPORAL_AUX 10
+#define RFPT_REPROJECT_BINDING_HISTORY_TEMPORAL_AUX 11
+#define RFPT_REPROJECT_BINDING_TEMPORAL_AUX_HISTORY 12  // as AUX_HISTORY
 #define RFPT_REPROJECT_GATHER 0u   // push constant: reproject (reads this frame's aux of the neighbours)
 #define RFPT_REPROJECT_MERGE 1u    // then add the aux history (the first dispatch must not change what neighbours read)
 #define RFPT_REPROJECT_STATS 1u          // TemporalConstants::flags: reproject the RF moments
@@ -301,7 +306,12 @@ struct AuxPixel {
   vec4 albedo;    // rgb sum of the base colour, w = frames
   vec4 normal;    // xyz sum of the shading normal (world), w = frames that hit a surface
   vec4 position;  // xyz sum of the world position, w = sum of the camera distance
-  vec4 emission;  // rgb sum of the emitted radiance, w = sum of its luminance squared (reprojection tells lights from what they light)
+};
+
+// Temporal reuse only (the trace pass writes it with RFPT_FLAG_TEMPORAL_AUX): what reprojection
+// needs beyond AuxPixel to tell a light from the surface around it.
+struct TemporalAuxPixel {
+  vec4 emission;  // rgb sum of the first hit's emitted radiance, w = sum of its luminance squared
 };
 
 struct AtrousConstants {
@@ -395,7 +405,8 @@ static_assert(sizeof(GBufferTexel) == 96);
 static_assert(sizeof(GBufferGeometry) == 48 && sizeof(GBufferMaterial) == 48);
 static_assert(sizeof(RadianceSample) == 32);
 static_assert(sizeof(PixelStats) == 16);
-static_assert(sizeof(AuxPixel) == 64);
+static_assert(sizeof(AuxPixel) == 48);
+static_assert(sizeof(TemporalAuxPixel) == 16);
 static_assert(sizeof(AtrousConstants) == 32);
 static_assert(sizeof(FilterAov) == 16);
 static_assert(sizeof(FilterConstants) == 64);

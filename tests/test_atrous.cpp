@@ -29,7 +29,7 @@ TEST_F(Atrous, PreservesAFlatNoiseFreeImageExactly) {
   for (size_t i = 0; i < n; ++i) {
     a[i] = {glm::vec4(value * frames, frames), glm::vec4(0), glm::vec4(value * value * frames, 0)};
     d[i] = {glm::vec4(direct_value * frames, frames), glm::vec4(0), glm::vec4(direct_value * direct_value * frames, 0)};
-    x[i] = {glm::vec4(albedo * frames, frames), glm::vec4(0, 0, frames, frames), glm::vec4(0, 0, 0, 3.0f * frames), glm::vec4(0.0f)};
+    x[i] = {glm::vec4(albedo * frames, frames), glm::vec4(0, 0, frames, frames), glm::vec4(0, 0, 0, 3.0f * frames)};
   }
   AtrousPass pass(ctx(), AtrousPass::Buffers{accum, direct, aux, ping, pong, out});
   vk::submit_now(ctx(), [&](VkCommandBuffer cmd) {

@@ -27,6 +27,7 @@ std::vector<vk::BindingDesc> trace_bindings(const GpuScene& scene) {
           {RFPT_BINDING_PUNCTUAL_LIGHTS, SB},
           {RFPT_BINDING_ENV_TEXELS, SB},
           {RFPT_BINDING_ENV_CDF, SB},
+          {RFPT_BINDING_TEMPORAL_AUX, SB},
           {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
            (uint32_t)scene.texture_descriptors().size()}};
 }
@@ -68,6 +69,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
   set_.buffer(RFPT_BINDING_DIRECT_ACCUM, out.direct_accum);
   set_.buffer(RFPT_BINDING_STATS, out.stats);
   set_.buffer(RFPT_BINDING_GATHER, out.gather);
+  set_.buffer(RFPT_BINDING_TEMPORAL_AUX, out.temporal_aux);
   set_.buffer(RFPT_BINDING_TEXTURE_TRANSFORMS, scene.texture_transforms());
   set_.buffer(RFPT_BINDING_LIGHT_INFO, scene.light_info());
   set_.buffer(RFPT_BINDING_PUNCTUAL_LIGHTS, scene.punctual_lights());

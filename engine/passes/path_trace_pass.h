@@ -22,6 +22,7 @@ class PathTracePass {
     const vk::Buffer& direct_accum;  // a-trous: the direct part accumulated alone
     const vk::Buffer& stats;         // radiance filtering: per-pixel running moments
     const vk::Buffer& gather;        // radiance filtering: the compact records neighbours gather
+    const vk::Buffer& temporal_aux;  // temporal reuse: TemporalAuxPixel (written with RFPT_FLAG_TEMPORAL_AUX)
   };
   // features: the shader's RFPT_FEATURE_* specialisation (normally scene.features()).
   // backend: Query or Pipeline (resolve_backend() turns Auto into one); the pipeline backend has

@@ -14,7 +14,10 @@ ReprojectPass::ReprojectPass(const vk::Context& ctx, const Buffers& b) {
       {RFPT_REPROJECT_BINDING_HISTORY_STATS, &b.history_stats},
       {RFPT_REPROJECT_BINDING_HISTORY_DIRECT_ACCUM, &b.history_direct_accum},
       {RFPT_REPROJECT_BINDING_TEMPORAL, &b.constants},
-      {RFPT_REPROJECT_BINDING_AUX_HISTORY, &b.aux_scratch}};
+      {RFPT_REPROJECT_BINDING_AUX_HISTORY, &b.aux_scratch},
+      {RFPT_REPROJECT_BINDING_TEMPORAL_AUX, &b.temporal_aux},
+      {RFPT_REPROJECT_BINDING_HISTORY_TEMPORAL_AUX, &b.history_temporal_aux},
+      {RFPT_REPROJECT_BINDING_TEMPORAL_AUX_HISTORY, &b.temporal_aux_scratch}};
   std::vector<vk::BindingDesc> bindings;
   for (auto& [binding, buffer] : bound) bindings.push_back({binding, SB});
   pipeline_ = vk::ComputePipeline(ctx, "reproject", bindings, sizeof(uint32_t));

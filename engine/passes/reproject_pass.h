@@ -22,6 +22,9 @@ class ReprojectPass {
     const vk::Buffer& history_direct_accum;
     const vk::Buffer& constants;  // TemporalConstants
     const vk::Buffer& aux_scratch;  // AuxPixel per pixel: the aux history taken, merged in a second dispatch
+    const vk::Buffer& temporal_aux;          // TemporalAuxPixel: this frame's
+    const vk::Buffer& history_temporal_aux;  // the previous frame's
+    const vk::Buffer& temporal_aux_scratch;  // as aux_scratch
   };
   ReprojectPass(const vk::Context& ctx, const Buffers& buffers);
   // Two dispatches with a barrier between them.

@@ -128,8 +128,10 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   ping_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
   pong_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
   atrous_out_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
+  // Temporal reuse's extra first-hit sums (1 element without it).
+  temporal_aux_ = vk::Buffer(ctx, (settings.temporal.enabled ? pixels : 1) * sizeof(gpu::TemporalAuxPixel), sb, false);
   path_trace_ = std::make_unique<PathTracePass>(
-      ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_geometry_, gbuffer_material_, samples_, direct_, aux_, direct_accum_, stats_buf_, gather_}, settings.trace_shader,
+      ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_geometry_, gbuffer_material_, samples_, direct_, aux_, direct_accum_, stats_buf_, gather_, temporal_aux_}, settings.trace_shader,
       settings.shader_features ? settings.shader_features : scene_->features(), backend_);
   if (atrous) atrous_ = std::make_unique<AtrousPass>(ctx, AtrousPass::Buffers{accum_, direct_accum_, aux_, ping_, pong_, atrous_out_});
 
@@ -142,6 +144,8 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   history_accum_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::AccumPixel), hb, false);
   history_aux_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::AuxPixel), hb, false);
   aux_scratch_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::AuxPixel), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, false);
+  history_temporal_aux_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::TemporalAuxPixel), hb, false);
+  temporal_aux_scratch_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::TemporalAuxPixel), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, false);
   history_stats_ = vk::Buffer(ctx, (temporal && rf ? pixels : 1) * sizeof(gpu::PixelStats), hb, false);
   history_direct_accum_ = vk::Buffer(ctx, (temporal && atrous ? pixels : 1) * sizeof(gpu::AccumPixel), hb, false);
   ring_slots_ = temporal && rf ? ts.record_frames - 1 : 0;
@@ -152,7 +156,8 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   std::memset(temporal_constants_.mapped(), 0, sizeof(gpu::TemporalConstants));
   if (temporal)
     reproject_ = std::make_unique<ReprojectPass>(ctx, ReprojectPass::Buffers{accum_, aux_, stats_buf_, direct_accum_, history_accum_, history_aux_,
-                                                                             history_stats_, history_direct_accum_, temporal_constants_, aux_scratch_});
+                                                                             history_stats_, history_direct_accum_, temporal_constants_, aux_scratch_,
+                                                                             temporal_aux_, history_temporal_aux_, temporal_aux_scratch_});
   if (rf)
     filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry_, gbuffer_material_, samples_, direct_, stats_buf_, accum_, counters_, aov_,
                                                               gather_, record_ring_, temporal_constants_});
@@ -213,7 +218,8 @@ gpu::FrameConstants Renderer::frame_constants() const {
   fc.max_depth = settings_.max_depth;
   fc.rr_start_depth = settings_.rr_start_depth;
   fc.flags = settings_.debug_flags | (filter_ ? RFPT_FLAG_RF_SAMPLES : 0u) | (atrous_ ? RFPT_FLAG_SPLIT_ACCUM : 0u) |
-             (settings_.sampler == Sampler::Independent ? RFPT_FLAG_INDEPENDENT_SAMPLES : 0u);
+             (settings_.sampler == Sampler::Independent ? RFPT_FLAG_INDEPENDENT_SAMPLES : 0u) |
+             (settings_.temporal.enabled ? RFPT_FLAG_TEMPORAL_AUX : 0u);
   fc.rf_roughness_threshold = settings_.rf.roughness_threshold;
   fc.frame_index = stats_.frames;
   return fc;
@@ -311,11 +317,12 @@ void Renderer::record_history_copy(VkCommandBuffer cmd) {
   };
   copy(accum_, history_accum_);
   copy(aux_, history_aux_);
+  copy(temporal_aux_, history_temporal_aux_);
   if (filter_) copy(stats_buf_, history_stats_);
   if (atrous_) copy(direct_accum_, history_direct_accum_);
   vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                      VK_ACCESS_TRANSFER_WRITE_BIT);
-  for (const vk::Buffer* b : {&accum_, &aux_, &stats_buf_, &direct_accum_}) vkCmdFillBuffer(cmd, b->get(), 0, VK_WHOLE_SIZE, 0);
+  for (const vk::Buffer* b : {&accum_, &aux_, &stats_buf_, &direct_accum_, &temporal_aux_}) vkCmdFillBuffer(cmd, b->get(), 0, VK_WHOLE_SIZE, 0);
   vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, shaders, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
 }
 
@@ -355,6 +362,7 @@ void Renderer::render_batch(uint32_t frames) {
     vkCmdFillBuffer(cmd, accum_.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, stats_buf_.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, aux_.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, temporal_aux_.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, direct_accum_.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, gather_.get(), 0, VK_WHOLE_SIZE, RFPT_GATHER_NONE);  // the apron's empty records
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,

@@ -165,6 +165,7 @@ class Renderer {
   // Temporal reuse (1 element each where unused): the previous frame's sums, the ring of earlier
   // frames' gather records, the host-written TemporalConstants.
   vk::Buffer history_accum_, history_aux_, history_stats_, history_direct_accum_, record_ring_, temporal_constants_, aux_scratch_;
+  vk::Buffer temporal_aux_, history_temporal_aux_, temporal_aux_scratch_;
   std::unique_ptr<ReprojectPass> reproject_;
   uint32_t ring_slots_ = 0;  // record_frames - 1 for rf with temporal reuse, else 0
   struct RingSlot {

@@ -19,6 +19,7 @@ layout(std430, set = 0, binding = RFPT_BINDING_GBUFFER_MATERIAL) writeonly buffe
 layout(std430, set = 0, binding = RFPT_BINDING_SAMPLES) writeonly buffer SampleBuffer { RadianceSample samples[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_DIRECT) writeonly buffer DirectBuffer { vec4 direct[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_AUX) buffer AuxBuffer { AuxPixel aux[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_TEMPORAL_AUX) buffer TemporalAuxBuffer { TemporalAuxPixel temporal_aux[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_DIRECT_ACCUM) buffer DirectAccumBuffer { AccumPixel direct_accum[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_STATS) buffer StatsBuffer { PixelStats stats[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_GATHER) writeonly buffer GatherBuffer { GatherRecord records[]; };
@@ -30,8 +31,10 @@ void accumulate_aux(uint index, PathResult r) {
     albedo.rgb += r.primary.base_color;
     aux[index].normal += vec4(r.primary.ns, 1.0);
     aux[index].position += vec4(r.primary.p, distance(r.primary.p, fc.camera_position.xyz));
-    vec3 le = surface_emission(r.primary);
-    aux[index].emission += vec4(le, luminance(le) * luminance(le));
+    if ((fc.flags & RFPT_FLAG_TEMPORAL_AUX) != 0u) {
+      vec3 le = surface_emission(r.primary);
+      temporal_aux[index].emission += vec4(le, luminance(le) * luminance(le));
+    }
   }
   aux[index].albedo = albedo;
 }
