@@ -291,6 +291,48 @@ TEST(Viewer, ResizeCameraMoveAndMethodSwitchStayCleanAndConverge) {
   expect_matches_render(shot, "--size 64x64 --spp 8 --method atrous", "script", true);
 }
 
+// Temporal reuse in the viewer (on by default): a scripted pan, a resize (the renderer is rebuilt at
+// the new size), a method switch and a return home, for rf and a-trous; validation-clean, every
+// displayed frame finite and non-negative, and the reprojection pass ran (the camera moves kept
+// the history instead of restarting).
+class ViewerTemporal : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ViewerTemporal, MovesResizeAndMethodSwitchStayClean) {
+  const std::string method = GetParam(), other = method == "rf" ? "atrous" : "rf";
+  const std::string path = output_path("viewer_temporal_" + method + ".path");
+  std::ofstream(path) << "# pans with reuse, a resize, a method switch, more motion, then home\n"
+                         "2 0.0 0.0 3.6  0 0 0\n"
+                         "6 0.5 0.2 3.6  0 0 0\n"
+                         "8 resize 56 40\n"
+                         "11 method " + other + "\n"
+                         "12 0.5 0.2 3.6  0 0 0\n"
+                         "16 -0.4 0.1 3.4  0 0 0 50\n"
+                         "20 home\n";
+  const std::string dir = output_path("viewer_temporal_" + method);
+  std::filesystem::remove_all(dir);
+  Result r = run_xvfb(rfpt() + " view builtin:cornell --size 48x48 --frames 24 --seed 1 --validate --quiet --method " + method +
+                      " --camera-path " + path + " --record " + dir);
+  ASSERT_EQ(r.code, 0) << r.output;
+  expect_no_validation_messages(r);
+  EXPECT_NE(r.output.find("view: 24 frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("reproject "), std::string::npos) << "temporal reuse (the default) should have reprojected: " << r.output;
+  EXPECT_NE(r.output.find("(56x40, " + std::string(other == "rf" ? "rf" : "atrous") + ", "), std::string::npos) << r.output;
+  size_t at = r.output.find(" swapchain recreations");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_GE(std::atoi(r.output.c_str() + r.output.rfind(' ', at - 1) + 1), 1) << "the resize recreates the swapchain: " << r.output;
+  size_t files = 0;
+  for (auto& e : std::filesystem::directory_iterator(dir)) {
+    ++files;
+    RgbImage img = read_exr(e.path().string());
+    size_t bad = 0;
+    for (float v : img.rgb) bad += !(std::isfinite(v) && v >= 0.0f);
+    EXPECT_EQ(bad, 0u) << e.path().filename() << ": non-finite or negative values";
+  }
+  EXPECT_EQ(files, 24u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, ViewerTemporal, ::testing::Values("rf", "atrous"), [](const auto& info) { return info.param; });
+
 // --record DIR: one EXR per displayed frame, and with a still camera and no reuse the last is the
 // render of as many samples from the same camera (given by --path-frame, from a non-home key so
 // that the path's camera, not only the scene's, is what both sides use).
