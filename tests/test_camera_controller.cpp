@@ -223,6 +223,27 @@ TEST(CameraPath, MalformedLinesNameFileAndLine) {
   EXPECT_NE(message("0 threshold -1\n").find("positive"), std::string::npos);
 }
 
+// The issue-12 benchmark paths (tools/make_camera_paths.py): 64 frames, the last 8 or more held, and
+// orbit and pan stay in front of the open side (z > 1) so that they look into the box, and the
+// fly-through stays within its walls.
+TEST(CameraPath, BenchmarkPathsHoldTheirLastPose) {
+  Camera home = home_camera();
+  for (const char* name : {"orbit", "pan_reveal", "flythrough"}) {
+    SCOPED_TRACE(name);
+    CameraPath p = load_camera_path(std::string(RFPT_SOURCE_DIR "/assets/paths/") + name + ".path");
+    ASSERT_FALSE(p.keys.empty());
+    EXPECT_LE(p.keys.back().frame, 64u - 8u);
+    Camera last = p.camera_at(63, home);
+    for (uint32_t f = 56; f < 64; ++f) EXPECT_EQ(p.camera_at(f, home).position, last.position);
+    for (uint32_t f = 0; f < 64; ++f) {
+      glm::vec3 pos = p.camera_at(f, home).position;
+      if (std::string(name) != "flythrough") EXPECT_GT(pos.z, 1.0f) << "frame " << f;
+      if (pos.z < 1.0f)  // inside the box: within its walls
+        EXPECT_TRUE(std::abs(pos.x) < 1.0f && std::abs(pos.y) < 1.0f && pos.z > -1.0f) << "frame " << f;
+    }
+  }
+}
+
 TEST(Overlay, RasterisesAndWrapsText) {
   OverlayMask wide = rasterize_overlay({{"RF t=0.02", "37 spp"}, {"12.3 fps"}}, 400, 100);
   ASSERT_GT(wide.width, 0u);
