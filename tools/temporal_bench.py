@@ -64,6 +64,9 @@ def make_parser():
                    help="render: rfpt render --path-frame K (default); view: accumulate --reference-spp frames "
                         "in rfpt view at the frame's pose (a one-key path; the viewer's screenshot equals "
                         "rfpt render's image), for builds without --path-frame")
+    p.add_argument("--oidn-guides", choices=("render", "none"), default="render",
+                   help="oidn_reset's albedo/normal when the recording has none: render (rfpt render --path-frame "
+                        "at the frame's spp and seed, default) or none (colour only)")
     p.add_argument("--cache-dir", help="reference cache (default $XDG_CACHE_HOME/rfpt or ~/.cache/rfpt)")
     p.add_argument("--view-args", default="", help="extra options for every rfpt view run")
     p.add_argument("--rfpt", help="rfpt binary (default $RFPT_BINARY, else build/rfpt)")
@@ -238,29 +241,59 @@ def run_config(args, rfpt, name):
     return frames, summary
 
 
-def run_oidn(args, pt_frames):
-    """OIDN RT (hdr, quality high) on each pt_reset frame: with the frame's albedo and normal layers
-    where the recording has them, else on colour alone."""
+def samples_in_frame(args, frame):
+    """Samples per pixel a reset-on-move frame has accumulated: frames since its pose began."""
+    sig = cpp.signature(args.keys, frame)
+    first = frame
+    while first > 0 and cpp.signature(args.keys, first - 1) == sig:
+        first -= 1
+    return frame - first + 1
+
+
+def oidn_guides(args, rfpt, src, ch, frame, tmp_dir):
+    """(albedo, normal, where from): the recording's layers, else `rfpt render --path-frame` at the
+    frame's accumulated spp and the configs' seed, which draws the recorded pt_reset frame's own
+    samples (the render's RGB is checked against the recording)."""
+    if "albedo.R" in ch and "normal.X" in ch:
+        return ch, "the recorded frames' layers"
+    if args.oidn_guides == "none":
+        return None, "none (--oidn-guides none): colour only"
+    out = os.path.join(tmp_dir, f"guides_{frame:04d}.exr")
+    cmd = [rfpt, "render", args.scene, "--camera-path", args.path, "--path-frame", str(frame), "--size", args.size,
+           "--method", "pt", "--seed", str(args.seed), "--spp", str(samples_in_frame(args, frame)),
+           "--aov", "albedo,normal", "--out", out, "--quiet"]
+    p, _ = run(cmd)
+    check_failure(p, f"OIDN guides of frame {frame}")
+    guides = rc.read_exr(args.mods, out, "OIDN guides")
+    np = args.mods["numpy"]
+    diff = float(np.max(np.abs(rc.rgb_of(args.mods, guides, "", out) - rc.rgb_of(args.mods, ch, "", src))))
+    args.guide_max_diff = max(getattr(args, "guide_max_diff", 0.0), diff)
+    return guides, "rfpt render --path-frame K --aov albedo,normal at the frame's spp and seed"
+
+
+def run_oidn(args, rfpt, pt_frames):
+    """OIDN RT (hdr, quality high) on each pt_reset frame with albedo and normal guides."""
     np, oidn = args.mods["numpy"], args.mods["pyoidn"]
     rec = os.path.join(args.out, "frames", "oidn_reset")
+    tmp_dir = os.path.join(args.out, "oidn_guides")
     os.makedirs(rec, exist_ok=True)
+    os.makedirs(tmp_dir, exist_ok=True)
     dev = oidn.Device(oidn.OIDN_DEVICE_TYPE_CPU)
     dev.commit()
-    out, guides_used, ms = [], set(), []
+    out, sources, ms = [], set(), []
     try:
-        for src in pt_frames:
+        for k, src in enumerate(pt_frames):
             ch = rc.read_exr(args.mods, src, "pt_reset frame")
             color = np.ascontiguousarray(np.maximum(np.nan_to_num(rc.rgb_of(args.mods, ch, "", src), nan=0.0,
                                                                   posinf=0.0, neginf=0.0), 0.0))
             images = [(oidn.OIDN_IMAGE_COLOR, color)]
-            if "albedo.R" in ch:
+            guides, source = oidn_guides(args, rfpt, src, ch, k, tmp_dir)
+            sources.add(source)
+            if guides is not None:
                 images.append((oidn.OIDN_IMAGE_ALBEDO,
-                               np.ascontiguousarray(np.clip(rc.rgb_of(args.mods, ch, "albedo.", src), 0, 1))))
-                guides_used.add("albedo")
-                if "normal.X" in ch:
-                    images.append((oidn.OIDN_IMAGE_NORMAL, np.ascontiguousarray(
-                        np.clip(rc.rgb_of(args.mods, ch, "normal.", src, ("X", "Y", "Z")), -1, 1))))
-                    guides_used.add("normal")
+                               np.ascontiguousarray(np.clip(rc.rgb_of(args.mods, guides, "albedo.", src), 0, 1))))
+                images.append((oidn.OIDN_IMAGE_NORMAL, np.ascontiguousarray(
+                    np.clip(rc.rgb_of(args.mods, guides, "normal.", src, ("X", "Y", "Z")), -1, 1))))
             output = np.empty_like(color)
             t0 = time.perf_counter()
             flt = oidn.Filter(dev, oidn.OIDN_FILTER_TYPE_RT)
@@ -282,9 +315,10 @@ def run_oidn(args, pt_frames):
             out.append(dst)
     finally:
         dev.release()
-    guides = "+".join(sorted(guides_used)) or "none"
-    note = (f"OIDN RT filter (pyoidn, hdr, quality high) on each pt_reset frame, guides: {guides}"
-            + ("" if guides_used else " (the recorded frames carry no albedo/normal layers: colour only)"))
+    shutil.rmtree(tmp_dir)
+    note = f"OIDN RT filter (pyoidn, hdr, quality high) on each pt_reset frame; albedo/normal guides: {'; '.join(sorted(sources))}"
+    if hasattr(args, "guide_max_diff"):
+        note += f" (largest |guide render RGB - recorded frame| {args.guide_max_diff:.3g}: 0 means the same samples)"
     log(args, note)
     return out, {"passes": {}, "oidn_cpu_ms": sum(ms) / len(ms), "note": note}
 
@@ -320,7 +354,7 @@ def main():
         results[name] = {"summary": summary, "rows": diff_frames(args, rfpt, frames, refs), "frames": frames}
         log(args, f"{name}: {summary['line']}")
     if "oidn_reset" in args.config_list:
-        frames, summary = run_oidn(args, results["pt_reset"]["frames"])
+        frames, summary = run_oidn(args, rfpt, results["pt_reset"]["frames"])
         results["oidn_reset"] = {"summary": summary, "rows": diff_frames(args, rfpt, frames, refs), "frames": frames}
     ordered = {c: results[c] for c in args.config_list}
     verdict = report.write_all(args, ordered, refs, floor, ref_cache, time.perf_counter() - t0)
