@@ -18,6 +18,7 @@ import argparse
 import hashlib
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -226,7 +227,7 @@ def run_config(args, rfpt, name):
     os.makedirs(rec)
     cmd = view_prefix(args) + [rfpt, "view", args.scene, "--size", args.size, "--frames", str(args.frames),
                                "--camera-path", args.path, "--record", rec, "--no-hud", "--quiet",
-                               "--seed", str(args.seed), "--method", method] + extra + args.view_args.split()
+                               "--seed", str(args.seed), "--method", method] + extra + shlex.split(args.view_args)
     log(args, f"{name}: {' '.join(cmd)}")
     p, wall = run(cmd)
     check_failure(p, f"config {name}")

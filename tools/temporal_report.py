@@ -116,7 +116,7 @@ def plot(path, results, floor, title):
     plt.close(fig)
 
 
-def filmstrip(args, path, results, refs, columns=8):
+def filmstrip(args, path, results, refs, columns=6):
     """Reference and every config at evenly spaced frames (the last one included), tone-mapped as
     rfpt's PNGs: to check the path and to see what the numbers mean."""
     import matplotlib.pyplot as plt
@@ -137,7 +137,7 @@ def filmstrip(args, path, results, refs, columns=8):
             if j == 0:
                 ax.set_ylabel(name, fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=80)  # noise compresses badly: keep the committed PNGs small
     plt.close(fig)
 
 
