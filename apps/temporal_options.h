@@ -41,7 +41,7 @@ inline TemporalSettings parse_temporal_options(const Args& args) {
 inline std::string temporal_hud_text(const TemporalSettings& t, Method method) {
   if (!t.enabled) return "temporal off";
   std::string s = "temporal: ";
-  if (method == Method::RadianceFiltering) s += std::to_string(t.record_frames) + " record frames, ";
+  if (method == Method::RadianceFiltering) s += std::to_string(t.record_frames) + (t.record_frames == 1 ? " record frame, " : " record frames, ");
   return s + "history <=" + std::to_string(t.max_history);
 }
 

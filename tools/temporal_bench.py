@@ -36,6 +36,9 @@ CACHE_VERSION = "rfpt-temporal-reference-v1"
 CONFIGS = {
     "rf_reset": ("rf", ["--temporal", "off"]),
     "rf_temporal": ("rf", ["--temporal", "on"]),
+    "rf_temporal_records4": ("rf", ["--temporal", "on", "--temporal-records", "4"]),
+    "rf_temporal_history1": ("rf", ["--temporal", "on", "--temporal-records", "4", "--temporal-history", "1"]),
+    "pt_temporal": ("pt", ["--temporal", "on"]),
     "atrous_temporal": ("atrous", ["--temporal", "on"]),
     "atrous_reset": ("atrous", ["--temporal", "off"]),
     "pt_reset": ("pt", ["--temporal", "off"]),

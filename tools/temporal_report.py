@@ -11,6 +11,9 @@ import sys
 LABELS = {
     "rf_reset": "RF, reset on move",
     "rf_temporal": "RF, temporal reuse",
+    "rf_temporal_records4": "RF, temporal reuse, 4 record frames",
+    "rf_temporal_history1": "RF, 4 record frames, no accumulator history",
+    "pt_temporal": "PT, temporal reuse",
     "atrous_temporal": "à-trous, temporal (SVGF-style)",
     "atrous_reset": "à-trous, reset on move",
     "pt_reset": "PT, reset on move",
@@ -22,7 +25,8 @@ LABELS = {
 STYLES = {
     "rf_reset": ("tab:blue", "--"), "rf_temporal": ("tab:blue", "-"),
     "atrous_reset": ("tab:red", "--"), "atrous_temporal": ("tab:red", "-"),
-    "pt_reset": ("tab:purple", "--"), "oidn_reset": ("tab:brown", "--"),
+    "pt_reset": ("tab:purple", "--"), "pt_temporal": ("tab:purple", "-"), "oidn_reset": ("tab:brown", "--"),
+    "rf_temporal_records4": ("tab:cyan", "-"), "rf_temporal_history1": ("tab:green", "-"),
 }
 
 
