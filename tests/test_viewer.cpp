@@ -310,8 +310,9 @@ TEST_P(ViewerTemporal, MovesResizeAndMethodSwitchStayClean) {
                          "20 home\n";
   const std::string dir = output_path("viewer_temporal_" + method);
   std::filesystem::remove_all(dir);
-  Result r = run_xvfb(rfpt() + " view builtin:cornell --size 48x48 --frames 24 --seed 1 --validate --quiet --method " + method +
-                      " --camera-path " + path + " --record " + dir);
+  // Three record frames: the ring of earlier frames' gather records (off by default) runs too.
+  Result r = run_xvfb(rfpt() + " view builtin:cornell --size 48x48 --frames 24 --seed 1 --validate --quiet --temporal-records 3 --method " +
+                      method + " --camera-path " + path + " --record " + dir);
   ASSERT_EQ(r.code, 0) << r.output;
   expect_no_validation_messages(r);
   EXPECT_NE(r.output.find("view: 24 frames"), std::string::npos) << r.output;

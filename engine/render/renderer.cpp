@@ -270,6 +270,7 @@ void Renderer::record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, 
     uint32_t slot = fc.frame_index % ring_slots_;
     VkDeviceSize bytes = gpu::gather_record_count(settings_.width, settings_.height) * sizeof(gpu::GatherRecord);
     VkBufferCopy region{0, slot * bytes, bytes};
+    vk::buffer_barrier(cmd, shaders, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
     vkCmdCopyBuffer(cmd, gather_.get(), record_ring_.get(), 1, &region);
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, shaders, VK_ACCESS_SHADER_READ_BIT);
     // The next frame's trace pass overwrites gather_ only after the copy has read it.
