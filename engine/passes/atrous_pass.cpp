@@ -2,6 +2,13 @@
 
 namespace rfpt {
 
+AtrousTargets AtrousTargets::make(const vk::Context& ctx, VkDeviceSize pixels, bool enabled) {
+  VkDeviceSize n = enabled ? pixels : 1;
+  const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  return AtrousTargets{vk::Buffer(ctx, n * sizeof(gpu::AccumPixel), sb, false), vk::Buffer(ctx, n * sizeof(glm::vec4), sb, false),
+                       vk::Buffer(ctx, n * sizeof(glm::vec4), sb, false), vk::Buffer(ctx, n * sizeof(glm::vec4), sb, false)};
+}
+
 AtrousPass::AtrousPass(const vk::Context& ctx, const Buffers& b) {
   const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   pipeline_ = vk::ComputePipeline(ctx, "atrous",

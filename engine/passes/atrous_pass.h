@@ -13,6 +13,13 @@ struct AtrousSettings {
   float phi_depth = 0.05f;   // relative camera-distance stop per pixel of spacing
 };
 
+// The a-trous baseline's per-frame targets, 1 element each when the method is not in use.
+struct AtrousTargets {
+  vk::Buffer direct_accum;      // gpu::AccumPixel: the direct part accumulated alone
+  vk::Buffer ping, pong, output;  // vec4 per pixel
+  static AtrousTargets make(const vk::Context& ctx, VkDeviceSize pixels, bool enabled);
+};
+
 class AtrousPass {
  public:
   struct Buffers {

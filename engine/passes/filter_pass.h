@@ -24,6 +24,16 @@ struct FilterBuffers {
   const vk::Buffer& temporal;        // TemporalConstants (read under motion)
 };
 
+// Radiance filtering's per-frame targets, 1 element each when the method is not in use.
+struct RfTargets {
+  vk::Buffer gbuffer_geometry, gbuffer_material, samples, direct, stats;  // read as texels
+  vk::Buffer aov;            // gpu::FilterAov per pixel
+  vk::Buffer gather;         // GatherRecords of the image and its apron
+  vk::Buffer record_history; // temporal reuse: ring_slots images' worth of earlier frames' GatherRecords
+  // width x height image; ring_slots: earlier frames of records kept (0: none).
+  static RfTargets make(const vk::Context& ctx, uint32_t width, uint32_t height, bool enabled, uint32_t ring_slots);
+};
+
 class FilterPass {
  public:
   FilterPass(const vk::Context& ctx, const FilterBuffers& buffers);

@@ -1,5 +1,7 @@
 #include "passes/path_trace_pass.h"
 
+#include <cstring>
+
 namespace rfpt {
 
 namespace {
@@ -34,8 +36,16 @@ std::vector<vk::BindingDesc> trace_bindings(const GpuScene& scene) {
 
 }  // namespace
 
-PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const Outputs& out, const char* shader, uint32_t features,
-                             vk::TraceBackend backend)
+AccumTargets AccumTargets::make(const vk::Context& ctx, VkDeviceSize pixels) {
+  const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  AccumTargets t{vk::Buffer(ctx, pixels * sizeof(gpu::AccumPixel), sb, false), vk::Buffer(ctx, sizeof(gpu::Counters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true),
+                 vk::Buffer(ctx, pixels * sizeof(gpu::AuxPixel), sb, false)};
+  std::memset(t.counters.mapped(), 0, sizeof(gpu::Counters));
+  return t;
+}
+
+PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
+                             const TemporalTargets& temporal, const char* shader, uint32_t features, vk::TraceBackend backend)
     : backend_(backend) {
   std::vector<vk::BindingDesc> bindings = trace_bindings(scene);
   if (backend == vk::TraceBackend::Pipeline) {
@@ -59,17 +69,17 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
   set_.buffer(RFPT_BINDING_GEOMETRIES, scene.geometries());
   set_.buffer(RFPT_BINDING_MATERIALS, scene.materials());
   set_.buffer(RFPT_BINDING_EMITTERS, scene.emitters());
-  set_.buffer(RFPT_BINDING_ACCUM, out.accum);
-  set_.buffer(RFPT_BINDING_COUNTERS, out.counters);
-  set_.buffer(RFPT_BINDING_GBUFFER, out.gbuffer_geometry);
-  set_.buffer(RFPT_BINDING_GBUFFER_MATERIAL, out.gbuffer_material);
-  set_.buffer(RFPT_BINDING_SAMPLES, out.samples);
-  set_.buffer(RFPT_BINDING_DIRECT, out.direct);
-  set_.buffer(RFPT_BINDING_AUX, out.aux);
-  set_.buffer(RFPT_BINDING_DIRECT_ACCUM, out.direct_accum);
-  set_.buffer(RFPT_BINDING_STATS, out.stats);
-  set_.buffer(RFPT_BINDING_GATHER, out.gather);
-  set_.buffer(RFPT_BINDING_TEMPORAL_AUX, out.temporal_aux);
+  set_.buffer(RFPT_BINDING_ACCUM, accum.accum);
+  set_.buffer(RFPT_BINDING_COUNTERS, accum.counters);
+  set_.buffer(RFPT_BINDING_AUX, accum.aux);
+  set_.buffer(RFPT_BINDING_GBUFFER, rf.gbuffer_geometry);  // written with RFPT_FLAG_RF_SAMPLES
+  set_.buffer(RFPT_BINDING_GBUFFER_MATERIAL, rf.gbuffer_material);
+  set_.buffer(RFPT_BINDING_SAMPLES, rf.samples);
+  set_.buffer(RFPT_BINDING_DIRECT, rf.direct);
+  set_.buffer(RFPT_BINDING_STATS, rf.stats);
+  set_.buffer(RFPT_BINDING_GATHER, rf.gather);
+  set_.buffer(RFPT_BINDING_DIRECT_ACCUM, atrous.direct_accum);  // written with RFPT_FLAG_SPLIT_ACCUM
+  set_.buffer(RFPT_BINDING_TEMPORAL_AUX, temporal.temporal_aux);  // written with RFPT_FLAG_TEMPORAL_AUX
   set_.buffer(RFPT_BINDING_TEXTURE_TRANSFORMS, scene.texture_transforms());
   set_.buffer(RFPT_BINDING_LIGHT_INFO, scene.light_info());
   set_.buffer(RFPT_BINDING_PUNCTUAL_LIGHTS, scene.punctual_lights());

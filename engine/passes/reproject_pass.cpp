@@ -1,6 +1,25 @@
 #include "passes/reproject_pass.h"
 
+#include <cstring>
+
 namespace rfpt {
+
+TemporalTargets TemporalTargets::make(const vk::Context& ctx, VkDeviceSize pixels, bool enabled, bool rf, bool atrous) {
+  VkDeviceSize n = enabled ? pixels : 1;
+  const VkBufferUsageFlags hb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  const VkBufferUsageFlags sb = hb | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+  TemporalTargets t{vk::Buffer(ctx, n * sizeof(gpu::AccumPixel), hb, false),
+                    vk::Buffer(ctx, n * sizeof(gpu::AuxPixel), hb, false),
+                    vk::Buffer(ctx, (enabled && rf ? pixels : 1) * sizeof(gpu::PixelStats), hb, false),
+                    vk::Buffer(ctx, (enabled && atrous ? pixels : 1) * sizeof(gpu::AccumPixel), hb, false),
+                    vk::Buffer(ctx, n * sizeof(gpu::TemporalAuxPixel), sb, false),
+                    vk::Buffer(ctx, n * sizeof(gpu::TemporalAuxPixel), hb, false),
+                    vk::Buffer(ctx, n * sizeof(gpu::AuxPixel), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, false),
+                    vk::Buffer(ctx, n * sizeof(gpu::TemporalAuxPixel), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, false),
+                    vk::Buffer(ctx, sizeof(gpu::TemporalConstants), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true)};
+  std::memset(t.constants.mapped(), 0, sizeof(gpu::TemporalConstants));
+  return t;
+}
 
 ReprojectPass::ReprojectPass(const vk::Context& ctx, const Buffers& b) {
   const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;

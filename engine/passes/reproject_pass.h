@@ -7,6 +7,17 @@
 
 namespace rfpt {
 
+// Temporal reuse's targets, 1 element each where unused: the previous frame's sums (copied before
+// a frame after a move), this and the previous frame's TemporalAuxPixel sums, the reprojection's
+// scratch, the host-written TemporalConstants.
+struct TemporalTargets {
+  vk::Buffer history_accum, history_aux, history_stats, history_direct_accum;
+  vk::Buffer temporal_aux, history_temporal_aux;
+  vk::Buffer aux_scratch, temporal_aux_scratch;  // the aux history each pixel takes, merged in a second dispatch
+  vk::Buffer constants;  // gpu::TemporalConstants, host-visible
+  static TemporalTargets make(const vk::Context& ctx, VkDeviceSize pixels, bool enabled, bool rf, bool atrous);
+};
+
 class ReprojectPass {
  public:
   // This frame's sums (holding only this frame's sample when the pass runs) and the previous

@@ -103,64 +103,31 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
     throw InputError("tile " + std::to_string(settings.width) + "x" + std::to_string(settings.height) + " at " + std::to_string(settings.tile_x) +
                      "," + std::to_string(settings.tile_y) + " does not lie within the " + std::to_string(iw) + "x" + std::to_string(ih) + " image");
   scene_ = std::make_unique<GpuScene>(ctx, scene);
+  // Each method's per-frame targets, made by its pass's header; the methods not in use get 1-element
+  // buffers, since the trace shader binds them all.
   VkDeviceSize pixels = VkDeviceSize(settings.width) * settings.height;
-  accum_ = vk::Buffer(ctx, pixels * sizeof(gpu::AccumPixel),
-                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
-  counters_ = vk::Buffer(ctx, sizeof(gpu::Counters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
-  aux_ = vk::Buffer(ctx, pixels * sizeof(gpu::AuxPixel),
-                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
-  std::memset(counters_.mapped(), 0, sizeof(gpu::Counters));
-  bool rf = settings.method == Method::RadianceFiltering;
-  VkDeviceSize rf_pixels = rf ? pixels : 1;
-  const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  const VkBufferUsageFlags tb = sb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;  // the filter reads these as texels
-  gbuffer_geometry_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::GBufferGeometry), tb, false);
-  gbuffer_material_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::GBufferMaterial), tb, false);
-  samples_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::RadianceSample), tb, false);
-  direct_ = vk::Buffer(ctx, rf_pixels * sizeof(glm::vec4), tb, false);
-  stats_buf_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::PixelStats), tb, false);
-  aov_ = vk::Buffer(ctx, rf_pixels * sizeof(gpu::FilterAov), sb, false);
-  VkDeviceSize rf_records = rf ? gpu::gather_record_count(settings.width, settings.height) : 1;
-  gather_ = vk::Buffer(ctx, rf_records * sizeof(gpu::GatherRecord), tb, false);
-  bool atrous = settings.method == Method::Atrous;
-  VkDeviceSize at_pixels = atrous ? pixels : 1;
-  direct_accum_ = vk::Buffer(ctx, at_pixels * sizeof(gpu::AccumPixel), sb, false);
-  ping_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
-  pong_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
-  atrous_out_ = vk::Buffer(ctx, at_pixels * sizeof(glm::vec4), sb, false);
-  // Temporal reuse's extra first-hit sums (1 element without it).
-  temporal_aux_ = vk::Buffer(ctx, (settings.temporal.enabled ? pixels : 1) * sizeof(gpu::TemporalAuxPixel), sb, false);
-  path_trace_ = std::make_unique<PathTracePass>(
-      ctx, *scene_, PathTracePass::Outputs{accum_, counters_, gbuffer_geometry_, gbuffer_material_, samples_, direct_, aux_, direct_accum_, stats_buf_, gather_, temporal_aux_}, settings.trace_shader,
-      settings.shader_features ? settings.shader_features : scene_->features(), backend_);
-  if (atrous) atrous_ = std::make_unique<AtrousPass>(ctx, AtrousPass::Buffers{accum_, direct_accum_, aux_, ping_, pong_, atrous_out_});
-
-  // Temporal reuse: copies of this frame's sums for the next one to reproject, and for rf the ring
-  // of earlier frames' records. Every method keeps accum and aux; rf also its moments, a-trous its
-  // direct part.
-  bool temporal = ts.enabled;
-  VkDeviceSize t_pixels = temporal ? pixels : 1;
-  const VkBufferUsageFlags hb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  history_accum_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::AccumPixel), hb, false);
-  history_aux_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::AuxPixel), hb, false);
-  aux_scratch_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::AuxPixel), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, false);
-  history_temporal_aux_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::TemporalAuxPixel), hb, false);
-  temporal_aux_scratch_ = vk::Buffer(ctx, t_pixels * sizeof(gpu::TemporalAuxPixel), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, false);
-  history_stats_ = vk::Buffer(ctx, (temporal && rf ? pixels : 1) * sizeof(gpu::PixelStats), hb, false);
-  history_direct_accum_ = vk::Buffer(ctx, (temporal && atrous ? pixels : 1) * sizeof(gpu::AccumPixel), hb, false);
+  bool rf = settings.method == Method::RadianceFiltering, atrous = settings.method == Method::Atrous, temporal = ts.enabled;
   ring_slots_ = temporal && rf ? ts.record_frames - 1 : 0;
   ring_.assign(ring_slots_, RingSlot{});
-  record_ring_ = vk::Buffer(ctx, std::max<VkDeviceSize>(1, ring_slots_ * rf_records) * sizeof(gpu::GatherRecord),
-                            hb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
-  temporal_constants_ = vk::Buffer(ctx, sizeof(gpu::TemporalConstants), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
-  std::memset(temporal_constants_.mapped(), 0, sizeof(gpu::TemporalConstants));
+  accum_targets_ = AccumTargets::make(ctx, pixels);
+  rf_targets_ = RfTargets::make(ctx, settings.width, settings.height, rf, ring_slots_);
+  atrous_targets_ = AtrousTargets::make(ctx, pixels, atrous);
+  temporal_targets_ = TemporalTargets::make(ctx, pixels, temporal, rf, atrous);
+  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, accum_targets_, rf_targets_, atrous_targets_, temporal_targets_, settings.trace_shader,
+                                                settings.shader_features ? settings.shader_features : scene_->features(), backend_);
+  const AccumTargets& a = accum_targets_;
+  const RfTargets& r = rf_targets_;
+  const AtrousTargets& at = atrous_targets_;
+  const TemporalTargets& t = temporal_targets_;
+  if (atrous) atrous_ = std::make_unique<AtrousPass>(ctx, AtrousPass::Buffers{a.accum, at.direct_accum, a.aux, at.ping, at.pong, at.output});
   if (temporal)
-    reproject_ = std::make_unique<ReprojectPass>(ctx, ReprojectPass::Buffers{accum_, aux_, stats_buf_, direct_accum_, history_accum_, history_aux_,
-                                                                             history_stats_, history_direct_accum_, temporal_constants_, aux_scratch_,
-                                                                             temporal_aux_, history_temporal_aux_, temporal_aux_scratch_});
+    reproject_ = std::make_unique<ReprojectPass>(
+        ctx, ReprojectPass::Buffers{a.accum, a.aux, r.stats, at.direct_accum, t.history_accum, t.history_aux, t.history_stats, t.history_direct_accum,
+                                    t.constants, t.aux_scratch, t.temporal_aux, t.history_temporal_aux, t.temporal_aux_scratch});
   if (rf)
-    filter_ = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry_, gbuffer_material_, samples_, direct_, stats_buf_, accum_, counters_, aov_,
-                                                              gather_, record_ring_, temporal_constants_});
+    filter_ = std::make_unique<FilterPass>(
+        ctx, FilterBuffers{r.gbuffer_geometry, r.gbuffer_material, r.samples, r.direct, r.stats, a.accum, a.counters, r.aov, r.gather, r.record_history,
+                           t.constants});
 
   cmd_ = vk::CommandBuffer(ctx);
 }
@@ -271,9 +238,9 @@ void Renderer::record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, 
     VkDeviceSize bytes = gpu::gather_record_count(settings_.width, settings_.height) * sizeof(gpu::GatherRecord);
     VkBufferCopy region{0, slot * bytes, bytes};
     vk::buffer_barrier(cmd, shaders, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
-    vkCmdCopyBuffer(cmd, gather_.get(), record_ring_.get(), 1, &region);
+    vkCmdCopyBuffer(cmd, rf_targets_.gather.get(), rf_targets_.record_history.get(), 1, &region);
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, shaders, VK_ACCESS_SHADER_READ_BIT);
-    // The next frame's trace pass overwrites gather_ only after the copy has read it.
+    // The next frame's trace pass overwrites rf_targets_.gather only after the copy has read it.
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT, shaders, VK_ACCESS_SHADER_WRITE_BIT);
   }
 }
@@ -286,7 +253,7 @@ gpu::ViewCamera view_camera(const Camera& cam, uint32_t width, uint32_t height) 
 }  // namespace
 
 void Renderer::write_temporal_constants() {
-  auto* tc = static_cast<gpu::TemporalConstants*>(temporal_constants_.mapped());
+  auto* tc = static_cast<gpu::TemporalConstants*>(temporal_targets_.constants.mapped());
   *tc = gpu::TemporalConstants{};
   tc->current = view_camera(camera_, settings_.width, settings_.height);
   tc->previous = view_camera(previous_camera_, settings_.width, settings_.height);
@@ -316,14 +283,14 @@ void Renderer::record_history_copy(VkCommandBuffer cmd) {
     VkBufferCopy region{0, 0, std::min(from.size(), to.size())};
     vkCmdCopyBuffer(cmd, from.get(), to.get(), 1, &region);
   };
-  copy(accum_, history_accum_);
-  copy(aux_, history_aux_);
-  copy(temporal_aux_, history_temporal_aux_);
-  if (filter_) copy(stats_buf_, history_stats_);
-  if (atrous_) copy(direct_accum_, history_direct_accum_);
+  copy(accum_targets_.accum, temporal_targets_.history_accum);
+  copy(accum_targets_.aux, temporal_targets_.history_aux);
+  copy(temporal_targets_.temporal_aux, temporal_targets_.history_temporal_aux);
+  if (filter_) copy(rf_targets_.stats, temporal_targets_.history_stats);
+  if (atrous_) copy(atrous_targets_.direct_accum, temporal_targets_.history_direct_accum);
   vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                      VK_ACCESS_TRANSFER_WRITE_BIT);
-  for (const vk::Buffer* b : {&accum_, &aux_, &stats_buf_, &direct_accum_, &temporal_aux_}) vkCmdFillBuffer(cmd, b->get(), 0, VK_WHOLE_SIZE, 0);
+  for (const vk::Buffer* b : {&accum_targets_.accum, &accum_targets_.aux, &rf_targets_.stats, &atrous_targets_.direct_accum, &temporal_targets_.temporal_aux}) vkCmdFillBuffer(cmd, b->get(), 0, VK_WHOLE_SIZE, 0);
   vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, shaders, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
 }
 
@@ -342,7 +309,7 @@ std::map<std::string, std::vector<double>> Renderer::time_passes(uint32_t reps) 
     for (auto& [pass, t] : timer_.spans_ms()) ms[pass].push_back(t);
   }
   // The repeated frames added samples the counters and the accumulation do not account for.
-  std::memset(counters_.mapped(), 0, sizeof(gpu::Counters));
+  std::memset(accum_targets_.counters.mapped(), 0, sizeof(gpu::Counters));
   reset();
   return ms;
 }
@@ -360,12 +327,12 @@ void Renderer::render_batch(uint32_t frames) {
   VkCommandBuffer cmd = cmd_.begin();
   timer_.reset(cmd);
   if (needs_clear_) {
-    vkCmdFillBuffer(cmd, accum_.get(), 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(cmd, stats_buf_.get(), 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(cmd, aux_.get(), 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(cmd, temporal_aux_.get(), 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(cmd, direct_accum_.get(), 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(cmd, gather_.get(), 0, VK_WHOLE_SIZE, RFPT_GATHER_NONE);  // the apron's empty records
+    vkCmdFillBuffer(cmd, accum_targets_.accum.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, rf_targets_.stats.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, accum_targets_.aux.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, temporal_targets_.temporal_aux.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, atrous_targets_.direct_accum.get(), 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, rf_targets_.gather.get(), 0, VK_WHOLE_SIZE, RFPT_GATHER_NONE);  // the apron's empty records
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                        VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | path_trace_->stage(), VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     needs_clear_ = false;
@@ -386,7 +353,7 @@ void Renderer::render_batch(uint32_t frames) {
   cmd_.submit_and_wait(ctx_);
   timer_.collect(stats_.gpu_ms);
   // Counters are read and zeroed every batch so 32-bit GPU counters never wrap.
-  auto* c = static_cast<gpu::Counters*>(counters_.mapped());
+  auto* c = static_cast<gpu::Counters*>(accum_targets_.counters.mapped());
   stats_.dropped_samples += c->dropped_samples;
   stats_.rays += c->rays;
   std::memset(c, 0, sizeof(gpu::Counters));
@@ -418,11 +385,11 @@ FrameImage Renderer::resolve() {
   run_image_filter();
   size_t n = size_t(settings_.width) * settings_.height;
   std::vector<gpu::AccumPixel> px(n);
-  vk::download_buffer(ctx_, accum_, px.data(), n * sizeof(gpu::AccumPixel));
+  vk::download_buffer(ctx_, accum_targets_.accum, px.data(), n * sizeof(gpu::AccumPixel));
   std::vector<glm::vec4> filtered;
   if (atrous_) {
     filtered.resize(n);
-    vk::download_buffer(ctx_, atrous_out_, filtered.data(), n * sizeof(glm::vec4));
+    vk::download_buffer(ctx_, atrous_targets_.output, filtered.data(), n * sizeof(glm::vec4));
   }
   FrameImage img;
   img.width = settings_.width;
@@ -431,7 +398,7 @@ FrameImage Renderer::resolve() {
   img.variance.resize(n * 3);
   img.count.resize(n);
   std::vector<gpu::AuxPixel> aux(n);
-  vk::download_buffer(ctx_, aux_, aux.data(), n * sizeof(gpu::AuxPixel));
+  vk::download_buffer(ctx_, accum_targets_.aux, aux.data(), n * sizeof(gpu::AuxPixel));
   img.albedo.resize(n * 3);
   img.normal.resize(n * 3);
   img.depth.resize(n);
@@ -447,7 +414,7 @@ FrameImage Renderer::resolve() {
   }
   if (filter_) {
     std::vector<gpu::FilterAov> aov(n);
-    vk::download_buffer(ctx_, aov_, aov.data(), n * sizeof(gpu::FilterAov));
+    vk::download_buffer(ctx_, rf_targets_.aov, aov.data(), n * sizeof(gpu::FilterAov));
     img.rf_radius_px.resize(n);
     img.rf_gathered.resize(n);
     img.rf_variance.resize(n);

@@ -137,10 +137,10 @@ class Renderer {
   const GpuScene& gpu_scene() const { return *scene_; }
   const Camera& camera() const { return camera_; }
   // Device buffers for passes that read the accumulation (display, image filters).
-  const vk::Buffer& accum_buffer() const { return accum_; }   // gpu::AccumPixel per pixel
-  const vk::Buffer& aux_buffer() const { return aux_; }       // gpu::AuxPixel per pixel
-  const vk::Buffer& rf_aov_buffer() const { return aov_; }    // gpu::FilterAov per pixel (1 element for PT)
-  const vk::Buffer& atrous_output_buffer() const { return atrous_out_; }  // vec4 per pixel: the filtered image (1 element otherwise)
+  const vk::Buffer& accum_buffer() const { return accum_targets_.accum; }   // gpu::AccumPixel per pixel
+  const vk::Buffer& aux_buffer() const { return accum_targets_.aux; }       // gpu::AuxPixel per pixel
+  const vk::Buffer& rf_aov_buffer() const { return rf_targets_.aov; }    // gpu::FilterAov per pixel (1 element for PT)
+  const vk::Buffer& atrous_output_buffer() const { return atrous_targets_.output; }  // vec4 per pixel: the filtered image (1 element otherwise)
 
  private:
   gpu::FrameConstants frame_constants() const;
@@ -156,16 +156,14 @@ class Renderer {
   uint32_t capacity_width_, capacity_height_;  // what the per-pixel buffers were allocated for
   Camera camera_;
   std::unique_ptr<GpuScene> scene_;
-  vk::Buffer accum_, counters_, aux_;
-  vk::Buffer gbuffer_geometry_, gbuffer_material_, samples_, direct_, stats_buf_, aov_, gather_;  // radiance filtering (1 element otherwise)
-  vk::Buffer direct_accum_, ping_, pong_, atrous_out_;       // a-trous (1 element otherwise)
+  // Every method's per-frame targets (each made by its pass; 1-element buffers for methods not in use).
+  AccumTargets accum_targets_;
+  RfTargets rf_targets_;
+  AtrousTargets atrous_targets_;
+  TemporalTargets temporal_targets_;
   std::unique_ptr<PathTracePass> path_trace_;
   std::unique_ptr<FilterPass> filter_;
   std::unique_ptr<AtrousPass> atrous_;
-  // Temporal reuse (1 element each where unused): the previous frame's sums, the ring of earlier
-  // frames' gather records, the host-written TemporalConstants.
-  vk::Buffer history_accum_, history_aux_, history_stats_, history_direct_accum_, record_ring_, temporal_constants_, aux_scratch_;
-  vk::Buffer temporal_aux_, history_temporal_aux_, temporal_aux_scratch_;
   std::unique_ptr<ReprojectPass> reproject_;
   uint32_t ring_slots_ = 0;  // record_frames - 1 for rf with temporal reuse, else 0
   struct RingSlot {
