@@ -12,11 +12,11 @@ namespace rfpt {
 
 #define RFPT_TEMPORAL_OPTIONS_USAGE \
          "  --temporal on|off    on (default): a camera change keeps each pixel's history where reprojection\n" \
-         "                       finds the same surface, and rf also reuses the last frames' samples; off: a\n" \
-         "                       camera change restarts accumulation\n" \
-         "  --temporal-records K rf: frames of samples the filter gathers, this one included (1..8, default 4)\n" \
+         "                       finds the same surface (rf with --temporal-records K > 1: also the last\n" \
+         "                       frames' samples); off: a camera change restarts accumulation\n" \
+         "  --temporal-records K rf: frames of samples the filter gathers, this one included (1..8, default 1)\n" \
          "  --temporal-decay D   rf: weight of a sample record per frame of its age (0..1, default 0.5)\n" \
-         "  --temporal-history H frames a reprojected pixel's history may count (1..4096, default 32)\n"
+         "  --temporal-history H frames a reprojected pixel's history may count (1..4096, default 8)\n"
 
 inline void add_temporal_options(std::set<std::string>* value_options) {
   value_options->insert({"temporal", "temporal-records", "temporal-decay", "temporal-history"});

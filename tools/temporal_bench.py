@@ -38,6 +38,8 @@ CONFIGS = {
     "rf_temporal": ("rf", ["--temporal", "on"]),
     "rf_temporal_records4": ("rf", ["--temporal", "on", "--temporal-records", "4"]),
     "rf_temporal_history1": ("rf", ["--temporal", "on", "--temporal-records", "4", "--temporal-history", "1"]),
+    "rf_temporal_history8": ("rf", ["--temporal", "on", "--temporal-history", "8"]),
+    "rf_temporal_history16": ("rf", ["--temporal", "on", "--temporal-history", "16"]),
     "pt_temporal": ("pt", ["--temporal", "on"]),
     "atrous_temporal": ("atrous", ["--temporal", "on"]),
     "atrous_reset": ("atrous", ["--temporal", "off"]),

@@ -13,6 +13,8 @@ LABELS = {
     "rf_temporal": "RF, temporal reuse",
     "rf_temporal_records4": "RF, temporal reuse, 4 record frames",
     "rf_temporal_history1": "RF, 4 record frames, no accumulator history",
+    "rf_temporal_history8": "RF, temporal reuse, history <= 8",
+    "rf_temporal_history16": "RF, temporal reuse, history <= 16",
     "pt_temporal": "PT, temporal reuse",
     "atrous_temporal": "à-trous, temporal (SVGF-style)",
     "atrous_reset": "à-trous, reset on move",
@@ -27,6 +29,7 @@ STYLES = {
     "atrous_reset": ("tab:red", "--"), "atrous_temporal": ("tab:red", "-"),
     "pt_reset": ("tab:purple", "--"), "pt_temporal": ("tab:purple", "-"), "oidn_reset": ("tab:brown", "--"),
     "rf_temporal_records4": ("tab:cyan", "-"), "rf_temporal_history1": ("tab:green", "-"),
+    "rf_temporal_history8": ("tab:olive", "-"), "rf_temporal_history16": ("tab:gray", "-"),
 }
 
 

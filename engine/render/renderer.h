@@ -40,7 +40,7 @@ struct TemporalSettings {
   bool enabled = false;       // off: every camera change restarts accumulation
   uint32_t record_frames = 1; // rf: frames of gather records the filter reads, this one included (1..RFPT_TEMPORAL_MAX_RECORDS); 1 by measurement (notes/temporal)
   float record_decay = 0.5f;  // rf: weight of a history record per frame of its age
-  uint32_t max_history = 32;  // frames a reprojected accumulation may count (an exponential average beyond)
+  uint32_t max_history = 8;   // frames a reprojected accumulation may count (an exponential average beyond); 8 by measurement (notes/temporal)
   uint32_t record_r2 = 2;     // rf: a history frame's taps are the pixels within this squared distance (<= 16) of the point's pixel there
 };
 
