@@ -137,6 +137,10 @@ void main() {
   vec3 d = hit ? x - tc.previous.position.xyz : tc.current.forward.xyz + ndc.x * tc.current.right.xyz - ndc.y * tc.current.up.xyz;
   vec2 p;
   if (!project_direction(tc.previous, d, tc.width, tc.height, p)) return;
+  // The sample lies somewhere in the pixel (jitter): move the pixel's centre by the sample's motion,
+  // so the history is resampled where the pixel's footprint went, not where its sample did.
+  vec2 p_now;
+  if (hit && project_direction(tc.current, x - tc.current.position.xyz, tc.width, tc.height, p_now)) p += vec2(pix) + 0.5 - p_now;
   Neighbourhood nb = neighbourhood(ivec2(pix));
   vec2 q = p - 0.5;
   ivec2 q0 = ivec2(floor(q));
