@@ -396,32 +396,42 @@ def get_reference(args, mods, rfpt, size, out_dir):
 # ---------------------------------------------------------------------------------------------
 # OIDN
 
+def oidn_filter(mods, dev, color, albedo=None, normal=None):
+    """OIDN's RT filter (hdr, quality high) on float32 RGB arrays on a committed device; the guides
+    are optional. Non-finite and negative colour is zeroed first (OIDN expects neither)."""
+    np, oidn = mods["numpy"], mods["pyoidn"]
+    color = np.ascontiguousarray(np.maximum(np.nan_to_num(color, nan=0.0, posinf=0.0, neginf=0.0), 0.0))
+    images = [(oidn.OIDN_IMAGE_COLOR, color)]
+    if albedo is not None:
+        images.append((oidn.OIDN_IMAGE_ALBEDO, np.ascontiguousarray(np.clip(albedo, 0.0, 1.0))))
+    if normal is not None:
+        images.append((oidn.OIDN_IMAGE_NORMAL, np.ascontiguousarray(np.clip(normal, -1.0, 1.0))))
+    output = np.empty_like(color)
+    flt = oidn.Filter(dev, oidn.OIDN_FILTER_TYPE_RT)
+    try:
+        for kind, img in images + [(oidn.OIDN_IMAGE_OUTPUT, output)]:
+            flt.set_image(kind, img, oidn.OIDN_FORMAT_FLOAT3)
+        flt.set_bool("hdr", True)
+        flt.set_quality(oidn.OIDN_QUALITY_HIGH)
+        flt.commit()
+        flt.execute()
+        err = dev.get_error()
+        if err:
+            raise DeviceFailure(f"OIDN: {err}")
+    finally:
+        flt.release()
+    return output
+
+
 def oidn_denoise(mods, in_exr, out_exr):
     """Denoises the RGB of in_exr with its albedo and normal layers; a cold OIDN device each time."""
-    np, oidn = mods["numpy"], mods["pyoidn"]
+    oidn = mods["pyoidn"]
     ch = read_exr(mods, in_exr, "OIDN input")
-    color = np.ascontiguousarray(rgb_of(mods, ch, "", in_exr))
-    albedo = np.ascontiguousarray(np.clip(rgb_of(mods, ch, "albedo.", in_exr), 0.0, 1.0))
-    normal = np.ascontiguousarray(np.clip(rgb_of(mods, ch, "normal.", in_exr, ("X", "Y", "Z")), -1.0, 1.0))
-    color = np.ascontiguousarray(np.maximum(np.nan_to_num(color, nan=0.0, posinf=0.0, neginf=0.0), 0.0))
-    output = np.empty_like(color)
     dev = oidn.Device(oidn.OIDN_DEVICE_TYPE_CPU)
     try:
         dev.commit()
-        flt = oidn.Filter(dev, oidn.OIDN_FILTER_TYPE_RT)
-        try:
-            for name, img in ((oidn.OIDN_IMAGE_COLOR, color), (oidn.OIDN_IMAGE_ALBEDO, albedo),
-                              (oidn.OIDN_IMAGE_NORMAL, normal), (oidn.OIDN_IMAGE_OUTPUT, output)):
-                flt.set_image(name, img, oidn.OIDN_FORMAT_FLOAT3)
-            flt.set_bool("hdr", True)
-            flt.set_quality(oidn.OIDN_QUALITY_HIGH)
-            flt.commit()
-            flt.execute()
-            err = dev.get_error()
-            if err:
-                raise DeviceFailure(f"OIDN: {err}")
-        finally:
-            flt.release()
+        output = oidn_filter(mods, dev, rgb_of(mods, ch, "", in_exr), rgb_of(mods, ch, "albedo.", in_exr),
+                             rgb_of(mods, ch, "normal.", in_exr, ("X", "Y", "Z")))
     finally:
         dev.release()
     write_exr_rgb(mods, out_exr, output)

@@ -279,7 +279,7 @@ def oidn_guides(args, rfpt, src, ch, frame, tmp_dir):
 
 def run_oidn(args, rfpt, pt_frames):
     """OIDN RT (hdr, quality high) on each pt_reset frame with albedo and normal guides."""
-    np, oidn = args.mods["numpy"], args.mods["pyoidn"]
+    oidn = args.mods["pyoidn"]
     rec = os.path.join(args.out, "frames", "oidn_reset")
     tmp_dir = os.path.join(args.out, "oidn_guides")
     os.makedirs(rec, exist_ok=True)
@@ -290,31 +290,14 @@ def run_oidn(args, rfpt, pt_frames):
     try:
         for k, src in enumerate(pt_frames):
             ch = rc.read_exr(args.mods, src, "pt_reset frame")
-            color = np.ascontiguousarray(np.maximum(np.nan_to_num(rc.rgb_of(args.mods, ch, "", src), nan=0.0,
-                                                                  posinf=0.0, neginf=0.0), 0.0))
-            images = [(oidn.OIDN_IMAGE_COLOR, color)]
             guides, source = oidn_guides(args, rfpt, src, ch, k, tmp_dir)
             sources.add(source)
+            albedo = normal = None
             if guides is not None:
-                images.append((oidn.OIDN_IMAGE_ALBEDO,
-                               np.ascontiguousarray(np.clip(rc.rgb_of(args.mods, guides, "albedo.", src), 0, 1))))
-                images.append((oidn.OIDN_IMAGE_NORMAL, np.ascontiguousarray(
-                    np.clip(rc.rgb_of(args.mods, guides, "normal.", src, ("X", "Y", "Z")), -1, 1))))
-            output = np.empty_like(color)
+                albedo = rc.rgb_of(args.mods, guides, "albedo.", src)
+                normal = rc.rgb_of(args.mods, guides, "normal.", src, ("X", "Y", "Z"))
             t0 = time.perf_counter()
-            flt = oidn.Filter(dev, oidn.OIDN_FILTER_TYPE_RT)
-            try:
-                for kind, img in images + [(oidn.OIDN_IMAGE_OUTPUT, output)]:
-                    flt.set_image(kind, img, oidn.OIDN_FORMAT_FLOAT3)
-                flt.set_bool("hdr", True)
-                flt.set_quality(oidn.OIDN_QUALITY_HIGH)
-                flt.commit()
-                flt.execute()
-                err = dev.get_error()
-                if err:
-                    raise DeviceFailure(f"OIDN: {err}")
-            finally:
-                flt.release()
+            output = rc.oidn_filter(args.mods, dev, rc.rgb_of(args.mods, ch, "", src), albedo, normal)
             ms.append(1000 * (time.perf_counter() - t0))
             dst = os.path.join(rec, os.path.basename(src))
             rc.write_exr_rgb(args.mods, dst, output)
