@@ -74,7 +74,9 @@ Neighbourhood neighbourhood(ivec2 pix) {
 bool emission_matches(float a, float b) { return abs(a - b) <= EMISSION_REL * max(a, b) + 1e-3; }
 
 // Whether history pixel t holds this pixel's surface (see above).
-bool same_surface(ivec2 t, Neighbourhood nb, bool hit) {
+// strict: the test above; else only the geometry, with a sample brighter in emission than the
+// history (see main).
+bool same_surface(ivec2 t, Neighbourhood nb, bool hit, bool strict) {
   if (any(lessThan(t, ivec2(0))) || t.x >= int(tc.width) || t.y >= int(tc.height)) return false;
   uint oi = uint(t.y) * tc.width + uint(t.x);
   AuxPixel o = h_aux[oi];
@@ -88,6 +90,7 @@ bool same_surface(ivec2 t, Neighbourhood nb, bool hit) {
   bool on_plane = abs(dot(nb.n, xo - nb.x)) <= DEPTH_REL * nb.d;
   bool aligned = dot(nb.n, o.normal.xyz) >= NORMAL_COS * length(o.normal.xyz);
   bool albedo_ok = all(greaterThanEqual(ao, nb.a_min - ALBEDO_SLACK)) && all(lessThanEqual(ao, nb.a_max + ALBEDO_SLACK));
+  if (!strict) return on_plane && aligned && nb.e > eo && !emission_matches(eo, nb.e);
   return on_plane && aligned && albedo_ok && emission_matches(eo, nb.e);
 }
 
@@ -148,27 +151,39 @@ void main() {
   History h;
   h.sum = h.sum_sq = h.albedo = h.normal = h.position = h.emission = h.moments = h.d_sum = h.d_sum_sq = vec4(0.0);
   float wsum = 0.0;
-  // Bilinear where its taps pass; where none does, SVGF's fallback: the passing pixels of the 3x3
-  // around the reprojected point, equally weighted.
-  for (int j = 0; j < 4; ++j) {
-    ivec2 t = q0 + ivec2(j & 1, j >> 1);
-    float w = ((j & 1) != 0 ? f.x : 1.0 - f.x) * ((j >> 1) != 0 ? f.y : 1.0 - f.y);
-    if (w > 0.0 && same_surface(t, nb, hit)) {
-      add(h, w, uint(t.y) * tc.width + uint(t.x));
-      wsum += w;
-    }
-  }
-  if (!(wsum > 1e-3)) {
-    wsum = 0.0;
-    ivec2 c = ivec2(floor(p));
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        ivec2 t = c + ivec2(dx, dy);
-        if (same_surface(t, nb, hit)) {
-          add(h, 1.0, uint(t.y) * tc.width + uint(t.x));
-          wsum += 1.0;
-        }
+  // A pixel on a light's border whose sample hit the light while its own history (the pixel under
+  // its moved centre) is of the surface around: that history is what its footprint mostly holds,
+  // and the sample joins it. Taking its neighbours' light history instead, as the strict test
+  // would, turns the pixel into the light for a frame; the reverse (a history brighter than the
+  // sample) stays strict, so no light spreads into what surrounds it.
+  ivec2 own = ivec2(floor(p));
+  bool kept_own = !same_surface(own, nb, hit, true) && hit && same_surface(own, nb, hit, false);
+  if (kept_own) {
+    add(h, 1.0, uint(own.y) * tc.width + uint(own.x));
+    wsum = 1.0;
+  } else {
+    // Bilinear where its taps pass; where none does, SVGF's fallback: the passing pixels of the
+    // 3x3 around the reprojected point, equally weighted.
+    for (int j = 0; j < 4; ++j) {
+      ivec2 t = q0 + ivec2(j & 1, j >> 1);
+      float w = ((j & 1) != 0 ? f.x : 1.0 - f.x) * ((j >> 1) != 0 ? f.y : 1.0 - f.y);
+      if (w > 0.0 && same_surface(t, nb, hit, true)) {
+        add(h, w, uint(t.y) * tc.width + uint(t.x));
+        wsum += w;
       }
+    }
+    if (!(wsum > 1e-3)) {
+      wsum = 0.0;
+      ivec2 around = ivec2(floor(p));
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          ivec2 t = around + ivec2(dx, dy);
+          if (same_surface(t, nb, hit, true)) {
+            add(h, 1.0, uint(t.y) * tc.width + uint(t.x));
+            wsum += 1.0;
+          }
+        }
+    }
   }
   if (!(wsum > 1e-3)) return;
   float inv = 1.0 / wsum;
