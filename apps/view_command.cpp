@@ -55,7 +55,8 @@ const char* view_usage() {
          RFPT_SAMPLER_OPTION_USAGE
          "  --exposure E         display exposure multiplier (default 1)\n"
          "  --view V             color (default), radius (RF kernel radius, heat map 0..window cap),\n"
-         "                       variance (log10 variance of the mean, heat map 1e-6..1), albedo, normal\n"
+         "                       variance (log10 variance of the mean, heat map 1e-6..1), albedo, normal,\n"
+         "                       history (frames each pixel's estimate holds, heat map 0..--temporal-history)\n"
          "  --max-spp N          interactive: stop accumulating at N samples per pixel (default: never)\n"
          "  --no-hud             start with the heads-up display hidden\n"
          "  --camera NAME        the glTF camera to start from (default: the first)\n"
@@ -193,6 +194,7 @@ struct Viewer {
     if (o.settings.method == Method::Atrous) src.filtered = &renderer->atrous_output_buffer();
     pass = std::make_unique<DisplayPass>(ctx, src);
     o.display.heat_max = o.settings.rf.max_window;
+    o.display.history_max = float(o.settings.temporal.max_history);
     ema_ms.clear();
     rebuild = false;
   }
@@ -257,6 +259,7 @@ struct Viewer {
     }
     std::vector<std::string> l4{std::string("view ") + display_view_name(o.display.view)};
     if (o.display.view == DisplayView::Radius) l4[0] += format(" 0-%.0f px", o.display.heat_max);
+    if (o.display.view == DisplayView::History) l4[0] += format(" 0-%.0f frames", o.display.history_max);
     if (o.display.view == DisplayView::Variance) l4[0] += " 1e-6..1";
     if (o.display.view == DisplayView::Color) l4.push_back(format("exposure %.2f", o.display.exposure));
     return {l1, l1b, l2, l3, l4};

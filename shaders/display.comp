@@ -77,6 +77,8 @@ void main() {
   } else if (pc.view == RFPT_VIEW_ALBEDO) {
     vec3 a = aux[i].albedo.rgb / max(aux[i].albedo.w, 1.0);
     c = vec3(srgb_encode(a.r), srgb_encode(a.g), srgb_encode(a.b));
+  } else if (pc.view == RFPT_VIEW_HISTORY) {
+    c = turbo(accum[i].sum.w / max(pc.history_max, 1.0));
   } else if (pc.view == RFPT_VIEW_NORMAL) {
     vec3 n = aux[i].normal.xyz;
     float len = length(n);

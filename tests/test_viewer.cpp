@@ -409,7 +409,7 @@ TEST_F(DisplayPassTest, ColorViewIsTheRenderToneMapping) {
       worst = std::max(worst, std::abs(int(got[i]) - int(std::lround(tonemap_channel(img.mean[i], exposure) * 255.0f))));
     EXPECT_LE(worst, 1) << "exposure " << exposure;
   }
-  for (DisplayView v : {DisplayView::Radius, DisplayView::Variance, DisplayView::Albedo, DisplayView::Normal}) {
+  for (DisplayView v : {DisplayView::Radius, DisplayView::Variance, DisplayView::Albedo, DisplayView::Normal, DisplayView::History}) {
     DisplaySettings ds;
     ds.view = v;
     std::vector<uint8_t> got = pass.capture(ds);

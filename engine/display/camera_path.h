@@ -7,7 +7,7 @@
 //   FRAME home                      the scene's own camera, exactly (as the R key)
 //   FRAME resize W H                resize the window, and with it the render, to W x H
 //   FRAME method pt|rf|atrous       switch method
-//   FRAME view color|radius|variance|albedo|normal
+//   FRAME view color|radius|variance|albedo|normal|history
 //   FRAME threshold T               radiance filtering threshold
 //   FRAME exposure E
 //

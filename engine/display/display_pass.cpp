@@ -8,7 +8,7 @@
 namespace rfpt {
 
 namespace {
-const char* kViewNames[] = {"color", "radius", "variance", "albedo", "normal"};
+const char* kViewNames[] = {"color", "radius", "variance", "albedo", "normal", "history"};
 static_assert(sizeof(kViewNames) / sizeof(kViewNames[0]) == RFPT_VIEW_COUNT);
 const VkFormat kFormat = VK_FORMAT_R8G8B8A8_UNORM;  // matches layout(rgba8) in display.comp
 }  // namespace
@@ -106,6 +106,7 @@ void DisplayPass::record(VkCommandBuffer cmd, const DisplaySettings& s, bool ove
              (overlay && overlay_w_ && overlay_h_ ? RFPT_DISPLAY_FLAG_HUD : 0u) | (s.linear_out ? RFPT_DISPLAY_FLAG_LINEAR_OUT : 0u);
   pc.exposure = s.exposure;
   pc.heat_max = s.heat_max;
+  pc.history_max = s.history_max;
   pc.hud_x = overlay_x_;
   pc.hud_y = overlay_y_;
   pc.hud_width = overlay_w_;

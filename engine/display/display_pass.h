@@ -17,6 +17,7 @@ enum class DisplayView : uint32_t {
   Variance = RFPT_VIEW_VARIANCE,
   Albedo = RFPT_VIEW_ALBEDO,
   Normal = RFPT_VIEW_NORMAL,
+  History = RFPT_VIEW_HISTORY,
 };
 const char* display_view_name(DisplayView v);       // "color", "radius", ...
 std::string display_view_names();                    // "color, radius, variance, albedo, normal"
@@ -37,6 +38,7 @@ struct DisplaySettings {
   DisplayView view = DisplayView::Color;
   float exposure = 1.0f;
   float heat_max = 8.0f;    // radius view: top of the heat map in pixels (the RF window cap)
+  float history_max = 8.0f; // history view: top of the heat map in frames (the temporal history cap)
   bool linear_out = false;  // the blit target is an sRGB swapchain, which encodes on its own
 };
 

@@ -23,7 +23,8 @@ using uint = uint32_t;
 #define RFPT_VIEW_VARIANCE 2u   // log10 of the variance of the mean (RGB average), heat map over [-6, 0]
 #define RFPT_VIEW_ALBEDO 3u     // mean first-hit base colour
 #define RFPT_VIEW_NORMAL 4u     // mean first-hit shading normal, 0.5 n + 0.5
-#define RFPT_VIEW_COUNT 5u
+#define RFPT_VIEW_HISTORY 5u    // frames the pixel's estimate holds (with temporal reuse: how old its samples are), heat map over [0, history_max]
+#define RFPT_VIEW_COUNT 6u
 
 // DisplayConstants::flags
 #define RFPT_DISPLAY_FLAG_FILTERED 1u    // colour comes from the FILTERED buffer, not the accumulation
@@ -42,7 +43,7 @@ struct DisplayConstants {
   uint hud_y;
   uint hud_width;
   uint hud_height;
-  uint pad0;
+  float history_max;  // history view: frames at the top of the heat map
   uint pad1;
 };
 
