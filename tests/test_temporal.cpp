@@ -3,6 +3,8 @@
 //  - a pan that drags a black box across a lit wall leaves no ghost: the wall it reveals is not
 //    darker than a converged reference of the final camera beyond noise, and the box, whose every
 //    sample is exactly 0, stays exactly 0;
+//  - a pan across an emitter set into a dim wall does not turn the wall pixels on the light's
+//    border into the light: their band is not brighter than a converged reference beyond noise;
 //  - after the camera stops, the image converges to the still camera's answer.
 // Every tolerance is a significance level applied to standard errors measured in the images
 // themselves (Sampler::Independent, so the per-pixel variances are those of i.i.d. samples).
@@ -310,7 +312,136 @@ TEST_F(Temporal, PanRevealsWallWithoutGhosting) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// 3. After the camera stops, the image converges to what a still camera renders.
+// 3. A light's border: an emitter set into a dim wall, the camera panning across it. A wall pixel
+//    the light barely covers, whose jittered sample hit the light, must keep its own (wall)
+//    history with that sample, not take its neighbours' pure-light history (reproject.comp,
+//    kept_own): that turns it into the light for a frame.
+
+constexpr float kLightStrength = 20.0f;           // the emitter's radiance (white, emissive strength)
+constexpr float kLightHalfX = 0.45f, kLightHalfY = 0.3f, kLightZ = 1e-3f;  // the emitter, just in front of the wall
+
+// A dim wall (z = 0, albedo 0.5) filling the view, lit by an area light above the camera, out of
+// view; a bright emissive quad (black base colour, no specular lobe: its every sample is exactly
+// its emission) lies 1e-3 in front of it, facing the camera.
+Scene wall_light_scene() {
+  GltfWriter w;
+  w.extensions_used = {"KHR_materials_specular", "KHR_materials_emissive_strength"};
+  const std::string lambert = R"("metallicFactor":0,"roughnessFactor":1},"extensions":{"KHR_materials_specular":{"specularFactor":0})";
+  int wall = w.material(R"({"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.5,0.5,1],)" + lambert + "}}");
+  int fill = w.material(R"({"emissiveFactor":[4,4,4],"pbrMetallicRoughness":{"baseColorFactor":[0,0,0,1],)" + lambert + "}}");
+  int light = w.material(R"({"emissiveFactor":[1,1,1],"pbrMetallicRoughness":{"baseColorFactor":[0,0,0,1],)" + lambert +
+                         R"(,"KHR_materials_emissive_strength":{"emissiveStrength":)" + std::to_string(kLightStrength) + "}}}");
+  add_node(w, quad_mesh(w, {0, 0, 0}, {4, 0, 0}, {0, 3, 0}, wall));  // facing +z
+  add_node(w, quad_mesh(w, {0, 0, kLightZ}, {kLightHalfX, 0, 0}, {0, kLightHalfY, 0}, light));
+  glm::vec3 n = glm::normalize(glm::vec3(0, -2.2f, -3.5f));  // the fill light faces the wall
+  add_node(w, quad_mesh(w, {0, 2.2f, 3.5f}, {0.5f, 0, 0}, 0.5f * glm::cross(n, glm::vec3(1, 0, 0)), fill));
+  return load_scene(w.write_gltf("temporal_wall_light"));
+}
+
+TEST_F(Temporal, LightBorderDoesNotTurnIntoTheLight) {
+  Scene scene = wall_light_scene();
+  const uint32_t W = 48, H = 48, kFrames = 12, kFirstChecked = 4, kRefFrames = 128;
+  // A diagonal pan: the light's edges move ~0.7 px (x) and ~0.3 px (y) a frame, ~8 and ~3 px in all.
+  auto camera_at = [&](uint32_t f) {
+    float s = float(f) / float(kFrames - 1) * 2.0f - 1.0f;
+    Camera c = pan_camera(0.25f * s + 0.013f);
+    c.position.y = 0.1f * s;
+    return c;
+  };
+  const double E = kLightStrength;
+  RenderSettings rs;
+  rs.method = Method::PathTracing;
+  rs.sampler = Sampler::Independent;
+  rs.width = W;
+  rs.height = H;
+
+  // Per checked frame: a still reference of its camera, its light pixels (covered by more than a
+  // tenth: reference above E / 10) and the band of the wall pixels within 2 pixels of them, which
+  // the light barely covers, if at all.
+  struct Checked {
+    FrameImage ref;
+    std::vector<size_t> band;
+    double band_max = 0.0;  // the brightest band pixel of the reference
+  };
+  std::vector<Checked> checked;
+  for (uint32_t f = kFirstChecked; f < kFrames; ++f) {
+    Checked c;
+    RenderSettings s = rs;
+    s.seed = 3000 + f;
+    Renderer ref_r(ctx(), scene, s);
+    ref_r.set_camera(camera_at(f));
+    ref_r.render(kRefFrames);
+    c.ref = ref_r.resolve();
+    std::vector<char> light(W * H, 0);
+    size_t n_light = 0;
+    for (size_t i = 0; i < size_t(W) * H; ++i) n_light += light[i] = lum(c.ref.mean, i) > 0.1 * E;
+    for (int y = 0; y < int(H); ++y)
+      for (int x = 0; x < int(W); ++x) {
+        size_t i = size_t(y) * W + x;
+        if (light[i]) continue;
+        bool near = false;
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dx = -2; dx <= 2; ++dx) {
+            int u = x + dx, v = y + dy;
+            near = near || (u >= 0 && v >= 0 && u < int(W) && v < int(H) && light[size_t(v) * W + u]);
+          }
+        if (!near) continue;
+        c.band.push_back(i);
+        c.band_max = std::max(c.band_max, lum(c.ref.mean, i));
+      }
+    std::printf("[ light border ] frame %u: %zu light pixels, %zu band pixels, reference band max %.3f (emission %.1f)\n", f, n_light,
+                c.band.size(), c.band_max, E);
+    ASSERT_GE(n_light, 60u);
+    ASSERT_GE(c.band.size(), 60u);
+    checked.push_back(std::move(c));
+  }
+
+  // Bonferroni over 2 methods x the checked frames (the per-pixel bound is no significance test).
+  const double alpha = 1e-3 / (2.0 * checked.size()), z_crit = normal_quantile_upper(alpha);
+  for (Method m : {Method::PathTracing, Method::RadianceFiltering}) {
+    const char* name = method_name(m);
+    RenderSettings s = rs;
+    s.method = m;
+    s.seed = 17;
+    s.temporal.enabled = true;
+    Renderer r(ctx(), scene, s);
+    double worst_z = -1e30, worst_px = 0.0;
+    for (uint32_t f = 0; f < kFrames; ++f) {
+      r.set_camera(camera_at(f));
+      r.render(1);
+      if (f < kFirstChecked) continue;
+      ASSERT_TRUE(r.temporal_active());
+      FrameImage t = r.resolve();
+      const Checked& c = checked[f - kFirstChecked];
+      // The band's mean not brighter than the reference beyond noise: the variance of a temporal
+      // pixel from the reference's per-sample variance over its count, plus the reference's own.
+      double sum = 0.0, var = 0.0, pmax = 0.0;
+      size_t pmax_i = 0;
+      for (size_t i : c.band) {
+        double per_sample = lum(c.ref.variance, i) * c.ref.count[i];
+        sum += lum(t.mean, i) - lum(c.ref.mean, i);
+        var += per_sample / std::max(double(t.count[i]), 1.0) + lum(c.ref.variance, i);
+        if (lum(t.mean, i) > pmax) pmax = lum(t.mean, i), pmax_i = i;
+      }
+      double n = double(c.band.size()), mean_diff = sum / n, z = mean_diff / (std::sqrt(var) / n);
+      // A band pixel is covered by a tenth of the light at most (its reference is at most band_max
+      // <= E / 10); one that went more than half way from there to the light's radiance has turned into
+      // the light.
+      const double bound = 0.5 * (c.band_max + E);
+      worst_z = std::max(worst_z, z);
+      worst_px = std::max(worst_px, pmax);
+      std::printf("[ light border ] %s, frame %u: band mean %+.4f vs reference (z %.2f, limit %.2f); brightest band pixel %.3f "
+                  "(%zu, %zu; reference %.3f, count %.1f), bound %.3f\n",
+                  name, f, mean_diff, z, z_crit, pmax, pmax_i % W, pmax_i / W, lum(c.ref.mean, pmax_i), double(t.count[pmax_i]), bound);
+      EXPECT_LT(z, z_crit) << name << ", frame " << f << ": the light's border band is brighter than the reference beyond noise";
+      EXPECT_LE(pmax, bound) << name << ", frame " << f << ": band pixel (" << pmax_i % W << ", " << pmax_i / W << ") turned into the light";
+    }
+    std::printf("[ light border ] %s: largest band z %.2f, brightest band pixel %.3f\n", name, worst_z, worst_px);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. After the camera stops, the image converges to what a still camera renders.
 
 TEST_F(Temporal, ConvergesToTheStillCameraAfterMotionStops) {
   Scene scene = load_scene("builtin:cornell");
