@@ -1,9 +1,9 @@
 #version 460
 // Accumulator reprojection under camera motion (the temporal half of SVGF, Schied et al. 2017,
 // applied to every method's running sums): each pixel of the new view looks up where its primary
-// hit lay in the previous frame and adds that pixel's accumulated sums, bilinearly, where depth,
-// normal and albedo say it is the same surface. Rejected taps are disocclusions: the pixel starts
-// from its own sample. The history counts at most max_history - 1 frames (an exponential average
+// hit lay in the previous frame (moving the pixel's centre with it) and adds the accumulated sums
+// found there, bilinearly, where depth, normal, emission and albedo say it is the same surface.
+// Rejected taps are disocclusions: the pixel starts from its own sample. The history counts at most max_history - 1 frames (an exponential average
 // beyond), so a moving view follows the scene; a still one accumulates exactly as without motion.
 //
 // Runs after the trace pass, which has written this frame's sample into buffers cleared for it:
@@ -34,10 +34,11 @@ layout(push_constant) uniform Push { uint mode; };
 // and an albedo within the range of this frame's 3x3 neighbourhood (a texture varies within a
 // pixel). A pixel whose footprint straddles an edge (a silhouette, a corner, a light's border)
 // holds a mixture that no single sample matches; it then restarts from its sample, noisy but not
-// biased. Alternatives that let such pixels keep a mixed history (neighbourhood ranges, nearest
-// pixel only at edges, plausibility within the history's spread) were measured and were worse:
-// each let a light spread into the ceiling beside it, where the relative error is largest
-// (notes/temporal/README.md).
+// biased, except where its sample hit a light (main keeps its own history then). Alternatives that
+// let such pixels keep a mixed history (neighbourhood ranges, nearest pixel only at edges,
+// plausibility within the history's spread, an unjittered pixel-centre test) were measured and
+// were worse: each let a light spread into the ceiling beside it, where the relative error is
+// largest (notes/temporal/README.md).
 const float DEPTH_REL = 0.01;
 const float NORMAL_COS = 0.9;
 const float ALBEDO_SLACK = 0.1;
