@@ -3,8 +3,9 @@
 // applied to every method's running sums): each pixel of the new view looks up where its primary
 // hit lay in the previous frame (moving the pixel's centre with it) and adds the accumulated sums
 // found there, bilinearly, where depth, normal, emission and albedo say it is the same surface.
-// Rejected taps are disocclusions: the pixel starts from its own sample. The history counts at most max_history - 1 frames (an exponential average
-// beyond), so a moving view follows the scene; a still one accumulates exactly as without motion.
+// Rejected taps are disocclusions: the pixel starts from its own sample. The history counts at
+// most max_history - 1 frames (an exponential average beyond), so a moving view follows the scene;
+// a still one accumulates exactly as without motion.
 //
 // Runs after the trace pass, which has written this frame's sample into buffers cleared for it:
 // the sums are additive, so adding the history afterwards is the same as starting from it.
