@@ -285,6 +285,7 @@ int run(int argc, char** argv) {
       js << "  \"rf_threshold\": " << settings.rf.threshold << ",\n";
       js << "  \"rf_max_window\": " << settings.rf.max_window << ",\n";
       js << "  \"rf_taps\": " << settings.rf.max_taps << ",\n";
+      js << "  \"rf_direct\": " << (settings.rf.filter_direct ? "true" : "false") << ",\n";
       js << "  \"rf_kernel_radius_px_mean\": " << sum / img.rf_radius_px.size() << ",\n";
       js << "  \"rf_kernel_radius_px_max\": " << mx << ",\n";
     }

@@ -13,7 +13,7 @@ void add_common_options(std::set<std::string>* value_options, std::set<std::stri
   value_options->insert({"size", "seed", "sampler", "method", "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps",
                          "atrous-iterations", "atrous-phi-color", "atrous-phi-normal", "atrous-phi-depth", "exposure", "device",
                          "backend"});
-  flags->insert({"quiet", "validate", "help"});
+  flags->insert({"quiet", "validate", "help", "rf-direct"});
 }
 
 bool parse_method(const std::string& s, Method* m) {
@@ -49,6 +49,8 @@ void parse_rf(const Args& args, RfSettings& rf) {
   rf.roughness_threshold = (float)args.number("rf-roughness", rf.roughness_threshold);
   if (!(rf.roughness_threshold >= 0.0f) || rf.roughness_threshold > 1.0f) throw InputError("--rf-roughness must be in [0, 1]");
   rf.max_taps = (uint32_t)args.count("rf-taps", rf.max_taps, 1, RFPT_RF_MAX_TAPS);
+  rf.filter_direct = args.flag("rf-direct");
+  if (rf.filter_direct && rf.mode != RFPT_RF_MODE_COPY) throw InputError("--rf-direct needs --rf-mode copy");
 }
 
 void parse_atrous(const Args& args, AtrousSettings& a) {
@@ -83,7 +85,7 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
                                        args.has("atrous-phi-depth")))
       throw InputError("--atrous-* options need --method atrous");
     if (s.method != Method::RadianceFiltering && (args.has("rf-threshold") || args.has("rf-max-window") || args.has("rf-mode") ||
-                                                  args.has("rf-roughness") || args.has("rf-taps")))
+                                                  args.has("rf-roughness") || args.has("rf-taps") || args.flag("rf-direct")))
       throw InputError("--rf-* options need --method rf");
   }
   o.exposure = (float)args.number("exposure", 1.0);

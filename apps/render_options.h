@@ -53,6 +53,8 @@ const char* rf_mode_word(uint32_t mode);             // copy, mis
          "  --rf-roughness R     rf: non-Lambertian surfaces smoother than R pass through unfiltered (default 0.1)\n" \
          "  --rf-taps N          rf: at most N taps per pixel and frame, the nearest whole rings of pixels\n" \
          "                       (1..49, default 49; such disks hold 1, 5, 9, 13, 21, 25, 29, 37, 45 or 49 pixels)\n" \
+         "  --rf-direct          rf: also filter the direct light of the primary hit's light sample\n" \
+         "                       (default: indirect light only; copy mode only)\n" \
          "  --atrous-iterations N, --atrous-phi-color S, --atrous-phi-normal E, --atrous-phi-depth D\n" \
          "                       atrous: iterations (default 5), luminance stop in std devs (4), normal\n" \
          "                       exponent (128), relative depth stop per pixel of spacing (0.05)\n"

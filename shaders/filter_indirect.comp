@@ -1,7 +1,8 @@
 #version 460
 // Radiance filtering (Schwenk & Drevensek 2013): shade each pixel by applying ITS OWN BSDF to the
 // radiance samples of neighbouring pixels, weighted by a Gaussian of the world-space distance.
-// Only indirect light is filtered; direct light and emission stay per pixel. The kernel adapts to
+// Only indirect light is filtered (unless --rf-direct: then the primary hit's NEE sample and its
+// MIS partner are shared too); emission and caustics stay per pixel. The kernel adapts to
 // the variance the user's threshold allows and shrinks as frames accumulate (SPPM-style bound);
 // below one pixel footprint it gathers only the pixel's own sample, i.e. plain path tracing.
 #extension GL_GOOGLE_include_directive : require
@@ -30,6 +31,9 @@ layout(binding = RFPT_FILTER_BINDING_GATHER) uniform utextureBuffer records;  //
 // ring slot, and the cameras they were traced with.
 layout(binding = RFPT_FILTER_BINDING_RECORD_HISTORY) uniform utextureBuffer history_records;
 layout(std430, binding = RFPT_FILTER_BINDING_TEMPORAL) readonly buffer TemporalBuffer { TemporalConstants tc; };
+// --rf-direct (RFPT_RF_FLAG_DIRECT): the NEE records, in the same grid as `records`, and their ring.
+layout(binding = RFPT_FILTER_BINDING_DIRECT_GATHER) uniform utextureBuffer direct_records;     // DirectRecord = 1 texel
+layout(binding = RFPT_FILTER_BINDING_DIRECT_HISTORY) uniform utextureBuffer direct_history;
 
 const int MIS_MAX_TAPS = 64;  // MIS costs taps^2 pdf evaluations
 const float PLANE_EPS = 0.1;  // thin walls: |n . (x_j - x)| must stay below this fraction of the radius
@@ -53,7 +57,8 @@ RadianceSample radiance_sample(uint i) {
   r.radiance = texelFetch(samples, 2 * int(i) + 1);
   return r;
 }
-vec4 moments_of(uint i) { return texelFetch(stats, int(i)); }
+vec4 moments_of(uint i) { return texelFetch(stats, 2 * int(i)); }
+vec4 direct_moments_of(uint i) { return texelFetch(stats, 2 * int(i) + 1); }
 
 struct Shading {
   BsdfParams bsdf;
@@ -85,6 +90,8 @@ vec3 reuse_copy(Shading s, RadianceSample rs) {
 struct TapContext {
   vec3 x, ng;          // shading point and geometric normal
   float gauss2;        // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
+  float gauss2_direct; // the direct light's kernel (--rf-direct), 0 when it gathers nothing
+  bool filter_direct;
   float plane_limit;   // |ng . (x_j - x)| bound (thin walls), huge without the surface tests
   float normal_limit;  // 511 cos bound of the normal test, -huge without the surface tests
   float half_row;      // this row's reach in pixels (row_reach)
@@ -93,6 +100,7 @@ struct TapContext {
 struct Tap {
   bool ok;   // this record counts
   float w;   // Gaussian weight
+  float wd;  // the direct light's Gaussian weight (--rf-direct)
   vec3 wj;   // incident direction w_j, unnormalised (length in [1/sqrt(3), 1])
   float inv_len;  // 1 / |wj|
   vec3 lp;   // L_j / p_j
@@ -106,7 +114,10 @@ struct Tap {
 Tap make_tap(TapContext c, uvec4 pn, uvec4 td, int dx) {
   vec3 d = uintBitsToFloat(pn.xyz) - c.x;
   Tap t;
-  t.w = exp2(dot(d, d) * c.gauss2);
+  float d2 = dot(d, d);
+  t.w = exp2(d2 * c.gauss2);
+  t.wd = 0.0;
+  if (c.filter_direct) t.wd = c.gauss2_direct < 0.0 ? exp2(d2 * c.gauss2_direct) : 0.0;
   // The octahedral direction unnormalised: the hemisphere test needs only its sign, a Lambertian
   // cosine one product.
   vec3 wj_raw = oct_unpack_unnormalized(td.w);
@@ -116,7 +127,7 @@ Tap make_tap(TapContext c, uvec4 pn, uvec4 td, int dx) {
   bool in_reach = float(abs(dx)) <= c.half_row;
   bool real = pn.w != RFPT_GATHER_NONE;
   bool above = dot(wj_raw, c.ng) > 0.0 || c.both_sides;
-  bool weighty = t.w >= 1e-3;
+  bool weighty = max(t.w, t.wd) >= 1e-3;
   bool on_plane = abs(dot(c.ng, d)) <= c.plane_limit;
   bool aligned = dot(c.ng, normal_unpack10(pn.w)) >= c.normal_limit;
   t.ok = all(bvec3(in_reach, real, all(bvec4(weighty, above, on_plane, aligned))));
@@ -153,6 +164,26 @@ float history_slot(int j, vec3 x, out int base) {
 
 uint kind_of(GBufferTexel g) { return uint(g.specular.w + 0.5); }
 
+// A neighbour's NEE record (--rf-direct), for this pixel's BSDF: f cos * L/p. A light direction
+// below this pixel's geometric surface lights it not at all, which is a zero, not a rejection:
+// the record's tap weight still counts, as the light that NEE finds there is none for this pixel.
+struct DirectTap {
+  vec3 w;       // direction, unnormalised as Tap::wj
+  float inv_len;
+  vec3 lp;      // 0 where the direction lies below this pixel's geometric surface
+};
+DirectTap direct_tap(vec3 ng, uvec4 dr) {
+  DirectTap d;
+  d.w = oct_unpack_unnormalized(dr.w);
+  d.inv_len = inversesqrt(dot(d.w, d.w));
+  // A select, not a product with 0: a rejected record's L/p may be huge.
+  d.lp = dot(d.w, ng) > 0.0 ? uintBitsToFloat(dr.xyz) : vec3(0.0);
+  return d;
+}
+vec3 shade_direct(Shading s, DirectTap d) { return bsdf_eval(s.bsdf, s.wo_l, to_local(s, d.w * d.inv_len)) * d.lp; }
+uvec4 direct_record(int ri) { return texelFetch(direct_records, ri); }
+uvec4 direct_history_record(int ri) { return texelFetch(direct_history, ri); }
+
 void main() {
   ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
   if (pix.x >= int(pc.width) || pix.y >= int(pc.height)) return;
@@ -163,6 +194,7 @@ void main() {
   vec3 dir_light = texelFetch(direct, int(index)).rgb;
   uint kind = kind_of(g);
   bool temporal = (pc.flags & RFPT_RF_FLAG_TEMPORAL) != 0u;
+  bool filter_direct = (pc.flags & RFPT_RF_FLAG_DIRECT) != 0u;
   // Frames this pixel's estimate holds, this one included: after camera motion each pixel's own
   // (reprojected) count, so a disoccluded pixel filters as on the first frame.
   float t = temporal ? acc.sum.w + 1.0 : float(pc.frame + 1u);
@@ -174,36 +206,52 @@ void main() {
   if (kind != RFPT_GBUFFER_BACKGROUND) {
     Shading s = shading_of(g);
     vec3 y_self = reuse_copy(s, own);
+    // The pixel's own NEE sample (--rf-direct): its direct light, unless the trace pass kept that
+    // per pixel (passthrough pixels).
+    vec3 direct_self = vec3(0.0);
+    filter_direct = filter_direct && kind == RFPT_GBUFFER_FILTER;
+    if (filter_direct)
+      direct_self = shade_direct(s, direct_tap(g.normal.xyz, direct_record(int(gather_index(uint(pix.x), uint(pix.y), pc.width)))));
     PixelStats st;
     st.moments = moments_of(index);
-    indirect = y_self;
+    st.direct_moments = filter_direct ? direct_moments_of(index) : vec4(0.0);
+    indirect = y_self + direct_self;
 
     if (kind == RFPT_GBUFFER_FILTER) {
       // Spatially stabilised moments while few frames exist: pool the 3x3 neighbourhood.
-      vec4 m = st.moments;
+      vec4 m = st.moments, md = st.direct_moments;
       // Only filtered hits have moments (the trace pass keeps them so), hence no test of kind.
       if (m.w < 16.0) {
-        m = vec4(0.0);
+        m = md = vec4(0.0);
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             ivec2 q = clamp(pix + ivec2(dx, dy), ivec2(0), ivec2(pc.width - 1u, pc.height - 1u));
             m += moments_of(uint(q.y) * pc.width + uint(q.x));
+            if (filter_direct) md += direct_moments_of(uint(q.y) * pc.width + uint(q.x));
           }
       }
       float n = max(m.w, 1.0);
       float mean_y = m.x / n;
       variance = max(m.y / n - mean_y * mean_y, 0.0) * (n > 1.0 ? n / (n - 1.0) : 1.0);
-      float mean_total = max(mean_y + m.z / n, 1e-6);
+      float mean_direct = md.x / n;  // md.w = m.w: the trace pass counts both for the same frames
+      float variance_direct = max(md.y / n - mean_direct * mean_direct, 0.0) * (n > 1.0 ? n / (n - 1.0) : 1.0);
+      float mean_total = max(mean_y + mean_direct + m.z / n, 1e-6);
       // Samples needed so that the accumulated pixel reaches relative standard error tau:
-      // Var/(k t) <= tau^2 mu^2  =>  k >= Var / (tau^2 mu^2 t).
+      // Var/(k t) <= tau^2 mu^2  =>  k >= Var / (tau^2 mu^2 t). The direct light (--rf-direct)
+      // gets a kernel of its own from its own variance: where NEE is noise-free (a point light's
+      // lit or shadowed floor) it gathers nothing and its shadows stay as sharp as path tracing's.
       float k = max(1.0, variance / (pc.threshold * pc.threshold * mean_total * mean_total * t));
+      float k_direct = max(1.0, variance_direct / (pc.threshold * pc.threshold * mean_total * mean_total * t));
       float area = max(g.position.w, 1e-30);
       float footprint = sqrt(area);
       // A Gaussian of std sigma over one sample per footprint gathers about 4 pi sigma^2 / A samples.
       float sigma = sqrt(k * area / (4.0 * PI));
+      float sigma_direct = filter_direct ? sqrt(k_direct * area / (4.0 * PI)) : 0.0;
       // SPPM-style monotone bound: sigma_t^2 <= sigma_0^2 t^(alpha - 1) keeps it shrinking.
       float sigma0 = 0.5 * pc.max_window * footprint;
-      sigma = min(sigma, sigma0 * pow(t, 0.5 * (pc.alpha - 1.0)));
+      float sigma_bound = sigma0 * pow(t, 0.5 * (pc.alpha - 1.0));
+      sigma = min(sigma, sigma_bound);
+      sigma_direct = min(sigma_direct, sigma_bound);
       // Bias test: where the accumulated filtered indirect light has drifted from the pixel's own
       // unfiltered mean by more than BIAS_Z standard errors of that mean, the kernel averages
       // light this pixel does not get (contact shadows, occluders closer than the kernel): shrink
@@ -211,14 +259,23 @@ void main() {
       // (the moments already hold this frame, the accumulator does not yet).
       float nf = st.moments.w, na = acc.sum.w;
       // (Reprojected counts are fractional: equal to within float rounding.)
+      // With --rf-direct the filtered part holds the direct light too (its variance added as if
+      // independent of the indirect light's), and a drift shrinks both kernels.
       if ((pc.flags & RFPT_RF_FLAG_NO_BIAS_TEST) == 0u && na >= 16.0 && abs(na + 1.0 - nf) <= 1e-4 * nf) {
-        float unfiltered = st.moments.x / nf;
-        float var_mean = max(st.moments.y / nf - unfiltered * unfiltered, 0.0) / (nf - 1.0);
+        float unfiltered_y = st.moments.x / nf, unfiltered_d = st.direct_moments.x / nf;
+        float var_mean = (max(st.moments.y / nf - unfiltered_y * unfiltered_y, 0.0) +
+                          max(st.direct_moments.y / nf - unfiltered_d * unfiltered_d, 0.0)) / (nf - 1.0);
         float filtered = luminance((acc.sum.xyz - acc.comp.xyz) / na) - st.moments.z / nf;
-        float z = abs(filtered - unfiltered) * inversesqrt(max(var_mean, 1e-20));
-        if (z > BIAS_Z) sigma *= BIAS_Z / z;
+        float z = abs(filtered - unfiltered_y - unfiltered_d) * inversesqrt(max(var_mean, 1e-20));
+        if (z > BIAS_Z) {
+          sigma *= BIAS_Z / z;
+          sigma_direct *= BIAS_Z / z;
+        }
       }
-      float radius = 2.0 * sigma;  // support of the kernel
+      // Below a pixel footprint a kernel gathers only the pixel's own sample (plain path tracing).
+      bool direct_gathers = filter_direct && 2.0 * sigma_direct >= footprint;
+      // The support of the kernels: the taps reach as far as the wider one.
+      float radius = 2.0 * max(sigma, direct_gathers ? sigma_direct : 0.0);
       radius_world = radius;
       radius_px = radius / footprint;
       // Taps: every pixel within the kernel's support, the window cap and the tap budget (whole
@@ -230,6 +287,7 @@ void main() {
         radius_px = sqrt(reach2 - 1e-3);
         float inv2s2 = 1.0 / (2.0 * sigma * sigma);
         float gauss2 = -inv2s2 * 1.4426950408889634;  // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
+        float gauss2_direct = direct_gathers ? -1.4426950408889634 / (2.0 * sigma_direct * sigma_direct) : 0.0;
         bool lambert = bsdf_is_lambertian(s.bsdf) && s.wo_l.z > 0.0;
         vec3 albedo_pi = s.bsdf.base_color * INV_PI;
         // The pixel's own sample enters with weight 1 from its float32 RadianceSample (y_self is
@@ -239,6 +297,10 @@ void main() {
         vec3 sum = y_self;
         float wsum = 1.0;
         float cnt = 1.0;
+        // The direct light's sums (--rf-direct), over its own kernel; the pixel's own sample again
+        // with weight 1.
+        vec3 dsum = direct_self;
+        float dwsum = 1.0;
         // MIS mode keeps what it gathered to evaluate every neighbour's pdf at every direction.
         uint tap_index[MIS_MAX_TAPS];
         float tap_weight[MIS_MAX_TAPS];
@@ -263,6 +325,8 @@ void main() {
         c.ng = g.normal.xyz;
         c.both_sides = bsdf_has_transmission(s.bsdf);
         c.gauss2 = gauss2;
+        c.gauss2_direct = gauss2_direct;
+        c.filter_direct = direct_gathers;
         c.plane_limit = surface_tests ? PLANE_EPS * radius : 1e30;
         c.normal_limit = surface_tests ? NORMAL_COS * 511.0 : -1e30;
         // History records (copy mode): the pixels within history_r2 of where each earlier frame saw
@@ -289,18 +353,24 @@ void main() {
             }
           }
         } else if (lambert) {
-          vec3 lambert_sum = vec3(0.0);
+          vec3 lambert_sum = vec3(0.0), lambert_dsum = vec3(0.0);
           for (int dy = -r_all; dy <= r_all; ++dy) {
             int half_row = row_half_width(r2_all, dy);
             c.half_row = row_reach(reach2, dy);
             for (int dx = -half_row; dx <= half_row; dx += dy == 0 && dx == -1 ? 2 : 1) {
-              Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
+              int ri = base + dy * stride + dx;
+              Tap tap = read_tap(c, ri, dx, dy);
               cnt += tap.ok ? 1.0 : 0.0;
               wsum += tap.ok ? tap.w : 0.0;
               // f cos = albedo / pi * (n_s . w_j); the albedo / pi is applied after the loop.
               float cos_j = max(dot(s.n, tap.wj), 0.0) * tap.inv_len;
               // A select, not a product with 0: a rejected record's L/p may be huge.
               lambert_sum += tap.ok ? (tap.w * cos_j) * tap.lp : vec3(0.0);
+              if (direct_gathers) {
+                DirectTap d = direct_tap(c.ng, direct_record(ri));
+                dwsum += tap.ok ? tap.wd : 0.0;
+                lambert_dsum += tap.ok ? (tap.wd * max(dot(s.n, d.w), 0.0) * d.inv_len) * d.lp : vec3(0.0);
+              }
             }
           }
           for (int j = 0; temporal && j < int(RFPT_TEMPORAL_MAX_RECORDS) - 1; ++j) {
@@ -311,26 +381,40 @@ void main() {
               int half_row = row_half_width(int(tc.history_r2), dy);
               c.half_row = row_reach(reach2, dy);
               for (int dx = -half_row; dx <= half_row; ++dx) {
-                Tap tap = read_history_tap(c, hbase + dy * stride + dx, dx);
+                int ri = hbase + dy * stride + dx;
+                Tap tap = read_history_tap(c, ri, dx);
                 float w = wr * tap.w;
                 cnt += tap.ok ? 1.0 : 0.0;
                 wsum += tap.ok ? w : 0.0;
                 float cos_j = max(dot(s.n, tap.wj), 0.0) * tap.inv_len;
                 lambert_sum += tap.ok ? (w * cos_j) * tap.lp : vec3(0.0);
+                if (direct_gathers) {
+                  DirectTap d = direct_tap(c.ng, direct_history_record(ri));
+                  float wd = wr * tap.wd;
+                  dwsum += tap.ok ? wd : 0.0;
+                  lambert_dsum += tap.ok ? (wd * max(dot(s.n, d.w), 0.0) * d.inv_len) * d.lp : vec3(0.0);
+                }
               }
             }
           }
           sum = y_self + lambert_sum * albedo_pi;
+          dsum = direct_self + lambert_dsum * albedo_pi;
         } else {
           for (int dy = -r_all; dy <= r_all; ++dy) {
             int half_row = row_half_width(r2_all, dy);
             c.half_row = row_reach(reach2, dy);
             for (int dx = -half_row; dx <= half_row; dx += dy == 0 && dx == -1 ? 2 : 1) {
-              Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
+              int ri = base + dy * stride + dx;
+              Tap tap = read_tap(c, ri, dx, dy);
               cnt += tap.ok ? 1.0 : 0.0;
               wsum += tap.ok ? tap.w : 0.0;
               vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
               sum += tap.ok ? tap.w * f * tap.lp : vec3(0.0);
+              if (direct_gathers) {
+                vec3 y = shade_direct(s, direct_tap(c.ng, direct_record(ri)));
+                dwsum += tap.ok ? tap.wd : 0.0;
+                dsum += tap.ok ? tap.wd * y : vec3(0.0);
+              }
             }
           }
           for (int j = 0; temporal && j < int(RFPT_TEMPORAL_MAX_RECORDS) - 1; ++j) {
@@ -341,12 +425,19 @@ void main() {
               int half_row = row_half_width(int(tc.history_r2), dy);
               c.half_row = row_reach(reach2, dy);
               for (int dx = -half_row; dx <= half_row; ++dx) {
-                Tap tap = read_history_tap(c, hbase + dy * stride + dx, dx);
+                int ri = hbase + dy * stride + dx;
+                Tap tap = read_history_tap(c, ri, dx);
                 float w = wr * tap.w;
                 cnt += tap.ok ? 1.0 : 0.0;
                 wsum += tap.ok ? w : 0.0;
                 vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
                 sum += tap.ok ? w * f * tap.lp : vec3(0.0);
+                if (direct_gathers) {
+                  vec3 y = shade_direct(s, direct_tap(c.ng, direct_history_record(ri)));
+                  float wd = wr * tap.wd;
+                  dwsum += tap.ok ? wd : 0.0;
+                  dsum += tap.ok ? wd * y : vec3(0.0);
+                }
               }
             }
           }
@@ -367,7 +458,7 @@ void main() {
           }
           indirect = sum;
         } else {
-          indirect = wsum > 0.0 ? sum / wsum : y_self;
+          indirect = (wsum > 0.0 ? sum / wsum : y_self) + dsum / dwsum;
         }
         gathered = cnt;
       } else {

@@ -50,6 +50,13 @@ struct GatherRecord {
   uvec4 throughput_direction; // xyz: float bits of L_j / p_j (0 if the path ended); w: octahedral w_j
 };
 
+// With --rf-direct, a second record per pixel in its own buffer (the same grid and apron): the
+// primary hit's NEE sample, shaded by each receiver with its own BSDF as the GatherRecord's
+// sample is. A zero record (no light sample) carries zero radiance.
+struct DirectRecord {
+  uvec4 light_direction;  // xyz: float bits of the light's radiance over its density (visibility and MIS weight applied); w: octahedral direction
+};
+
 // Octahedral unit-vector encoding (Cigolle et al. 2014) in two snorm16: ~3e-5 rad worst error.
 RFPT_INLINE uint oct_pack(vec3 n) {
   float s = abs(n.x) + abs(n.y) + abs(n.z);
@@ -85,6 +92,7 @@ RFPT_INLINE vec3 normal_unpack10(uint bits) {  // scaled by 511
 
 #ifdef __cplusplus
 static_assert(sizeof(GatherRecord) == 32);
+static_assert(sizeof(DirectRecord) == 16);
 }  // namespace rfpt::gpu
 #endif
 #undef RFPT_INLINE

@@ -99,7 +99,7 @@ bool same_surface(ivec2 t, Neighbourhood nb, bool hit, bool strict) {
 struct History {
   vec4 sum, sum_sq;      // accum: rgb sums (compensation folded in), w count
   vec4 albedo, normal, position, emission;  // aux and temporal aux sums
-  vec4 moments;          // stats
+  vec4 moments, direct_moments;  // stats
   vec4 d_sum, d_sum_sq;  // direct_accum
 };
 
@@ -112,7 +112,10 @@ void add(inout History h, float w, uint q) {
   h.normal += w * x.normal;
   h.position += w * x.position;
   h.emission += w * h_taux[q].emission;
-  if ((tc.flags & RFPT_REPROJECT_STATS) != 0u) h.moments += w * h_stats[q].moments;
+  if ((tc.flags & RFPT_REPROJECT_STATS) != 0u) {
+    h.moments += w * h_stats[q].moments;
+    h.direct_moments += w * h_stats[q].direct_moments;
+  }
   if ((tc.flags & RFPT_REPROJECT_DIRECT_ACCUM) != 0u) {
     AccumPixel d = h_direct[q];
     h.d_sum += w * vec4(d.sum.rgb - d.comp.rgb, d.sum.w);
@@ -151,7 +154,7 @@ void main() {
   ivec2 q0 = ivec2(floor(q));
   vec2 f = q - vec2(q0);
   History h;
-  h.sum = h.sum_sq = h.albedo = h.normal = h.position = h.emission = h.moments = h.d_sum = h.d_sum_sq = vec4(0.0);
+  h.sum = h.sum_sq = h.albedo = h.normal = h.position = h.emission = h.moments = h.direct_moments = h.d_sum = h.d_sum_sq = vec4(0.0);
   float wsum = 0.0;
   // A pixel on a light's border whose sample hit the light while its own history (the pixel under
   // its moved centre) is of the surface around: that history is what its footprint mostly holds,
@@ -201,7 +204,10 @@ void main() {
   aux_history[index].normal = s * h.normal;
   aux_history[index].position = s * h.position;
   taux_history[index].emission = s * h.emission;
-  if ((tc.flags & RFPT_REPROJECT_STATS) != 0u) stats[index].moments += s * h.moments;
+  if ((tc.flags & RFPT_REPROJECT_STATS) != 0u) {
+    stats[index].moments += s * h.moments;
+    stats[index].direct_moments += s * h.direct_moments;
+  }
   if ((tc.flags & RFPT_REPROJECT_DIRECT_ACCUM) != 0u) {
     AccumPixel dd = direct_accum[index];
     direct_accum[index].sum = dd.sum + s * h.d_sum;

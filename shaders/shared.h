@@ -41,6 +41,7 @@ using uint = uint32_t;
 #define RFPT_BINDING_PUNCTUAL_LIGHTS 19     // PunctualLight[] (KHR_lights_punctual)
 #define RFPT_BINDING_ENV_TEXELS 20          // environment, vec4 per texel (rows from +Y down): rgb radiance, w = probability of the texel
 #define RFPT_BINDING_TEMPORAL_AUX 22          // TemporalAuxPixel (temporal reuse)
+#define RFPT_BINDING_DIRECT_GATHER 23         // radiance filtering with --rf-direct: the NEE record neighbours gather (DirectRecord)
 #define RFPT_BINDING_ENV_CDF 21             // environment sampling: marginal CDF over rows (H+1 floats), then per row a conditional CDF (W+1 floats)
 
 // The ray-tracing-pipeline backend (path_trace.rgen): payload locations and miss-shader indices
@@ -100,6 +101,7 @@ using uint = uint32_t;
 #define RFPT_FLAG_SPLIT_ACCUM 4u   // also accumulate the direct part alone (a-trous filters the rest)
 #define RFPT_FLAG_TEMPORAL_AUX 16u        // also sum TemporalAuxPixel (temporal reuse)
 #define RFPT_FLAG_INDEPENDENT_SAMPLES 8u  // tests: i.i.d. pixel jitter and light samples (no Sobol), for variance estimates
+#define RFPT_FLAG_RF_DIRECT 32u           // with RF_SAMPLES: filtered pixels share their direct light too (DirectRecord, --rf-direct)
 
 // GBufferTexel::specular.w
 #define RFPT_GBUFFER_BACKGROUND 0u   // no surface: nothing to filter or gather
@@ -114,10 +116,13 @@ using uint = uint32_t;
 #define RFPT_RF_FLAG_NO_SURFACE_TESTS 1u  // measurement only: drop the plane-distance and normal tests
 #define RFPT_RF_FLAG_NO_BIAS_TEST 2u      // measurement only: drop the per-pixel kernel bias test
 #define RFPT_RF_FLAG_TEMPORAL 4u          // the camera moved since the reset: per-pixel frame counts, history records
+#define RFPT_RF_FLAG_DIRECT 8u            // --rf-direct: also filter the direct light (the DirectRecords)
 
 // Temporal reuse under camera motion (engine/passes/reproject_pass.h, filter_indirect.comp).
 #define RFPT_FILTER_BINDING_RECORD_HISTORY 9   // GatherRecords of earlier frames, one image's worth per ring slot
 #define RFPT_FILTER_BINDING_TEMPORAL 10        // TemporalConstants
+#define RFPT_FILTER_BINDING_DIRECT_GATHER 11   // --rf-direct: DirectRecords of the image and its apron
+#define RFPT_FILTER_BINDING_DIRECT_HISTORY 12  // --rf-direct under motion: earlier frames' DirectRecords, as RECORD_HISTORY
 #define RFPT_REPROJECT_BINDING_ACCUM 0          // this frame's buffers (rw): only this frame's sample so far
 #define RFPT_REPROJECT_BINDING_AUX 1
 #define RFPT_REPROJECT_BINDING_STATS 2
@@ -254,6 +259,10 @@ struct RadianceSample {
 // Per-pixel running statistics for the adaptive kernel (luminance of the unfiltered estimates).
 struct PixelStats {
   vec4 moments;  // x: sum of indirect Y, y: sum of Y^2, z: sum of direct, w: frames (only frames whose hit is filtered)
+  // --rf-direct: the same of the primary hit's NEE estimate (x: sum of Y, y: sum of Y^2, z: 0, w:
+  // frames), which it then filters with a kernel of its own (the direct light's sharper shadows
+  // need a smaller one). Zero otherwise.
+  vec4 direct_moments;
 };
 
 // Debug outputs of the filter (last frame): kernel radius in pixels, samples gathered, variance.
@@ -404,7 +413,7 @@ static_assert(sizeof(Counters) == 16);
 static_assert(sizeof(GBufferTexel) == 96);
 static_assert(sizeof(GBufferGeometry) == 48 && sizeof(GBufferMaterial) == 48);
 static_assert(sizeof(RadianceSample) == 32);
-static_assert(sizeof(PixelStats) == 16);
+static_assert(sizeof(PixelStats) == 32);
 static_assert(sizeof(AuxPixel) == 48);
 static_assert(sizeof(TemporalAuxPixel) == 16);
 static_assert(sizeof(AtrousConstants) == 32);

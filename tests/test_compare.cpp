@@ -284,6 +284,26 @@ TEST(Compare, UnavailableMethodIsReportedAndSkipped) {
   EXPECT_NE(none.err.find("no method could run"), std::string::npos) << none;
 }
 
+// A variant LABEL=METHOD ARGS renders METHOD with the extra arguments and reports it as LABEL: the
+// rf_direct row's render ran with --rf-direct (its stats JSON says so), the plain rf row without.
+TEST(Compare, MethodVariantsPassTheirArguments) {
+  std::string out = fresh_dir("compare_variant"), cache = fresh_dir("compare_variant_cache");
+  Result r = run({"compare", "builtin:cornell", "--methods", "rf,rf_direct=rf --rf-direct", "--spp", "1", "--size", "16x16",
+                  "--reference-spp", "8", "--out", out, "--cache-dir", cache});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  std::vector<std::string> lines = split(slurp(out + "/metrics.csv"), '\n');
+  std::set<std::string> labels;
+  for (size_t i = 1; i < lines.size(); ++i)
+    if (!lines[i].empty()) labels.insert(split(lines[i], ',')[1]);
+  EXPECT_EQ(labels, (std::set<std::string>{"rf", "rf_direct"}));
+  EXPECT_NE(slurp(out + "/images/rf_direct_spp1.json").find("\"rf_direct\": true"), std::string::npos);
+  EXPECT_NE(slurp(out + "/images/rf_spp1.json").find("\"rf_direct\": false"), std::string::npos);
+  // A variant needs a method after '='.
+  r = run({"compare", "builtin:cornell", "--methods", "x=", "--spp", "1", "--size", "16x16", "--out", out + "/bad", "--cache-dir", cache});
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_NE(r.err.find("LABEL=METHOD"), std::string::npos) << r;
+}
+
 TEST(Compare, UsageAndMissingPython) {
   std::string dir = fresh_dir("compare_usage");
   Result r = run({"compare", "builtin:cornell", "--out", dir});

@@ -46,20 +46,27 @@ TEST(TapRings, BudgetRoundsDownToWholeRings) {
   }
 }
 
+// With --rf-direct the pixel's own NEE sample comes back from its DirectRecord, whose direction
+// is octahedral-packed (at most ~3e-5 rad off): its cosine is then off by up to 3e-5 tan(theta)
+// relative, 4.3e-4 at a grazing 86 degrees, the bound used there. A lost or doubled term (the
+// emission its BSDF sample found, the light sample itself) would be off by percents.
 TEST_F(RadianceFilter, VanishingKernelEqualsPathTracing) {
   RenderSettings pt;
   pt.width = pt.height = 48;
   pt.seed = 5;
-  RenderSettings rf = rf_settings(48, 5);
-  rf.rf.threshold = 1e9f;  // needs one sample: the kernel is below a pixel footprint
   FrameImage a = render_scene(ctx(), "builtin:cornell", pt, 4);
-  FrameImage b = render_scene(ctx(), "builtin:cornell", rf, 4);
-  double worst = 0.0;
-  for (size_t i = 0; i < a.mean.size(); ++i) worst = std::max(worst, std::fabs(a.mean[i] - b.mean[i]) / (std::fabs(a.mean[i]) + 1e-3));
-  for (float r : b.rf_radius_px) ASSERT_LE(r, 1.0f);
-  for (float g : b.rf_gathered) ASSERT_LE(g, 1.0f);
-  std::printf("[ rf = pt ] worst relative difference %.3g\n", worst);
-  EXPECT_LT(worst, 1e-4);
+  for (bool filter_direct : {false, true}) {
+    RenderSettings rf = rf_settings(48, 5);
+    rf.rf.threshold = 1e9f;  // needs one sample: the kernel is below a pixel footprint
+    rf.rf.filter_direct = filter_direct;
+    FrameImage b = render_scene(ctx(), "builtin:cornell", rf, 4);
+    double worst = 0.0;
+    for (size_t i = 0; i < a.mean.size(); ++i) worst = std::max(worst, std::fabs(a.mean[i] - b.mean[i]) / (std::fabs(a.mean[i]) + 1e-3));
+    for (float r : b.rf_radius_px) ASSERT_LE(r, 1.0f);
+    for (float g : b.rf_gathered) ASSERT_LE(g, 1.0f);
+    std::printf("[ rf = pt ] %s: worst relative difference %.3g\n", filter_direct ? "rf-direct" : "rf", worst);
+    EXPECT_LT(worst, filter_direct ? 3e-5 * std::tan(86.0 * M_PI / 180.0) : 1e-4) << (filter_direct ? "--rf-direct" : "rf");
+  }
 }
 
 struct Reference {
@@ -104,9 +111,52 @@ TEST_F(RadianceFilter, BeatsPathTracingAtEqualSppWithoutEnergyLoss) {
   }
 }
 
+// --rf-direct shares the primary hit's light sample (and the emission its BSDF sample found, its
+// MIS partner) with the neighbours. At 1 spp, where the Cornell box's soft shadows and the
+// grazing light on the walls are what per-pixel direct light leaves noisy, that must lower the
+// error against the Mitsuba reference beyond the seed-to-seed spread, and keep the energy: the
+// image mean equals the path tracer's over the same paths.
+TEST_F(RadianceFilter, FilteringDirectLightCutsOneSampleNoise) {
+  RgbImage ref = read_exr(source_path("tests/reference/cornell_64.exr"));
+  const int seeds = 6;
+  std::vector<double> e_rf, e_direct;
+  for (int k = 0; k < seeds; ++k) {
+    RenderSettings s = rf_settings(64, 300 + k);
+    Errors a = errors(render_scene(ctx(), "builtin:cornell", s, 1), ref);
+    s.rf.filter_direct = true;
+    FrameImage img = render_scene(ctx(), "builtin:cornell", s, 1);
+    Errors b = errors(img, ref);
+    RenderSettings pt = s;
+    pt.method = Method::PathTracing;
+    Errors c = errors(render_scene(ctx(), "builtin:cornell", pt, 1), ref);
+    EXPECT_NEAR(b.mean / c.mean, 1.0, 0.03) << "seed " << 300 + k << ": --rf-direct lost or gained energy";
+    e_rf.push_back(a.relmse);
+    e_direct.push_back(b.relmse);
+  }
+  auto mean_se = [](const std::vector<double>& v, double* se) {
+    double m = 0, q = 0;
+    for (double x : v) m += x;
+    m /= v.size();
+    for (double x : v) q += (x - m) * (x - m);
+    *se = std::sqrt(q / (v.size() - 1) / v.size());
+    return m;
+  };
+  double se_rf, se_direct;
+  double m_rf = mean_se(e_rf, &se_rf), m_direct = mean_se(e_direct, &se_direct);
+  std::printf("[ rf-direct ] 1 spp relMSE: rf %.4f +- %.4f, rf-direct %.4f +- %.4f (%d seeds)\n", m_rf, se_rf, m_direct, se_direct, seeds);
+  EXPECT_LT(m_direct + 3.0 * std::sqrt(se_rf * se_rf + se_direct * se_direct), m_rf);
+}
+
 TEST_F(RadianceFilter, ConsistentAsSppGrows) {
   RgbImage ref = read_exr(source_path("tests/reference/cornell_64.exr"));
   expect_rf_consistent(ctx(), load_scene("builtin:cornell"), rf_settings(64, 8), ref.rgb, "cornell");
+}
+
+TEST_F(RadianceFilter, ConsistentAsSppGrowsWithDirectLightFiltered) {
+  RgbImage ref = read_exr(source_path("tests/reference/cornell_64.exr"));
+  RenderSettings s = rf_settings(64, 8);
+  s.rf.filter_direct = true;
+  expect_rf_consistent(ctx(), load_scene("builtin:cornell"), s, ref.rgb, "cornell, --rf-direct");
 }
 
 // Constant incident radiance L = 1 on a flat Lambertian plane of albedo a: every radiance sample
@@ -172,7 +222,7 @@ struct FlatPlane {
       geometry[i] = {g[i].position, g[i].normal, g[i].shading};
       material[i] = {g[i].base_color, g[i].specular, g[i].wo};
     }
-    pass = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry, gbuffer_material, samples, direct, stats, accum, counters, aov, records, record_history, temporal});
+    pass = std::make_unique<FilterPass>(ctx, FilterBuffers{gbuffer_geometry, gbuffer_material, samples, direct, stats, accum, counters, aov, records, record_history, temporal, records, record_history});
   }
   // One frame: radiance scale(i) per pixel, then the filter pass with these constants.
   template <class Scale>

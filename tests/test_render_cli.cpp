@@ -451,7 +451,7 @@ TEST_F(RenderCli, SecondsBudgetRendersAtLeastOneSample) {
 // Help
 
 const char* kOptions[] = {"--out",   "--png",  "--size", "--spp",  "--seconds",     "--seed",      "--method",
-                          "--stats", "--quiet", "--tile", "--backend", "--camera-path", "--path-frame", "--rf-taps"};
+                          "--stats", "--quiet", "--tile", "--backend", "--camera-path", "--path-frame", "--rf-taps", "--rf-direct"};
 
 TEST_F(RenderCli, RenderHelpListsEveryOption) {
   RunResult r = run_rfpt({"render", "--help"});
@@ -550,6 +550,8 @@ const std::vector<ErrorCase>& error_cases() {
       {"RfUnknownMode", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-mode", "blur", "--validate"}, "--rf-mode"},
       {"RfZeroTaps", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-taps", "0", "--validate"}, "--rf-taps"},
       {"RfTooManyTaps", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-taps", "50", "--validate"}, "--rf-taps"},
+      {"RfDirectWithMis", {"builtin:cornell", "--out", "OUT", "--method", "rf", "--rf-direct", "--rf-mode", "mis", "--validate"}, "--rf-direct"},
+      {"RfDirectWithoutRf", {"builtin:cornell", "--out", "OUT", "--rf-direct", "--validate"}, "--method rf"},
       {"UnknownSampler", {"builtin:cornell", "--out", "OUT", "--sampler", "halton", "--validate"}, "--sampler"},
       {"RfOptionWithoutRf", {"builtin:cornell", "--out", "OUT", "--rf-threshold", "0.1", "--validate"}, "--method rf"},
       {"RfAovWithoutRf", {"builtin:cornell", "--out", "OUT", "--aov", "radius", "--validate"}, "--method rf"},

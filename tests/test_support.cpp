@@ -56,7 +56,7 @@ StoredReference load_stored_reference(const std::string& prefix) {
 }
 
 RenderStats expect_rf_consistent(const vk::Context& ctx, const Scene& scene, const RenderSettings& rf_settings,
-                                 const std::vector<float>& reference, const std::string& label) {
+                                 const std::vector<float>& reference, const std::string& label, bool match_pt_at_256) {
   Renderer rf(ctx, scene, rf_settings);
   RenderSettings p = rf_settings;
   p.method = Method::PathTracing;
@@ -78,7 +78,7 @@ RenderStats expect_rf_consistent(const vk::Context& ctx, const Scene& scene, con
     previous = e_rf;
     // "No worse than PT beyond noise": the relMSE of n values has a relative spread of about
     // sqrt(2 / n); allow 4 of those.
-    if (spp == 256u) EXPECT_LT(e_rf, e_pt * (1.0 + 4.0 * std::sqrt(2.0 / a.mean.size()))) << label;
+    if (spp == 256u && match_pt_at_256) EXPECT_LT(e_rf, e_pt * (1.0 + 4.0 * std::sqrt(2.0 / a.mean.size()))) << label;
   }
   return rf.stats();
 }

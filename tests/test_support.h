@@ -34,9 +34,10 @@ std::string source_path(const std::string& relative);  // inside the repository
 // Radiance filtering's consistency: RF (settings as given) and PT (the same settings, method PT)
 // render the scene side by side to 4, 16, 64 and 256 spp; against `reference` (RGB) RF's relMSE
 // must fall at every step and at 256 spp be no worse than PT's beyond the spread of a relMSE
-// estimate. Returns RF's renderer statistics.
+// estimate (unless !match_pt_at_256: then only the falling error is asserted, and both errors are
+// printed). Returns RF's renderer statistics.
 RenderStats expect_rf_consistent(const vk::Context& ctx, const Scene& scene, const RenderSettings& rf_settings,
-                                 const std::vector<float>& reference, const std::string& label);
+                                 const std::vector<float>& reference, const std::string& label, bool match_pt_at_256 = true);
 
 // A stored reference image (tests/reference/PREFIX.exr) and the variance of its mean per value
 // (PREFIX_var.exr), as tools/mitsuba_reference.py writes them.

@@ -10,6 +10,8 @@ so that filtering and denoising costs count. Methods:
 
   pt, rf, atrous, ...  passed to `rfpt render --method NAME`; a method the renderer rejects
                        (exit 2 naming --method) is reported as unavailable and skipped
+  LABEL=METHOD ARGS    a variant: METHOD with extra `rfpt render` arguments, reported as LABEL,
+                       e.g. 'rf_direct=rf --rf-direct' (quote the whole --methods value)
   oidn                 Intel Open Image Denoise (pyoidn, RT filter, hdr, quality high) on a path-
                        traced image with its albedo and normal AOVs; its time is the render's wall
                        time plus the denoiser's (device creation, filter commit and execution, EXR
@@ -260,9 +262,9 @@ def last_error_line(text):
     return lines[-1] if lines else "(no message)"
 
 
-def render(args, rfpt, scene, size, out_exr, stats, method, budget_kind, budget, seed, aov=None):
+def render(args, rfpt, scene, size, out_exr, stats, method, budget_kind, budget, seed, aov=None, extra=()):
     cmd = [rfpt, "render", scene, "--out", out_exr, "--size", f"{size[0]}x{size[1]}", "--method", method,
-           "--seed", str(seed), "--stats", stats, "--quiet"]
+           "--seed", str(seed), "--stats", stats, "--quiet", *extra]
     cmd += ["--seconds", repr(float(budget))] if budget_kind == "seconds" else ["--spp", str(int(budget))]
     if aov:
         cmd += ["--aov", aov]
@@ -634,7 +636,18 @@ def write_html(path, ctx):
 
 def run(argv):
     args = make_parser().parse_args(argv)
-    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    methods, variants = [], {}  # variants: label -> (method, extra render arguments)
+    for entry in (m.strip() for m in args.methods.split(",")):
+        if not entry:
+            continue
+        label, sep, spec = entry.partition("=")
+        label = label.strip()
+        if sep:
+            words = shlex.split(spec)
+            if not words or not re.fullmatch(r"[a-z0-9_-]+", words[0]) or words[0] == "oidn":
+                raise UsageError(f"--methods: variant '{entry}' needs the form LABEL=METHOD [ARGS...] with METHOD an rfpt render --method")
+            variants[label] = (words[0], words[1:])
+        methods.append(label)
     if not methods:
         raise UsageError("--methods needs at least one method")
     if len(set(methods)) != len(methods):
@@ -712,7 +725,8 @@ def run(argv):
                 noisy = os.path.join(out_dir, "images", tag + "_input.exr")
                 p, wall, st = render(args, rfpt, args.scene, size, noisy, stats, "pt", kind, b, args.seed, aov="albedo,normal")
             else:
-                p, wall, st = render(args, rfpt, args.scene, size, exr, stats, m, kind, b, args.seed)
+                method, extra = variants.get(m, (m, []))
+                p, wall, st = render(args, rfpt, args.scene, size, exr, stats, method, kind, b, args.seed, extra=extra)
             if p.returncode == 2 and "--method" in p.stderr:
                 unavailable[m] = last_error_line(p.stderr)
                 log(args, f"method '{m}' is unavailable, skipped: {unavailable[m]}")

@@ -6,9 +6,10 @@
 
 namespace rfpt {
 
-RfTargets RfTargets::make(const vk::Context& ctx, uint32_t width, uint32_t height, bool enabled, uint32_t ring_slots) {
+RfTargets RfTargets::make(const vk::Context& ctx, uint32_t width, uint32_t height, bool enabled, uint32_t ring_slots, bool filter_direct) {
   VkDeviceSize pixels = enabled ? VkDeviceSize(width) * height : 1;
   VkDeviceSize records = enabled ? gpu::gather_record_count(width, height) : 1;
+  VkDeviceSize direct_records = enabled && filter_direct ? records : 1;
   const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   const VkBufferUsageFlags tb = sb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;  // the filter reads these as texels
   return RfTargets{vk::Buffer(ctx, pixels * sizeof(gpu::GBufferGeometry), tb, false),
@@ -18,7 +19,9 @@ RfTargets RfTargets::make(const vk::Context& ctx, uint32_t width, uint32_t heigh
                    vk::Buffer(ctx, pixels * sizeof(gpu::PixelStats), tb, false),
                    vk::Buffer(ctx, pixels * sizeof(gpu::FilterAov), sb, false),
                    vk::Buffer(ctx, records * sizeof(gpu::GatherRecord), tb, false),
-                   vk::Buffer(ctx, std::max<VkDeviceSize>(1, ring_slots * records) * sizeof(gpu::GatherRecord), tb, false)};
+                   vk::Buffer(ctx, std::max<VkDeviceSize>(1, ring_slots * records) * sizeof(gpu::GatherRecord), tb, false),
+                   vk::Buffer(ctx, direct_records * sizeof(gpu::DirectRecord), tb, false),
+                   vk::Buffer(ctx, std::max<VkDeviceSize>(1, ring_slots * direct_records) * sizeof(gpu::DirectRecord), tb, false)};
 }
 
 FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
@@ -36,7 +39,9 @@ FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
                                    {RFPT_FILTER_BINDING_GATHER, TB},
                                    {RFPT_FILTER_BINDING_GBUFFER_MATERIAL, TB},
                                    {RFPT_FILTER_BINDING_RECORD_HISTORY, TB},
-                                   {RFPT_FILTER_BINDING_TEMPORAL, SB}},
+                                   {RFPT_FILTER_BINDING_TEMPORAL, SB},
+                                   {RFPT_FILTER_BINDING_DIRECT_GATHER, TB},
+                                   {RFPT_FILTER_BINDING_DIRECT_HISTORY, TB}},
                                   sizeof(gpu::FilterConstants));
   set_ = vk::DescriptorSet(ctx, pipeline_);
   auto texels = [&](uint32_t binding, const vk::Buffer& buffer, VkFormat format) {
@@ -50,6 +55,8 @@ FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
   texels(RFPT_FILTER_BINDING_STATS, b.stats, VK_FORMAT_R32G32B32A32_SFLOAT);
   texels(RFPT_FILTER_BINDING_GATHER, b.gather, VK_FORMAT_R32G32B32A32_UINT);
   texels(RFPT_FILTER_BINDING_RECORD_HISTORY, b.record_history, VK_FORMAT_R32G32B32A32_UINT);
+  texels(RFPT_FILTER_BINDING_DIRECT_GATHER, b.direct_records, VK_FORMAT_R32G32B32A32_UINT);
+  texels(RFPT_FILTER_BINDING_DIRECT_HISTORY, b.direct_record_history, VK_FORMAT_R32G32B32A32_UINT);
   set_.buffer(RFPT_FILTER_BINDING_TEMPORAL, b.temporal);
   set_.buffer(RFPT_FILTER_BINDING_ACCUM, b.accum);
   set_.buffer(RFPT_FILTER_BINDING_COUNTERS, b.counters);

@@ -22,6 +22,8 @@ struct FilterBuffers {
   const vk::Buffer& gather;  // GatherRecords of the image and its apron (gather_index), written by the trace pass
   const vk::Buffer& record_history;  // earlier frames' GatherRecords, one image's worth per ring slot (read under motion)
   const vk::Buffer& temporal;        // TemporalConstants (read under motion)
+  const vk::Buffer& direct_records;         // --rf-direct: DirectRecords, in the grid of `gather`
+  const vk::Buffer& direct_record_history;  // --rf-direct under motion: earlier frames' DirectRecords, as record_history
 };
 
 // Radiance filtering's per-frame targets, 1 element each when the method is not in use.
@@ -30,8 +32,9 @@ struct RfTargets {
   vk::Buffer aov;            // gpu::FilterAov per pixel
   vk::Buffer gather;         // GatherRecords of the image and its apron
   vk::Buffer record_history; // temporal reuse: ring_slots images' worth of earlier frames' GatherRecords
-  // width x height image; ring_slots: earlier frames of records kept (0: none).
-  static RfTargets make(const vk::Context& ctx, uint32_t width, uint32_t height, bool enabled, uint32_t ring_slots);
+  vk::Buffer direct_records, direct_record_history;  // --rf-direct: the NEE records, like gather and record_history
+  // width x height image; ring_slots: earlier frames of records kept (0: none); filter_direct: --rf-direct.
+  static RfTargets make(const vk::Context& ctx, uint32_t width, uint32_t height, bool enabled, uint32_t ring_slots, bool filter_direct);
 };
 
 class FilterPass {

@@ -23,6 +23,7 @@ std::vector<vk::BindingDesc> trace_bindings(const GpuScene& scene) {
           {RFPT_BINDING_DIRECT_ACCUM, SB},
           {RFPT_BINDING_STATS, SB},
           {RFPT_BINDING_GATHER, SB},
+          {RFPT_BINDING_DIRECT_GATHER, SB},
           {RFPT_BINDING_GBUFFER_MATERIAL, SB},
           {RFPT_BINDING_TEXTURE_TRANSFORMS, SB},
           {RFPT_BINDING_LIGHT_INFO, SB},
@@ -78,6 +79,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
   set_.buffer(RFPT_BINDING_DIRECT, rf.direct);
   set_.buffer(RFPT_BINDING_STATS, rf.stats);
   set_.buffer(RFPT_BINDING_GATHER, rf.gather);
+  set_.buffer(RFPT_BINDING_DIRECT_GATHER, rf.direct_records);  // written with RFPT_FLAG_RF_DIRECT
   set_.buffer(RFPT_BINDING_DIRECT_ACCUM, atrous.direct_accum);  // written with RFPT_FLAG_SPLIT_ACCUM
   set_.buffer(RFPT_BINDING_TEMPORAL_AUX, temporal.temporal_aux);  // written with RFPT_FLAG_TEMPORAL_AUX
   set_.buffer(RFPT_BINDING_TEXTURE_TRANSFORMS, scene.texture_transforms());

@@ -110,7 +110,9 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   ring_slots_ = temporal && rf ? ts.record_frames - 1 : 0;
   ring_.assign(ring_slots_, RingSlot{});
   accum_targets_ = AccumTargets::make(ctx, pixels);
-  rf_targets_ = RfTargets::make(ctx, settings.width, settings.height, rf, ring_slots_);
+  if (rf && settings.rf.filter_direct && settings.rf.mode != RFPT_RF_MODE_COPY)
+    throw InputError("--rf-direct needs --rf-mode copy (the MIS mode weighs BSDF samples only)");
+  rf_targets_ = RfTargets::make(ctx, settings.width, settings.height, rf, ring_slots_, settings.rf.filter_direct);
   atrous_targets_ = AtrousTargets::make(ctx, pixels, atrous);
   temporal_targets_ = TemporalTargets::make(ctx, pixels, temporal, rf, atrous);
   path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, accum_targets_, rf_targets_, atrous_targets_, temporal_targets_, settings.trace_shader,
@@ -127,7 +129,7 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   if (rf)
     filter_ = std::make_unique<FilterPass>(
         ctx, FilterBuffers{r.gbuffer_geometry, r.gbuffer_material, r.samples, r.direct, r.stats, a.accum, a.counters, r.aov, r.gather, r.record_history,
-                           t.constants});
+                           t.constants, r.direct_records, r.direct_record_history});
 
   cmd_ = vk::CommandBuffer(ctx);
 }
@@ -186,7 +188,7 @@ gpu::FrameConstants Renderer::frame_constants() const {
   fc.rr_start_depth = settings_.rr_start_depth;
   fc.flags = settings_.debug_flags | (filter_ ? RFPT_FLAG_RF_SAMPLES : 0u) | (atrous_ ? RFPT_FLAG_SPLIT_ACCUM : 0u) |
              (settings_.sampler == Sampler::Independent ? RFPT_FLAG_INDEPENDENT_SAMPLES : 0u) |
-             (settings_.temporal.enabled ? RFPT_FLAG_TEMPORAL_AUX : 0u);
+             (settings_.temporal.enabled ? RFPT_FLAG_TEMPORAL_AUX : 0u) | (filter_ && settings_.rf.filter_direct ? RFPT_FLAG_RF_DIRECT : 0u);
   fc.rf_roughness_threshold = settings_.rf.roughness_threshold;
   fc.frame_index = stats_.frames;
   return fc;
@@ -203,7 +205,7 @@ gpu::FilterConstants Renderer::filter_constants(const gpu::FrameConstants& fc) c
   pc.alpha = settings_.rf.alpha;
   pc.tap_radius2 = tap_radius2_for_budget(settings_.rf.max_taps);
   pc.flags = (settings_.rf.surface_tests ? 0u : RFPT_RF_FLAG_NO_SURFACE_TESTS) | (settings_.rf.bias_test ? 0u : RFPT_RF_FLAG_NO_BIAS_TEST) |
-             (temporal_active_ ? RFPT_RF_FLAG_TEMPORAL : 0u);
+             (temporal_active_ ? RFPT_RF_FLAG_TEMPORAL : 0u) | (settings_.rf.filter_direct ? RFPT_RF_FLAG_DIRECT : 0u);
   // Under motion every pixel's kernel follows its own frame count; `frame` then only bounds the
   // loops, and every pixel has accumulated at least the frames since the last move.
   pc.frame = temporal_active_ ? frames_since_move_ : fc.frame_index;
@@ -239,6 +241,11 @@ void Renderer::record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, 
     VkBufferCopy region{0, slot * bytes, bytes};
     vk::buffer_barrier(cmd, shaders, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
     vkCmdCopyBuffer(cmd, rf_targets_.gather.get(), rf_targets_.record_history.get(), 1, &region);
+    if (settings_.rf.filter_direct) {
+      VkDeviceSize direct_bytes = gpu::gather_record_count(settings_.width, settings_.height) * sizeof(gpu::DirectRecord);
+      VkBufferCopy direct_region{0, slot * direct_bytes, direct_bytes};
+      vkCmdCopyBuffer(cmd, rf_targets_.direct_records.get(), rf_targets_.direct_record_history.get(), 1, &direct_region);
+    }
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, shaders, VK_ACCESS_SHADER_READ_BIT);
     // The next frame's trace pass overwrites rf_targets_.gather only after the copy has read it.
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT, shaders, VK_ACCESS_SHADER_WRITE_BIT);
@@ -333,6 +340,7 @@ void Renderer::render_batch(uint32_t frames) {
     vkCmdFillBuffer(cmd, temporal_targets_.temporal_aux.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, atrous_targets_.direct_accum.get(), 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, rf_targets_.gather.get(), 0, VK_WHOLE_SIZE, RFPT_GATHER_NONE);  // the apron's empty records
+    vkCmdFillBuffer(cmd, rf_targets_.direct_records.get(), 0, VK_WHOLE_SIZE, 0);         // and their zero light
     vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                        VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | path_trace_->stage(), VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     needs_clear_ = false;

@@ -30,6 +30,9 @@ struct RfSettings {
   uint32_t max_taps = 49;            // tap budget per pixel and frame, 1..RFPT_RF_MAX_TAPS: the nearest whole rings of pixels
   bool surface_tests = true;         // plane-distance and normal tests against thin-wall leaks
   bool bias_test = true;             // shrink kernels whose filtered mean drifts from the pixel's own
+  // --rf-direct: also filter the direct light of the primary hit's NEE (with its MIS partner, the
+  // emission its BSDF sample finds). Copy mode only. Off by default: see README, "--rf-direct".
+  bool filter_direct = false;
 };
 
 // Reuse across camera motion (rfpt view): instead of restarting, set_camera() keeps each pixel's

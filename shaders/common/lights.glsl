@@ -115,53 +115,72 @@ float light_pdf(uint emitter, vec3 from, vec3 to, vec3 light_ng) {
   return pmf / area * dist2 / c;
 }
 
-// The BSDF times incident radiance over the light's density, for a light direction wi that the
-// caller has found unoccluded. Directions below the geometric surface get nothing.
+// The BSDF (times the cosine) toward a light direction wi. Directions below the geometric surface
+// get nothing.
 vec3 shade_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, vec3 wi) {
   if (dot(wi, h.ng) <= 0.0) return vec3(0.0);
   return bsdf_eval(bp, wo_l, vec3(dot(wi, t), dot(wi, b), dot(wi, h.ns)));
 }
 
-vec3 sample_triangle_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, uint emitter_count, vec2 u, inout uint rays) {
+// One NEE sample: direction wi, lp = the incident radiance over the light's density with the
+// visibility and the MIS weight applied, and f = this surface's BSDF times cosine toward wi. The
+// estimate is f * lp. lp alone is a radiance sample other pixels can shade with their own BSDF
+// (--rf-direct): its MIS weight pairs it with this pixel's own BSDF sample, so the pair estimates
+// the direct light at this point for any receiver's BSDF.
+struct LightSample {
+  vec3 wi;
+  vec3 lp;
+  vec3 f;
+};
+LightSample no_light() { return LightSample(vec3(0.0), vec3(0.0), vec3(0.0)); }
+// Whether a shadow ray is worth tracing: where this surface's BSDF is zero its own estimate is, but a
+// radiance sample (keep_record) still lights receivers whose BSDF is not; below the geometric
+// surface (shade_light's zero) it is dropped either way, a bias that vanishes with the kernel.
+bool worth_tracing(vec3 f, vec3 wi, SurfaceHit h, bool keep_record) { return max3(f) > 0.0 || (keep_record && dot(wi, h.ng) > 0.0); }
+
+LightSample sample_triangle_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, uint emitter_count, vec2 u, bool keep_record, inout uint rays) {
   uint lo = 0u, hi = emitter_count - 1u;
   while (lo < hi) {
     uint mid = (lo + hi) >> 1u;
     if (emitters[mid].p2.w <= u.x) lo = mid + 1u; else hi = mid;
   }
   EmissiveTriangle e = emitters[lo];
-  if (!(e.p1.w > 0.0) || !(e.p0.w > 0.0)) return vec3(0.0);
+  if (!(e.p1.w > 0.0) || !(e.p0.w > 0.0)) return no_light();
   float cdf_hi = e.p2.w, cdf_lo = cdf_hi - e.p1.w;
   float ux = clamp((u.x - cdf_lo) / e.p1.w, 0.0, ONE_MINUS_EPSILON);
   vec2 bb = sample_triangle(vec2(ux, u.y));
-  vec3 lp = e.p0.xyz * (1.0 - bb.x - bb.y) + e.p1.xyz * bb.x + e.p2.xyz * bb.y;
+  vec3 lpos = e.p0.xyz * (1.0 - bb.x - bb.y) + e.p1.xyz * bb.x + e.p2.xyz * bb.y;
   vec3 ln = cross(e.p1.xyz - e.p0.xyz, e.p2.xyz - e.p0.xyz) * e.uv2.w;
   float ll = length(ln);
-  if (!(ll > 0.0) || isinf(ll)) return vec3(0.0);
+  if (!(ll > 0.0) || isinf(ll)) return no_light();
   ln /= ll;
-  vec3 d = lp - h.p;
+  vec3 d = lpos - h.p;
   float dist2 = dot(d, d);
-  if (!(dist2 > 0.0)) return vec3(0.0);
+  if (!(dist2 > 0.0)) return no_light();
   vec3 wi = d * inversesqrt(dist2);
   float cos_l = -dot(wi, ln);
   Material m = materials[floatBitsToUint(e.uv2.z)];
-  if (cos_l <= 0.0 && m.double_sided == 0u) return vec3(0.0);
+  if (cos_l <= 0.0 && m.double_sided == 0u) return no_light();
   cos_l = abs(cos_l);
-  if (!(cos_l > 0.0)) return vec3(0.0);
-  vec3 f = shade_light(h, wo_l, bp, t, b, wi);
-  if (max3(f) <= 0.0) return vec3(0.0);
+  if (!(cos_l > 0.0)) return no_light();
+  LightSample ls = no_light();
+  ls.wi = wi;
+  ls.f = shade_light(h, wo_l, bp, t, b, wi);
+  if (!worth_tracing(ls.f, wi, h, keep_record)) return ls;
   vec2 uv = e.uv01.xy * (1.0 - bb.x - bb.y) + e.uv01.zw * bb.x + e.uv2.xy * bb.y;
   vec3 le = m.emission.rgb * sample_texture(m.emissive_tex, uv).rgb;
   float pdf_l = e.p1.w * triangle_light_probability() / e.p0.w * dist2 / cos_l;
   vec3 from = offset_ray(h.p, h.ng);
-  vec3 to = offset_ray(lp, dot(ln, wi) < 0.0 ? ln : -ln);
+  vec3 to = offset_ray(lpos, dot(ln, wi) < 0.0 ? ln : -ln);
   rays += 1u;
-  if (!visible(from, to)) return vec3(0.0);
+  if (!visible(from, to)) return ls;
   float w = power_heuristic(pdf_l, bsdf_pdf(bp, wo_l, vec3(dot(wi, t), dot(wi, b), dot(wi, h.ns))));
-  return f * le * (w / pdf_l);
+  ls.lp = le * (w / pdf_l);
+  return ls;
 }
 
 // KHR_lights_punctual: the spec's spot falloff and its recommended range window.
-vec3 sample_punctual_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, float u, inout uint rays) {
+LightSample sample_punctual_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, float u, bool keep_record, inout uint rays) {
   uint n = light_info.punctual_count;
   uint lo = 0u, hi = n - 1u;
   while (lo < hi) {
@@ -170,7 +189,7 @@ vec3 sample_punctual_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 
   }
   PunctualLight l = punctual_lights[lo];
   float pmf = l.intensity.w * punctual_light_probability();
-  if (!(pmf > 0.0)) return vec3(0.0);
+  if (!(pmf > 0.0)) return no_light();
   uint type = uint(l.direction_type.w);
   vec3 from = offset_ray(h.p, h.ng);
   vec3 wi, li = l.intensity.rgb;
@@ -183,7 +202,7 @@ vec3 sample_punctual_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 
     // surface than a few ray offsets, the offset origin would get the cosine wrong.
     vec3 d = l.position_range.xyz - h.p;
     float dist2 = dot(d, d);
-    if (!(dist2 > 0.0)) return vec3(0.0);
+    if (!(dist2 > 0.0)) return no_light();
     dist = sqrt(dist2);
     wi = d / dist;
     li /= dist2;
@@ -203,43 +222,49 @@ vec3 sample_punctual_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 
       li *= s * s;
     }
   }
-  if (max3(li) <= 0.0) return vec3(0.0);
-  vec3 f = shade_light(h, wo_l, bp, t, b, wi);
-  if (max3(f) <= 0.0) return vec3(0.0);
+  LightSample ls = no_light();
+  ls.wi = wi;
+  if (max3(li) <= 0.0) return ls;
+  ls.f = shade_light(h, wo_l, bp, t, b, wi);
+  if (!worth_tracing(ls.f, wi, h, keep_record)) return ls;
   rays += 1u;
-  if (!visible_along(from, wi, dist)) return vec3(0.0);
-  return f * li / pmf;
+  if (!visible_along(from, wi, dist)) return ls;
+  ls.lp = li / pmf;
+  return ls;
 }
 
-vec3 sample_environment_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, vec2 u, inout uint rays) {
-  vec3 wi;
+LightSample sample_environment_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, vec2 u, bool keep_record, inout uint rays) {
+  LightSample ls = no_light();
   float pdf;
-  vec3 le = sample_environment(u, wi, pdf);
-  if (!(pdf > 0.0) || max3(le) <= 0.0) return vec3(0.0);
-  vec3 f = shade_light(h, wo_l, bp, t, b, wi);
-  if (max3(f) <= 0.0) return vec3(0.0);
+  vec3 le = sample_environment(u, ls.wi, pdf);
+  vec3 wi = ls.wi;
+  if (!(pdf > 0.0) || max3(le) <= 0.0) return ls;
+  ls.f = shade_light(h, wo_l, bp, t, b, wi);
+  if (!worth_tracing(ls.f, wi, h, keep_record)) return ls;
   rays += 1u;
-  if (!visible_along(offset_ray(h.p, h.ng), wi, 1e30)) return vec3(0.0);
+  if (!visible_along(offset_ray(h.p, h.ng), wi, 1e30)) return ls;
   float w = power_heuristic(pdf, bsdf_pdf(bp, wo_l, vec3(dot(wi, t), dot(wi, b), dot(wi, h.ns))));
-  return f * le * (w / pdf);
+  ls.lp = le * (w / pdf);
+  return ls;
 }
 
 // NEE at a surface point: one light of any kind. u is one 2D point: u.x picks the kind and then,
 // rescaled within the kind's share, the light within it, so a stratified u stays stratified.
-vec3 sample_direct(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, uint emitter_count, vec2 u, inout uint rays) {
+// keep_record: the sample is also a radiance sample for other pixels (see LightSample).
+LightSample sample_direct(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, uint emitter_count, vec2 u, bool keep_record, inout uint rays) {
   vec4 cdf = light_info.category_cdf;
-  if (!(cdf.z > 0.0)) return vec3(0.0);
+  if (!(cdf.z > 0.0)) return no_light();
   if (u.x < cdf.x) {
-    if (!has_feature(RFPT_FEATURE_EMISSIVE) || emitter_count == 0u) return vec3(0.0);
+    if (!has_feature(RFPT_FEATURE_EMISSIVE) || emitter_count == 0u) return no_light();
     u.x = min(u.x / cdf.x, ONE_MINUS_EPSILON);
-    return sample_triangle_light(h, wo_l, bp, t, b, emitter_count, u, rays);
+    return sample_triangle_light(h, wo_l, bp, t, b, emitter_count, u, keep_record, rays);
   }
   if (u.x < cdf.y) {
-    if (!has_feature(RFPT_FEATURE_PUNCTUAL) || light_info.punctual_count == 0u) return vec3(0.0);
-    return sample_punctual_light(h, wo_l, bp, t, b, min((u.x - cdf.x) / (cdf.y - cdf.x), ONE_MINUS_EPSILON), rays);
+    if (!has_feature(RFPT_FEATURE_PUNCTUAL) || light_info.punctual_count == 0u) return no_light();
+    return sample_punctual_light(h, wo_l, bp, t, b, min((u.x - cdf.x) / (cdf.y - cdf.x), ONE_MINUS_EPSILON), keep_record, rays);
   }
-  if (!has_environment()) return vec3(0.0);
+  if (!has_environment()) return no_light();
   u.x = min((u.x - cdf.y) / (cdf.z - cdf.y), ONE_MINUS_EPSILON);
-  return sample_environment_light(h, wo_l, bp, t, b, u, rays);
+  return sample_environment_light(h, wo_l, bp, t, b, u, keep_record, rays);
 }
 #endif

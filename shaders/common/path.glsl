@@ -26,7 +26,7 @@
 #include "common/lights.glsl"
 
 struct PathResult {
-  vec3 direct;        // emission seen by the camera + NEE at the primary hit
+  vec3 direct;        // emission seen by the camera + NEE at the primary hit (unless filter_direct: then nee0 has it)
   vec3 emitted1;      // MIS-weighted emission of the first bounce's hit (direct light via BSDF sampling)
   vec3 incident;      // indirect radiance arriving along the first bounce (the rest of the path, its own NEE/MIS included)
   vec3 caustic;       // the part of it that went on through a delta lobe or a surface at the first bounce's hit
@@ -36,6 +36,7 @@ struct PathResult {
   float pdf0;
   bool hit;           // primary ray hit a surface
   SurfaceHit primary;
+  LightSample nee0;   // filter_direct: the primary hit's NEE sample, not in `direct` (its estimate is nee0.f * nee0.lp)
   uint rays;
   bool invalid;       // a NaN/Inf appeared; the sample is dropped
 };
@@ -54,8 +55,11 @@ vec3 volume_transmittance(Material m, float t) {
 }
 
 // primary_light_u: the 2D point of the primary hit's light sample (stratified across frames by
-// the caller); deeper vertices draw theirs from rng.
-PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth, uint rr_start, vec2 primary_light_u, inout uint rng) {
+// the caller); deeper vertices draw theirs from rng. filter_direct (--rf-direct): the primary
+// hit's NEE sample is kept apart in nee0, a radiance sample that radiance filtering shares with
+// the neighbours, instead of being added to `direct`.
+PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth, uint rr_start, vec2 primary_light_u, bool filter_direct,
+                      inout uint rng) {
   PathResult r;
   r.direct = vec3(0.0);
   r.incident = vec3(0.0);
@@ -65,6 +69,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
   r.wi0 = vec3(0.0);
   r.pdf0 = 0.0;
   r.hit = false;
+  r.nee0 = no_light();
   r.rays = 0u;
   r.invalid = false;
 
@@ -122,8 +127,11 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
 
     vec2 u_light = depth == 0u ? primary_light_u : rng_next2(rng);
     if (!bsdf_is_delta(bp)) {
-      vec3 ld = sample_direct(h, wo_l, bp, t, b, emitter_count, u_light, r.rays);
-      if (depth == 0u) r.direct += ld; else if (caustic) r.caustic += beta * ld; else r.incident += beta * ld;
+      bool keep = depth == 0u && filter_direct;
+      LightSample ls = sample_direct(h, wo_l, bp, t, b, emitter_count, u_light, keep, r.rays);
+      vec3 ld = ls.f * ls.lp;
+      if (keep) r.nee0 = ls;
+      else if (depth == 0u) r.direct += ld; else if (caustic) r.caustic += beta * ld; else r.incident += beta * ld;
     }
 
     BsdfSample s = bsdf_sample(bp, wo_l, vec3(rng_next2(rng), rng_next(rng)));
@@ -172,10 +180,12 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
     }
   }
   r.direct *= tr0;
+  r.nee0.lp *= tr0;
   r.emitted1 *= tr0;
   r.incident *= tr0;
   r.caustic *= tr0;
-  r.invalid = !is_finite(r.direct) || !is_finite(r.incident) || !is_finite(r.caustic) || !is_finite(r.emitted1) || !is_finite(r.weight0);
+  r.invalid = !is_finite(r.direct) || !is_finite(r.incident) || !is_finite(r.caustic) || !is_finite(r.emitted1) || !is_finite(r.weight0) ||
+              !is_finite(r.nee0.lp) || !is_finite(r.nee0.f);
   return r;
 }
 #endif

@@ -23,6 +23,7 @@ layout(std430, set = 0, binding = RFPT_BINDING_TEMPORAL_AUX) buffer TemporalAuxB
 layout(std430, set = 0, binding = RFPT_BINDING_DIRECT_ACCUM) buffer DirectAccumBuffer { AccumPixel direct_accum[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_STATS) buffer StatsBuffer { PixelStats stats[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_GATHER) writeonly buffer GatherBuffer { GatherRecord records[]; };
+layout(std430, set = 0, binding = RFPT_BINDING_DIRECT_GATHER) writeonly buffer DirectGatherBuffer { DirectRecord direct_records[]; };
 
 void accumulate_aux(uint index, PathResult r) {
   vec4 albedo = aux[index].albedo;
@@ -44,12 +45,15 @@ void accumulate_aux(uint index, PathResult r) {
 // A passthrough pixel (emitter, near-specular or transmissive surface) is shaded by this pass's
 // own estimate: its sample carries f cos / p * L with pdf -1 (a delta lobe has no density the
 // filter could divide by).
+// With RFPT_FLAG_RF_DIRECT a filtered pixel also shares its direct light: the primary hit's NEE
+// sample becomes a second record (DirectRecord), and the MIS-weighted emission its BSDF sample
+// found (emitted1, NEE's partner) joins the first bounce's radiance, so the pair reaches the
+// neighbours together. Elsewhere both stay per pixel, as without the flag.
 void write_radiance_sample(uint index, vec3 dir, PathResult r) {
   GBufferTexel g;
   g.wo = vec4(-dir, 0.0);
   RadianceSample rs;
   rs.direction_pdf = vec4(r.wi0, r.pdf0);
-  rs.radiance = vec4(r.incident, r.invalid ? 0.0 : 1.0);
   if (!r.hit) {
     g.position = vec4(0.0);
     g.normal = vec4(0.0);
@@ -76,6 +80,13 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
     g.base_color = vec4(h.base_color, spec.w);
     g.specular = vec4(spec.rgb, float(passthrough ? RFPT_GBUFFER_PASSTHROUGH : RFPT_GBUFFER_FILTER));
   }
+  bool gatherable = r.hit && !r.invalid && g.specular.w == float(RFPT_GBUFFER_FILTER);
+  bool share_direct = gatherable && (fc.flags & RFPT_FLAG_RF_DIRECT) != 0u;
+  vec3 incident = share_direct ? r.incident + r.emitted1 : r.incident;  // what the record carries along w_j
+  vec3 nee = r.nee0.f * r.nee0.lp;  // 0 unless RFPT_FLAG_RF_DIRECT
+  vec3 direct_total = r.direct + r.weight0 * r.caustic;  // caustics stay per pixel too
+  if (!share_direct) direct_total += nee + r.weight0 * r.emitted1;
+  rs.radiance = vec4(incident, r.invalid ? 0.0 : 1.0);
   if (g.specular.w == float(RFPT_GBUFFER_PASSTHROUGH)) {
     rs.direction_pdf.w = -1.0;
     rs.radiance.rgb = r.weight0 * r.incident;
@@ -89,27 +100,33 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
   gbuffer_material[index].wo = g.wo;
   samples[index].direction_pdf = rs.direction_pdf;
   samples[index].radiance = rs.radiance;
-  vec3 direct_total = r.direct + r.weight0 * (r.emitted1 + r.caustic);  // caustics stay per pixel too
   direct[index] = vec4(direct_total, 0.0);
-  bool gatherable = r.hit && !r.invalid && g.specular.w == float(RFPT_GBUFFER_FILTER);
   uvec4 pn = uvec4(RFPT_GATHER_NONE), td = uvec4(0u);
   if (gatherable) {
     // A path that ended at the primary hit is a zero sample; its direction only has to pass the
     // hemisphere tests of pixels that pass the normal test, so the normal itself serves.
     bool traced = r.pdf0 > 0.0;
     pn = uvec4(floatBitsToUint(g.position.xyz), normal_pack10(g.normal.xyz));
-    td = uvec4(floatBitsToUint(traced ? r.incident / r.pdf0 : vec3(0.0)), oct_pack(traced ? r.wi0 : g.normal.xyz));
+    td = uvec4(floatBitsToUint(traced ? incident / r.pdf0 : vec3(0.0)), oct_pack(traced ? r.wi0 : g.normal.xyz));
   }
   uint ri = gather_index(index % fc.width, index / fc.width, fc.width);
   records[ri].position_normal = pn;
   records[ri].throughput_direction = td;
+  if ((fc.flags & RFPT_FLAG_RF_DIRECT) != 0u) {
+    // No light sample (no light drawn, occluded, a passthrough pixel): zero radiance along the
+    // normal, which every receiver that passes the normal test accepts as the zero it is.
+    bool lit = share_direct && max3(r.nee0.lp) > 0.0;
+    direct_records[ri].light_direction = uvec4(floatBitsToUint(lit ? r.nee0.lp : vec3(0.0)), oct_pack(lit ? r.nee0.wi : g.normal.xyz));
+  }
   // Running moments of the unfiltered indirect estimate (f cos / p * L) and of the direct part,
   // updated here so the filter pass only reads them: its neighbourhood pooling then sees every
   // pixel's moments after this frame, whatever order the invocations run in. Only filtered hits
   // count, so the pooling needs no test of the neighbour's kind.
-  vec3 y = r.weight0 * r.incident;
-  if (gatherable && is_finite(y) && is_finite(direct_total))
+  vec3 y = r.weight0 * incident;
+  if (gatherable && is_finite(y) && is_finite(direct_total)) {
     stats[index].moments += vec4(luminance(y), luminance(y) * luminance(y), luminance(direct_total), 1.0);
+    if (share_direct) stats[index].direct_moments += vec4(luminance(nee), luminance(nee) * luminance(nee), 0.0, 1.0);
+  }
 }
 
 // One path through pixel pix (the invocation's pixel: gl_GlobalInvocationID in path_trace.comp,
@@ -134,7 +151,8 @@ void path_trace_pixel(uvec2 pix) {
   }
   vec3 dir = camera_ray(fc, gpix, jitter);
 
-  PathResult r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, u_light, rng);
+  PathResult r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, u_light,
+                            (fc.flags & RFPT_FLAG_RF_DIRECT) != 0u, rng);
   accumulate_aux(index, r);
   if ((fc.flags & RFPT_FLAG_RF_SAMPLES) != 0u) {
     atomicAdd(counters.rays, r.rays);
