@@ -171,13 +171,15 @@ struct DirectTap {
   vec3 w;       // direction, unnormalised as Tap::wj
   float inv_len;
   vec3 lp;      // 0 where the direction lies below this pixel's geometric surface
+  bool is_shared;  // the neighbour shares its direct light (not RFPT_DIRECT_NONE)
 };
 DirectTap direct_tap(vec3 ng, uvec4 dr) {
   DirectTap d;
   d.w = oct_unpack_unnormalized(dr.w);
   d.inv_len = inversesqrt(dot(d.w, d.w));
+  d.is_shared = dr.x != RFPT_DIRECT_NONE;
   // A select, not a product with 0: a rejected record's L/p may be huge.
-  d.lp = dot(d.w, ng) > 0.0 ? uintBitsToFloat(dr.xyz) : vec3(0.0);
+  d.lp = d.is_shared && dot(d.w, ng) > 0.0 ? uintBitsToFloat(dr.xyz) : vec3(0.0);
   return d;
 }
 vec3 shade_direct(Shading s, DirectTap d) { return bsdf_eval(s.bsdf, s.wo_l, to_local(s, d.w * d.inv_len)) * d.lp; }
@@ -210,8 +212,11 @@ void main() {
     // per pixel (passthrough pixels).
     vec3 direct_self = vec3(0.0);
     filter_direct = filter_direct && kind == RFPT_GBUFFER_FILTER;
-    if (filter_direct)
-      direct_self = shade_direct(s, direct_tap(g.normal.xyz, direct_record(int(gather_index(uint(pix.x), uint(pix.y), pc.width)))));
+    if (filter_direct) {
+      DirectTap d = direct_tap(g.normal.xyz, direct_record(int(gather_index(uint(pix.x), uint(pix.y), pc.width))));
+      filter_direct = d.is_shared;  // a smooth pixel's direct light stayed per pixel: it gathers none either
+      direct_self = shade_direct(s, d);
+    }
     PixelStats st;
     st.moments = moments_of(index);
     st.direct_moments = filter_direct ? direct_moments_of(index) : vec4(0.0);
@@ -233,9 +238,12 @@ void main() {
       float n = max(m.w, 1.0);
       float mean_y = m.x / n;
       variance = max(m.y / n - mean_y * mean_y, 0.0) * (n > 1.0 ? n / (n - 1.0) : 1.0);
-      float mean_direct = md.x / n;  // md.w = m.w: the trace pass counts both for the same frames
-      float variance_direct = max(md.y / n - mean_direct * mean_direct, 0.0) * (n > 1.0 ? n / (n - 1.0) : 1.0);
-      float mean_total = max(mean_y + mean_direct + m.z / n, 1e-6);
+      // The frames whose direct light was shared (a rough surface): md.w <= m.w where roughness
+      // textures vary within the pixel.
+      float nd = max(md.w, 1.0);
+      float mean_direct = md.x / nd;
+      float variance_direct = max(md.y / nd - mean_direct * mean_direct, 0.0) * (nd > 1.0 ? nd / (nd - 1.0) : 1.0);
+      float mean_total = max(mean_y + md.x / n + m.z / n, 1e-6);
       // Samples needed so that the accumulated pixel reaches relative standard error tau:
       // Var/(k t) <= tau^2 mu^2  =>  k >= Var / (tau^2 mu^2 t). The direct light (--rf-direct)
       // gets a kernel of its own from its own variance: where NEE is noise-free (a point light's
@@ -368,7 +376,7 @@ void main() {
               lambert_sum += tap.ok ? (tap.w * cos_j) * tap.lp : vec3(0.0);
               if (direct_gathers) {
                 DirectTap d = direct_tap(c.ng, direct_record(ri));
-                dwsum += tap.ok ? tap.wd : 0.0;
+                dwsum += tap.ok && d.is_shared ? tap.wd : 0.0;
                 lambert_dsum += tap.ok ? (tap.wd * max(dot(s.n, d.w), 0.0) * d.inv_len) * d.lp : vec3(0.0);
               }
             }
@@ -391,7 +399,7 @@ void main() {
                 if (direct_gathers) {
                   DirectTap d = direct_tap(c.ng, direct_history_record(ri));
                   float wd = wr * tap.wd;
-                  dwsum += tap.ok ? wd : 0.0;
+                  dwsum += tap.ok && d.is_shared ? wd : 0.0;
                   lambert_dsum += tap.ok ? (wd * max(dot(s.n, d.w), 0.0) * d.inv_len) * d.lp : vec3(0.0);
                 }
               }
@@ -411,8 +419,9 @@ void main() {
               vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
               sum += tap.ok ? tap.w * f * tap.lp : vec3(0.0);
               if (direct_gathers) {
-                vec3 y = shade_direct(s, direct_tap(c.ng, direct_record(ri)));
-                dwsum += tap.ok ? tap.wd : 0.0;
+                DirectTap d = direct_tap(c.ng, direct_record(ri));
+                vec3 y = shade_direct(s, d);
+                dwsum += tap.ok && d.is_shared ? tap.wd : 0.0;
                 dsum += tap.ok ? tap.wd * y : vec3(0.0);
               }
             }
@@ -433,9 +442,10 @@ void main() {
                 vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
                 sum += tap.ok ? w * f * tap.lp : vec3(0.0);
                 if (direct_gathers) {
-                  vec3 y = shade_direct(s, direct_tap(c.ng, direct_history_record(ri)));
+                  DirectTap d = direct_tap(c.ng, direct_history_record(ri));
+                  vec3 y = shade_direct(s, d);
                   float wd = wr * tap.wd;
-                  dwsum += tap.ok ? wd : 0.0;
+                  dwsum += tap.ok && d.is_shared ? wd : 0.0;
                   dsum += tap.ok ? wd * y : vec3(0.0);
                 }
               }

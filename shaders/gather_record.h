@@ -52,7 +52,10 @@ struct GatherRecord {
 
 // With --rf-direct, a second record per pixel in its own buffer (the same grid and apron): the
 // primary hit's NEE sample, shaded by each receiver with its own BSDF as the GatherRecord's
-// sample is. A zero record (no light sample) carries zero radiance.
+// sample is. A zero record (no light sample) carries zero radiance; a pixel that keeps its direct
+// light per pixel (a smooth surface, RFPT_RF_DIRECT_MIN_ROUGHNESS) writes RFPT_DIRECT_NONE in x,
+// a negative radiance, which no receiver counts.
+#define RFPT_DIRECT_NONE 0xbf800000u  // float bits of -1
 struct DirectRecord {
   uvec4 light_direction;  // xyz: float bits of the light's radiance over its density (visibility and MIS weight applied); w: octahedral direction
 };

@@ -113,6 +113,11 @@ using uint = uint32_t;
 #define RFPT_RF_MODE_MIS 1u
 #define RFPT_TEMPORAL_MAX_RECORDS 8u   // frames of gather records radiance filtering may keep
 #define RFPT_RF_MAX_TAPS 49u          // the pixels within RFPT_GATHER_APRON = 4 px
+// --rf-direct: only surfaces at least this rough share their direct light. A light sample's MIS
+// weight suits the BSDF that drew it; a glossier receiver's peak can meet a light direction that
+// weight did not damp, and one such record lit a whole kernel (a firefly blob on WaterBottle's
+// metal cap). Smoother surfaces keep their NEE per pixel and gather no light records.
+#define RFPT_RF_DIRECT_MIN_ROUGHNESS 0.5
 #define RFPT_RF_FLAG_NO_SURFACE_TESTS 1u  // measurement only: drop the plane-distance and normal tests
 #define RFPT_RF_FLAG_NO_BIAS_TEST 2u      // measurement only: drop the per-pixel kernel bias test
 #define RFPT_RF_FLAG_TEMPORAL 4u          // the camera moved since the reset: per-pixel frame counts, history records

@@ -37,6 +37,8 @@ CONFIGS = {
     "rf_reset": ("rf", ["--temporal", "off"]),
     "rf_temporal": ("rf", ["--temporal", "on"]),
     "rf_temporal_records4": ("rf", ["--temporal", "on", "--temporal-records", "4"]),
+    "rf_temporal_direct": ("rf", ["--temporal", "on", "--rf-direct"]),
+    "rf_reset_direct": ("rf", ["--temporal", "off", "--rf-direct"]),
     "rf_temporal_history1": ("rf", ["--temporal", "on", "--temporal-records", "4", "--temporal-history", "1"]),
     "rf_temporal_history8": ("rf", ["--temporal", "on", "--temporal-history", "8"]),
     "rf_temporal_history16": ("rf", ["--temporal", "on", "--temporal-history", "16"]),

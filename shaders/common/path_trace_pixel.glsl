@@ -81,7 +81,7 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
     g.specular = vec4(spec.rgb, float(passthrough ? RFPT_GBUFFER_PASSTHROUGH : RFPT_GBUFFER_FILTER));
   }
   bool gatherable = r.hit && !r.invalid && g.specular.w == float(RFPT_GBUFFER_FILTER);
-  bool share_direct = gatherable && (fc.flags & RFPT_FLAG_RF_DIRECT) != 0u;
+  bool share_direct = gatherable && (fc.flags & RFPT_FLAG_RF_DIRECT) != 0u && r.primary.roughness >= RFPT_RF_DIRECT_MIN_ROUGHNESS;
   vec3 incident = share_direct ? r.incident + r.emitted1 : r.incident;  // what the record carries along w_j
   vec3 nee = r.nee0.f * r.nee0.lp;  // 0 unless RFPT_FLAG_RF_DIRECT
   vec3 direct_total = r.direct + r.weight0 * r.caustic;  // caustics stay per pixel too
@@ -116,7 +116,9 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
     // No light sample (no light drawn, occluded, a passthrough pixel): zero radiance along the
     // normal, which every receiver that passes the normal test accepts as the zero it is.
     bool lit = share_direct && max3(r.nee0.lp) > 0.0;
-    direct_records[ri].light_direction = uvec4(floatBitsToUint(lit ? r.nee0.lp : vec3(0.0)), oct_pack(lit ? r.nee0.wi : g.normal.xyz));
+    uvec4 ld = uvec4(floatBitsToUint(lit ? r.nee0.lp : vec3(0.0)), oct_pack(lit ? r.nee0.wi : g.normal.xyz));
+    if (!share_direct) ld.x = RFPT_DIRECT_NONE;
+    direct_records[ri].light_direction = ld;
   }
   // Running moments of the unfiltered indirect estimate (f cos / p * L) and of the direct part,
   // updated here so the filter pass only reads them: its neighbourhood pooling then sees every
