@@ -5,7 +5,10 @@
 // levers on and all off and compares the images by z-scores from their measured standard errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <random>
 #include <map>
 #include <set>
 
@@ -97,7 +100,7 @@ BvhPrepOptions all_off() { return parse_bvh_prep("off"); }
 // largest change of the geometry.
 BvhPrepOptions all_on() {
   BvhPrepOptions o = parse_bvh_prep("on");
-  o.flatten = o.split = o.morton = o.compact = true;
+  o.flatten = o.split = o.median = o.compact = true;
   o.split_min_box_ratio = 0.0f;
   return o;
 }
@@ -256,21 +259,80 @@ TEST(BvhPrep, SplitRespectsTheBudget) {
   EXPECT_GT(st.triangles_out, st.triangles_in);
 }
 
-TEST(BvhPrep, MortonOrderPermutesTrianglesWithinPrimitives) {
+// Both spatial orders (the median partition, the default, and the Morton curve) only permute
+// each primitive's triangles.
+TEST(BvhPrep, SpatialOrdersPermuteTrianglesWithinPrimitives) {
   Scene scene = load_scene(write_sliver_scene());
-  BvhPrepOptions o = all_off();
-  o.morton = true;
-  SceneGeometry a = scene_geometry(scene), b = prepare_geometry(scene, o);
-  ASSERT_EQ(a.indices.size(), b.indices.size());
-  for (const Mesh& m : a.meshes)
-    for (const Primitive& p : m.primitives) {
-      std::multiset<std::tuple<uint32_t, uint32_t, uint32_t>> x, y;
-      for (uint32_t i = p.first_index; i < p.first_index + p.index_count; i += 3) {
-        x.insert({a.indices[i], a.indices[i + 1], a.indices[i + 2]});
-        y.insert({b.indices[i], b.indices[i + 1], b.indices[i + 2]});
+  for (bool median : {true, false}) {
+    BvhPrepOptions o = all_off();
+    o.median = median;
+    o.morton = !median;
+    SceneGeometry a = scene_geometry(scene), b = prepare_geometry(scene, o);
+    ASSERT_EQ(a.indices.size(), b.indices.size());
+    for (const Mesh& m : a.meshes)
+      for (const Primitive& p : m.primitives) {
+        std::multiset<std::tuple<uint32_t, uint32_t, uint32_t>> x, y;
+        for (uint32_t i = p.first_index; i < p.first_index + p.index_count; i += 3) {
+          x.insert({a.indices[i], a.indices[i + 1], a.indices[i + 2]});
+          y.insert({b.indices[i], b.indices[i + 1], b.indices[i + 2]});
+        }
+        EXPECT_EQ(x, y) << (median ? "median" : "morton");
       }
-      EXPECT_EQ(x, y);
+  }
+}
+
+// The median-partition order makes lavapipe's cuts of each index range at (first + last) / 2
+// spatial splits: for a grid of triangles shuffled at random, the two halves of every such cut
+// (down to 8 triangles) are separated along some axis by their centroids, as a top-down
+// object-median tree's children are.
+TEST(BvhPrep, MedianOrderMakesEveryIndexMedianCutASpatialSplit) {
+  const int n = 24;  // n x n quads -> 2 n^2 triangles
+  std::vector<glm::vec3> pos;
+  std::vector<uint32_t> idx;
+  for (int y = 0; y <= n; ++y)
+    for (int x = 0; x <= n; ++x) pos.push_back(glm::vec3(float(x), 0.0f, float(y)));
+  std::vector<std::array<uint32_t, 3>> tris;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      uint32_t a = y * (n + 1) + x, b = a + 1, c = a + (n + 1), d = c + 1;
+      tris.push_back({a, c, b});
+      tris.push_back({b, c, d});
     }
+  std::mt19937 rng(7);
+  std::shuffle(tris.begin(), tris.end(), rng);
+  GltfWriter w;
+  for (auto& t : tris) idx.insert(idx.end(), t.begin(), t.end());
+  add_node(w, w.mesh(primitive({{"POSITION", w.vec3s(pos)}}, w.indices(idx), -1)));
+  Scene scene = load_scene(w.write_gltf("bvh_prep_grid"));
+  BvhPrepOptions o = all_off();
+  o.median = true;
+  SceneGeometry g = prepare_geometry(scene, o);
+  const Primitive& p = g.meshes.at(0).primitives.at(0);
+  auto centroid = [&](size_t t) {
+    glm::vec3 c(0.0f);
+    for (int k = 0; k < 3; ++k) c += glm::vec3(g.vertices[p.vertex_offset + g.indices[p.first_index + 3 * t + k]].position_u);
+    return c / 3.0f;
+  };
+  std::vector<std::pair<size_t, size_t>> todo{{0, p.index_count / 3 - 1}};
+  int cuts = 0;
+  while (!todo.empty()) {
+    auto [f, l] = todo.back();
+    todo.pop_back();
+    if (l - f + 1 < 8) continue;
+    size_t split = (f + l) / 2;
+    bool separated = false;
+    for (int axis = 0; axis < 3 && !separated; ++axis) {
+      float left_max = -1e30f, right_min = 1e30f;
+      for (size_t t = f; t <= split; ++t) left_max = std::max(left_max, centroid(t)[axis]);
+      for (size_t t = split + 1; t <= l; ++t) right_min = std::min(right_min, centroid(t)[axis]);
+      separated = left_max <= right_min;
+    }
+    EXPECT_TRUE(separated) << "range [" << f << ", " << l << "] cut at " << split;
+    ++cuts;
+    todo.push_back({f, split});
+    todo.push_back({split + 1, l});
+  }
+  EXPECT_GT(cuts, 100);
 }
 
 TEST(BvhPrep, EmitterPowerUnchanged) {
@@ -282,12 +344,14 @@ TEST(BvhPrep, EmitterPowerUnchanged) {
 }
 
 TEST(BvhPrep, ParsesLeverLists) {
-  BvhPrepOptions d;  // the defaults: Morton order and compaction on, splitting and flattening off
-  EXPECT_TRUE(d.morton && d.compact && !d.split && !d.flatten);
+  BvhPrepOptions d;  // the defaults: median-partition order and compaction on, Morton, splitting and flattening off
+  EXPECT_TRUE(d.median && !d.morton && d.compact && !d.split && !d.flatten);
   BvhPrepOptions o = parse_bvh_prep("flatten,split,nocompact");
-  EXPECT_TRUE(o.flatten && o.morton && o.split && !o.compact);
+  EXPECT_TRUE(o.flatten && o.median && o.split && !o.compact);
+  o = parse_bvh_prep("nomedian,morton");
+  EXPECT_TRUE(!o.median && o.morton);
   o = parse_bvh_prep("off");
-  EXPECT_FALSE(o.flatten || o.morton || o.split || o.compact);
+  EXPECT_FALSE(o.flatten || o.median || o.morton || o.split || o.compact);
   EXPECT_THROW(parse_bvh_prep("nosuchlever"), InputError);
 }
 

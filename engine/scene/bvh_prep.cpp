@@ -329,6 +329,70 @@ static std::vector<uint32_t> morton_permutation(std::vector<glm::vec3> c) {
   return order;
 }
 
+// ---- Median-partition order ---------------------------------------------------------------------
+//
+// Lavapipe (Mesa 25.0) builds its BVH on the CPU from the primitives in input order: each node's
+// range [first, last] is cut at (first + last) / 2, with no sorting and no SAH, so the input order
+// is the tree (notes/measurements.md, "lavapipe's builder"). This order makes those cuts a good
+// top-down tree: it partitions each range at exactly that index, the smaller centroids along the
+// axis whose split has the lowest surface-area cost on the left, and recurses. On other drivers,
+// which build their own trees, it is as good an order as any spatial one.
+
+static float half_area(glm::vec3 lo, glm::vec3 hi) {
+  glm::vec3 e = glm::max(hi - lo, glm::vec3(0.0f));
+  return e.x * e.y + e.y * e.z + e.z * e.x;
+}
+
+struct Boxes {
+  std::vector<glm::vec3> centre, lo, hi;
+};
+
+static void median_partition(std::vector<uint32_t>& idx, const Boxes& b, size_t first, size_t last) {
+  // An explicit stack: a sorted input would recurse log2(n) deep only, but stay safe on any n.
+  std::vector<std::pair<size_t, size_t>> todo{{first, last}};
+  while (!todo.empty()) {
+    auto [f, l] = todo.back();
+    todo.pop_back();
+    if (f >= l) continue;
+    size_t split = (f + l) / 2;
+    auto by_axis = [&](int axis) {
+      std::nth_element(idx.begin() + f, idx.begin() + split + 1, idx.begin() + l + 1,
+                       [&](uint32_t x, uint32_t y) { return b.centre[x][axis] < b.centre[y][axis]; });
+    };
+    int best_axis = 0;
+    float best = 3e38f;
+    for (int axis = 0; axis < 3; ++axis) {
+      by_axis(axis);
+      glm::vec3 l0(3e38f), l1(-3e38f), r0(3e38f), r1(-3e38f);
+      for (size_t i = f; i <= split; ++i) { l0 = glm::min(l0, b.lo[idx[i]]); l1 = glm::max(l1, b.hi[idx[i]]); }
+      for (size_t i = split + 1; i <= l; ++i) { r0 = glm::min(r0, b.lo[idx[i]]); r1 = glm::max(r1, b.hi[idx[i]]); }
+      float cost = half_area(l0, l1) * float(split - f + 1) + half_area(r0, r1) * float(l - split);
+      if (cost < best) {
+        best = cost;
+        best_axis = axis;
+      }
+    }
+    if (best_axis != 2) by_axis(best_axis);
+    todo.push_back({f, split});
+    todo.push_back({split + 1, l});
+  }
+}
+
+// Non-finite points count as the origin (a NaN vertex must not break the partition's ordering).
+static std::vector<uint32_t> median_permutation(Boxes b) {
+  for (size_t i = 0; i < b.centre.size(); ++i)
+    if (!std::isfinite(b.centre[i].x + b.centre[i].y + b.centre[i].z + b.lo[i].x + b.lo[i].y + b.lo[i].z + b.hi[i].x + b.hi[i].y + b.hi[i].z))
+      b.centre[i] = b.lo[i] = b.hi[i] = glm::vec3(0.0f);
+  std::vector<uint32_t> idx(b.centre.size());
+  for (size_t i = 0; i < idx.size(); ++i) idx[i] = uint32_t(i);
+  if (!idx.empty()) median_partition(idx, b, 0, idx.size() - 1);
+  return idx;
+}
+
+static std::vector<uint32_t> spatial_permutation(Boxes b, bool median) {
+  return median ? median_permutation(std::move(b)) : morton_permutation(std::move(b.centre));
+}
+
 // Emissive primitives (as build_emitter_table counts them) keep their triangle order and emissive
 // instances their relative order: the emitter table, whose order decides which triangle a light
 // sample picks, then stays the same, so fixed-seed images (the golden tests) do not change.
@@ -337,17 +401,21 @@ static bool emissive(const Scene& scene, const Primitive& p) {
   return 0.2126f * m.emission.x + 0.7152f * m.emission.y + 0.0722f * m.emission.z > 0.0f;
 }
 
-static void morton_order(const Scene& scene, SceneGeometry& g) {
+static void order_triangles(const Scene& scene, SceneGeometry& g, bool median) {
   for (const Mesh& m : g.meshes)
     for (const Primitive& p : m.primitives) {
       uint32_t n = p.index_count / 3;
       if (n < 2 || emissive(scene, p)) continue;
       uint32_t* I = g.indices.data() + p.first_index;
       const gpu::Vertex* V = g.vertices.data() + p.vertex_offset;
-      std::vector<glm::vec3> c(n);
-      for (uint32_t t = 0; t < n; ++t)
-        c[t] = (glm::vec3(V[I[3 * t]].position_u) + glm::vec3(V[I[3 * t + 1]].position_u) + glm::vec3(V[I[3 * t + 2]].position_u)) / 3.0f;
-      std::vector<uint32_t> order = morton_permutation(std::move(c));
+      Boxes b{std::vector<glm::vec3>(n), std::vector<glm::vec3>(n), std::vector<glm::vec3>(n)};
+      for (uint32_t t = 0; t < n; ++t) {
+        glm::vec3 v0(V[I[3 * t]].position_u), v1(V[I[3 * t + 1]].position_u), v2(V[I[3 * t + 2]].position_u);
+        b.centre[t] = (v0 + v1 + v2) / 3.0f;
+        b.lo[t] = glm::min(v0, glm::min(v1, v2));
+        b.hi[t] = glm::max(v0, glm::max(v1, v2));
+      }
+      std::vector<uint32_t> order = spatial_permutation(std::move(b), median);
       std::vector<uint32_t> sorted(3 * size_t(n));
       for (uint32_t t = 0; t < n; ++t)
         for (int k = 0; k < 3; ++k) sorted[3 * t + k] = I[3 * order[t] + k];
@@ -355,9 +423,9 @@ static void morton_order(const Scene& scene, SceneGeometry& g) {
     }
 }
 
-// TLAS instances in Morton order of their world-space box centres (the TLAS builder sees them in
-// this order; the geometry and emitter tables follow the instance order, so they stay consistent).
-static void morton_order_instances(const Scene& scene, SceneGeometry& g) {
+// TLAS instances in the order of their world-space boxes (the TLAS builder sees them in this
+// order; the geometry and emitter tables follow the instance order, so they stay consistent).
+static void order_instances(const Scene& scene, SceneGeometry& g, bool median) {
   size_t n = g.instances.size();
   if (n < 3) return;
   std::vector<bool> lit(g.meshes.size(), false);
@@ -371,15 +439,22 @@ static void morton_order_instances(const Scene& scene, SceneGeometry& g) {
         lo_m[m] = glm::min(lo_m[m], x);
         hi_m[m] = glm::max(hi_m[m], x);
       }
-  std::vector<glm::vec3> c(n);
+  Boxes boxes{std::vector<glm::vec3>(n), std::vector<glm::vec3>(n), std::vector<glm::vec3>(n)};
   for (size_t i = 0; i < n; ++i) {
     const Instance& inst = g.instances[i];
     glm::vec3 a = lo_m[inst.mesh], b = hi_m[inst.mesh];
-    c[i] = a.x <= b.x ? glm::vec3(inst.transform * glm::vec4(0.5f * (a + b), 1.0f)) : glm::vec3(inst.transform[3]);
+    glm::vec3 c = a.x <= b.x ? glm::vec3(inst.transform * glm::vec4(0.5f * (a + b), 1.0f)) : glm::vec3(inst.transform[3]);
+    boxes.centre[i] = boxes.lo[i] = boxes.hi[i] = c;
+    if (a.x <= b.x)
+      for (int k = 0; k < 8; ++k) {
+        glm::vec3 w(inst.transform * glm::vec4((k & 1) ? b.x : a.x, (k & 2) ? b.y : a.y, (k & 4) ? b.z : a.z, 1.0f));
+        boxes.lo[i] = glm::min(boxes.lo[i], w);
+        boxes.hi[i] = glm::max(boxes.hi[i], w);
+      }
   }
   std::vector<Instance> sorted;
   sorted.reserve(n);
-  for (uint32_t i : morton_permutation(std::move(c))) sorted.push_back(g.instances[i]);
+  for (uint32_t i : spatial_permutation(std::move(boxes), median)) sorted.push_back(g.instances[i]);
   // The slots the sort gave to emissive instances take them in their original order.
   std::vector<Instance> lit_in_order;
   for (const Instance& inst : g.instances)
@@ -405,9 +480,9 @@ SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhP
     size_t budget = size_t(std::max(0.0f, o.split_max_growth - 1.0f) * double(unique));
     if (std::isfinite(diag) && diag > 0.0f) split(g, o.split_edge_fraction * diag, o.split_min_box_ratio, budget, &st);
   }
-  if (o.morton) {
-    morton_order(scene, g);
-    morton_order_instances(scene, g);
+  if (o.median || o.morton) {
+    order_triangles(scene, g, o.median);
+    order_instances(scene, g, o.median);
   }
   st.triangles_out = count_triangles(g);
   st.instances_out = g.instances.size();
@@ -418,8 +493,8 @@ SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhP
 
 std::string describe(const BvhPrepOptions& o) {
   std::ostringstream s;
-  s << (o.flatten ? "flatten" : "noflatten") << "," << (o.split ? "split" : "nosplit") << "," << (o.morton ? "morton" : "nomorton") << ","
-    << (o.compact ? "compact" : "nocompact");
+  s << (o.flatten ? "flatten" : "noflatten") << "," << (o.split ? "split" : "nosplit") << "," << (o.median ? "median" : "nomedian") << ","
+    << (o.morton ? "morton" : "nomorton") << "," << (o.compact ? "compact" : "nocompact");
   return s.str();
 }
 
@@ -427,7 +502,7 @@ BvhPrepOptions parse_bvh_prep(const std::string& text) {
   BvhPrepOptions o;
   if (text == "on" || text.empty()) return o;
   if (text == "off") {
-    o.flatten = o.split = o.morton = o.compact = false;
+    o.flatten = o.split = o.median = o.morton = o.compact = false;
     return o;
   }
   std::stringstream ss(text);
@@ -441,9 +516,10 @@ BvhPrepOptions parse_bvh_prep(const std::string& text) {
     }
     if (name == "flatten") o.flatten = on;
     else if (name == "split") o.split = on;
+    else if (name == "median") o.median = on;
     else if (name == "morton") o.morton = on;
     else if (name == "compact") o.compact = on;
-    else throw InputError("RFPT_BVH_PREP: unknown lever '" + item + "' (flatten, split, morton, compact, each optionally with a 'no' prefix; or on / off)");
+    else throw InputError("RFPT_BVH_PREP: unknown lever '" + item + "' (flatten, split, median, morton, compact, each optionally with a 'no' prefix; or on / off)");
   }
   return o;
 }

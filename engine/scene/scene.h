@@ -82,7 +82,11 @@ struct BvhPrepOptions {
   // above this (0 for an axis-aligned edge, sin 2θ for one at θ to an axis in an axis plane, at most
   // 2): an axis-aligned sliver already has a tight box, so splitting it only deepens the tree.
   float split_min_box_ratio = 0.25f;
-  bool morton = true;                 // Morton-order each primitive's triangles
+  // Spatial order of each primitive's triangles and of the TLAS instances: the median-partition
+  // order that lavapipe's index-median builder turns into a good tree (2.1x PT rays/s on the
+  // engine against Morton order, notes/measurements.md), else, with morton alone, a Morton curve.
+  bool median = true;
+  bool morton = false;
   bool compact = true;                // compact BLASes and the TLAS after building them
 };
 

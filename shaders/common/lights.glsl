@@ -131,8 +131,9 @@ struct LightSample {
   vec3 wi;
   vec3 lp;
   vec3 f;
+  bool delta;  // a punctual light: its NEE is exact but for visibility, nothing to share
 };
-LightSample no_light() { return LightSample(vec3(0.0), vec3(0.0), vec3(0.0)); }
+LightSample no_light() { return LightSample(vec3(0.0), vec3(0.0), vec3(0.0), false); }
 // Whether a shadow ray is worth tracing: where this surface's BSDF is zero its own estimate is, but a
 // radiance sample (keep_record) still lights receivers whose BSDF is not; below the geometric
 // surface (shade_light's zero) it is dropped either way, a bias that vanishes with the kernel.
@@ -191,6 +192,8 @@ LightSample sample_punctual_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t
   float pmf = l.intensity.w * punctual_light_probability();
   if (!(pmf > 0.0)) return no_light();
   uint type = uint(l.direction_type.w);
+  LightSample ls = no_light();
+  ls.delta = true;
   vec3 from = offset_ray(h.p, h.ng);
   vec3 wi, li = l.intensity.rgb;
   float dist;
@@ -222,7 +225,6 @@ LightSample sample_punctual_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t
       li *= s * s;
     }
   }
-  LightSample ls = no_light();
   ls.wi = wi;
   if (max3(li) <= 0.0) return ls;
   ls.f = shade_light(h, wo_l, bp, t, b, wi);
@@ -261,7 +263,7 @@ LightSample sample_direct(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b
   }
   if (u.x < cdf.y) {
     if (!has_feature(RFPT_FEATURE_PUNCTUAL) || light_info.punctual_count == 0u) return no_light();
-    return sample_punctual_light(h, wo_l, bp, t, b, min((u.x - cdf.x) / (cdf.y - cdf.x), ONE_MINUS_EPSILON), keep_record, rays);
+    return sample_punctual_light(h, wo_l, bp, t, b, min((u.x - cdf.x) / (cdf.y - cdf.x), ONE_MINUS_EPSILON), false, rays);
   }
   if (!has_environment()) return no_light();
   u.x = min((u.x - cdf.y) / (cdf.z - cdf.y), ONE_MINUS_EPSILON);

@@ -130,7 +130,9 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
       bool keep = depth == 0u && filter_direct;
       LightSample ls = sample_direct(h, wo_l, bp, t, b, emitter_count, u_light, keep, r.rays);
       vec3 ld = ls.f * ls.lp;
-      if (keep) r.nee0 = ls;
+      // A punctual light's sample stays per pixel: the shared record of this frame is then zero
+      // radiance, the share of the light this pixel's NEE sent to the other kinds.
+      if (keep && !ls.delta) r.nee0 = ls;
       else if (depth == 0u) r.direct += ld; else if (caustic) r.caustic += beta * ld; else r.incident += beta * ld;
     }
 
