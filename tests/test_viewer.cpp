@@ -294,12 +294,14 @@ TEST(Viewer, ResizeCameraMoveAndMethodSwitchStayCleanAndConverge) {
 // Temporal reuse in the viewer (on by default): a scripted pan, a resize (the renderer is rebuilt at
 // the new size), a method switch and a return home, for rf and a-trous; validation-clean, every
 // displayed frame finite and non-negative, and the reprojection pass ran (the camera moves kept
-// the history instead of restarting).
+// the history instead of restarting). rf_direct: rf with --rf-direct, whose direct-light records
+// ride in the ring too.
 class ViewerTemporal : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ViewerTemporal, MovesResizeAndMethodSwitchStayClean) {
-  const std::string method = GetParam(), other = method == "rf" ? "atrous" : "rf";
-  const std::string path = output_path("viewer_temporal_" + method + ".path");
+  const std::string param = GetParam(), method = param == "rf_direct" ? "rf" : param, other = method == "rf" ? "atrous" : "rf";
+  const std::string extra = param == "rf_direct" ? " --rf-direct" : "";
+  const std::string path = output_path("viewer_temporal_" + param + ".path");
   std::ofstream(path) << "# pans with reuse, a resize, a method switch, more motion, then home\n"
                          "2 0.0 0.0 3.6  0 0 0\n"
                          "6 0.5 0.2 3.6  0 0 0\n"
@@ -308,11 +310,11 @@ TEST_P(ViewerTemporal, MovesResizeAndMethodSwitchStayClean) {
                          "12 0.5 0.2 3.6  0 0 0\n"
                          "16 -0.4 0.1 3.4  0 0 0 50\n"
                          "20 home\n";
-  const std::string dir = output_path("viewer_temporal_" + method);
+  const std::string dir = output_path("viewer_temporal_" + param);
   std::filesystem::remove_all(dir);
   // Three record frames: the ring of earlier frames' gather records (off by default) runs too.
   Result r = run_xvfb(rfpt() + " view builtin:cornell --size 48x48 --frames 24 --seed 1 --validate --quiet --temporal-records 3 --method " +
-                      method + " --camera-path " + path + " --record " + dir);
+                      method + extra + " --camera-path " + path + " --record " + dir);
   ASSERT_EQ(r.code, 0) << r.output;
   expect_no_validation_messages(r);
   EXPECT_NE(r.output.find("view: 24 frames"), std::string::npos) << r.output;
@@ -332,7 +334,7 @@ TEST_P(ViewerTemporal, MovesResizeAndMethodSwitchStayClean) {
   EXPECT_EQ(files, 24u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, ViewerTemporal, ::testing::Values("rf", "atrous"), [](const auto& info) { return info.param; });
+INSTANTIATE_TEST_SUITE_P(Methods, ViewerTemporal, ::testing::Values("rf", "atrous", "rf_direct"), [](const auto& info) { return info.param; });
 
 // --record DIR: one EXR per displayed frame, and with a still camera and no reuse the last is the
 // render of as many samples from the same camera (given by --path-frame, from a non-home key so
