@@ -11,15 +11,18 @@
 layout(location = RFPT_PAYLOAD_HIT) rayPayloadEXT HitRecord rfpt_hit_payload;
 layout(location = RFPT_PAYLOAD_SHADOW) rayPayloadEXT uint rfpt_shadow_payload;
 
+// As in trace_query.glsl: without alpha-tested geometry every ray may be opaque.
+uint opaque_flag() { return has_feature(RFPT_FEATURE_ALPHA) ? gl_RayFlagsNoneEXT : gl_RayFlagsOpaqueEXT; }
+
 bool trace_closest(vec3 o, vec3 d, float tmax, out HitRecord h) {
-  traceRayEXT(tlas, gl_RayFlagsNoneEXT, 0xff, 0, 0, RFPT_MISS_HIT, o, 0.0, d, tmax, RFPT_PAYLOAD_HIT);
+  traceRayEXT(tlas, opaque_flag(), 0xff, 0, 0, RFPT_MISS_HIT, o, 0.0, d, tmax, RFPT_PAYLOAD_HIT);
   h = rfpt_hit_payload;
   return h.hit != 0u;
 }
 
 bool trace_visible(vec3 o, vec3 d, float tmax) {
   rfpt_shadow_payload = 0u;  // blocked unless the miss shader runs
-  traceRayEXT(tlas, gl_RayFlagsTerminateOnFirstHitEXT | gl_RayFlagsSkipClosestHitShaderEXT, 0xff, 0, 0, RFPT_MISS_SHADOW, o, 0.0, d,
+  traceRayEXT(tlas, gl_RayFlagsTerminateOnFirstHitEXT | gl_RayFlagsSkipClosestHitShaderEXT | opaque_flag(), 0xff, 0, 0, RFPT_MISS_SHADOW, o, 0.0, d,
               tmax, RFPT_PAYLOAD_SHADOW);
   return rfpt_shadow_payload != 0u;
 }

@@ -36,10 +36,15 @@ HitRecord committed_record(rayQueryEXT q) {
   return h;
 }
 
+// Without alpha-tested geometry every triangle is opaque: the opaque flag lets the compiler drop
+// the candidate path of the traversal loop (the flags fold, as the features are specialisation
+// constants).
+uint opaque_flag() { return has_feature(RFPT_FEATURE_ALPHA) ? gl_RayFlagsNoneEXT : gl_RayFlagsOpaqueEXT; }
+
 // The closest surface along o + t d, 0 <= t <= tmax; false (h.hit 0) when the ray escapes.
 bool trace_closest(vec3 o, vec3 d, float tmax, out HitRecord h) {
   rayQueryEXT q;
-  rayQueryInitializeEXT(q, tlas, gl_RayFlagsNoneEXT, 0xff, o, 0.0, d, tmax);
+  rayQueryInitializeEXT(q, tlas, opaque_flag(), 0xff, o, 0.0, d, tmax);
   trace_query(q);
   h = committed_record(q);
   return h.hit != 0u;
@@ -48,7 +53,7 @@ bool trace_closest(vec3 o, vec3 d, float tmax, out HitRecord h) {
 // A shadow ray: true when nothing (after the alpha test) lies along o + t d, 0 <= t <= tmax.
 bool trace_visible(vec3 o, vec3 d, float tmax) {
   rayQueryEXT q;
-  rayQueryInitializeEXT(q, tlas, gl_RayFlagsTerminateOnFirstHitEXT, 0xff, o, 0.0, d, tmax);
+  rayQueryInitializeEXT(q, tlas, gl_RayFlagsTerminateOnFirstHitEXT | opaque_flag(), 0xff, o, 0.0, d, tmax);
   trace_query(q);
   return rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT;
 }
