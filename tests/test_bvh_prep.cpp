@@ -100,7 +100,7 @@ BvhPrepOptions all_off() { return parse_bvh_prep("off"); }
 // largest change of the geometry.
 BvhPrepOptions all_on() {
   BvhPrepOptions o = parse_bvh_prep("on");
-  o.flatten = o.split = o.median = o.compact = true;
+  o.flatten = o.split = o.median = o.separate = o.compact = true;
   o.split_min_box_ratio = 0.0f;
   return o;
 }
@@ -138,7 +138,10 @@ TEST(BvhPrep, LeversKeepSurfaceAreaAndOrientationPerMaterial) {
   EXPECT_GT(st.triangles_out, 2 * st.triangles_in) << "the levers must change this scene's geometry";
   EXPECT_GT(st.edges_split, 0u);
   EXPECT_EQ(st.instances_flattened, scene.instances.size());
-  EXPECT_EQ(on.instances.size(), 1u);
+  // Flattened into one mesh, then one instance per material's primitive (separate).
+  EXPECT_EQ(on.instances.size(), on.meshes.size());
+  EXPECT_GT(on.instances.size(), 1u);
+  for (const Mesh& m : on.meshes) EXPECT_EQ(m.primitives.size(), 1u);
   auto a = surface_by_material(off), b = surface_by_material(on);
   ASSERT_EQ(a.size(), b.size());
   for (auto& [m, s] : a) {
@@ -335,6 +338,28 @@ TEST(BvhPrep, MedianOrderMakesEveryIndexMedianCutASpatialSplit) {
   EXPECT_GT(cuts, 100);
 }
 
+// One BLAS per primitive: flattening bakes the sliver scene into one mesh with a primitive per
+// material; `separate` then gives each its own mesh and instance, keeping every triangle.
+TEST(BvhPrep, SeparateGivesEveryPrimitiveItsOwnMesh) {
+  Scene scene = load_scene(write_sliver_scene());
+  BvhPrepOptions o = all_off();
+  o.flatten = true;
+  SceneGeometry flat = prepare_geometry(scene, o);
+  size_t primitives = 0;
+  for (const Instance& inst : flat.instances) primitives += flat.meshes[inst.mesh].primitives.size();
+  ASSERT_GT(primitives, flat.instances.size()) << "the flattened scene should hold a multi-primitive mesh";
+  o.separate = true;
+  BvhPrepStats st;
+  SceneGeometry sep = prepare_geometry(scene, o, &st);
+  EXPECT_EQ(sep.instances.size(), primitives);
+  EXPECT_GE(st.meshes_separated, 1u);
+  for (const Mesh& m : sep.meshes) EXPECT_EQ(m.primitives.size(), 1u);
+  EXPECT_EQ(st.triangles_out, st.triangles_in);
+  EmitterTable a = build_emitter_table(scene, flat), b = build_emitter_table(scene, sep);
+  ASSERT_EQ(a.triangles.size(), b.triangles.size());
+  EXPECT_NEAR(a.total_power, b.total_power, 1e-6 * a.total_power);
+}
+
 TEST(BvhPrep, EmitterPowerUnchanged) {
   Scene scene = load_scene(write_sliver_scene());
   EmitterTable off = build_emitter_table(scene, prepare_geometry(scene, all_off()));
@@ -378,7 +403,7 @@ TEST_F(BvhPrepRender, LeversOnMatchLeversOff) {
     build[k] = r.gpu_scene().build_stats();
   }
   EXPECT_GT(build[1].triangles, 2 * build[0].triangles);
-  EXPECT_EQ(build[1].instances, 1u);
+  EXPECT_EQ(build[1].instances, 3u);  // flattened, then one per material (white, light, checker plate)
   EXPECT_LE(build[1].blas_compacted_bytes, build[1].blas_bytes);
   double z2 = 0, sum_a = 0, sum_b = 0, var = 0;
   size_t n = 0, outliers = 0;

@@ -55,7 +55,7 @@ uint64_t device_bytes_per_pixel(const RenderSettings& s) {
   uint64_t b = sizeof(gpu::AccumPixel) + sizeof(gpu::AuxPixel);
   if (s.method == Method::RadianceFiltering)
     b += sizeof(gpu::GBufferGeometry) + sizeof(gpu::GBufferMaterial) + sizeof(gpu::RadianceSample) + sizeof(glm::vec4) +
-         sizeof(gpu::PixelStats) + sizeof(gpu::FilterAov) + sizeof(gpu::GatherRecord);
+         sizeof(gpu::PixelStats) + sizeof(gpu::FilterAov) + sizeof(gpu::GatherRecord) + (s.rf.filter_direct ? sizeof(gpu::DirectRecord) : 0);
   if (s.method == Method::Atrous) b += sizeof(gpu::AccumPixel) + 3 * sizeof(glm::vec4);
   return b;
 }

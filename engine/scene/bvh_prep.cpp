@@ -23,6 +23,36 @@ static size_t count_triangles(const SceneGeometry& g) {
   return n;
 }
 
+// ---- one BLAS per primitive ----------------------------------------------------------------------
+
+// Gives every primitive of a mesh with several its own mesh, and every instance of such a mesh one
+// instance per primitive (the same transform, in primitive order, so the emitter table's order is
+// kept). Lavapipe builds a BLAS from its geometries' triangles concatenated and cut at the index
+// median, so the top of a multi-geometry BLAS splits between geometries wherever the count falls,
+// not in space; as separate BLASes the TLAS separates them.
+static void separate_primitives(SceneGeometry& g, size_t* separated) {
+  std::vector<std::vector<uint32_t>> mesh_of(g.meshes.size());  // original mesh -> its new meshes
+  std::vector<Mesh> meshes;
+  for (size_t m = 0; m < g.meshes.size(); ++m) {
+    const Mesh& mesh = g.meshes[m];
+    if (mesh.primitives.size() < 2) {
+      mesh_of[m].push_back(uint32_t(meshes.size()));
+      meshes.push_back(mesh);
+      continue;
+    }
+    for (size_t k = 0; k < mesh.primitives.size(); ++k) {
+      mesh_of[m].push_back(uint32_t(meshes.size()));
+      meshes.push_back(Mesh{mesh.name + "#" + std::to_string(k), {mesh.primitives[k]}});
+    }
+    *separated += 1;
+  }
+  std::vector<Instance> instances;
+  for (const Instance& inst : g.instances)
+    for (uint32_t nm : mesh_of[inst.mesh]) instances.push_back(Instance{nm, inst.transform});
+  g.meshes.swap(meshes);
+  g.instances.swap(instances);
+}
+
 // ---- flattening ---------------------------------------------------------------------------------
 
 // Bakes the instances of meshes whose copies together have at most o.flatten_max_triangles
@@ -480,6 +510,7 @@ SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhP
     size_t budget = size_t(std::max(0.0f, o.split_max_growth - 1.0f) * double(unique));
     if (std::isfinite(diag) && diag > 0.0f) split(g, o.split_edge_fraction * diag, o.split_min_box_ratio, budget, &st);
   }
+  if (o.separate) separate_primitives(g, &st.meshes_separated);
   if (o.median || o.morton) {
     order_triangles(scene, g, o.median);
     order_instances(scene, g, o.median);
@@ -494,7 +525,8 @@ SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhP
 std::string describe(const BvhPrepOptions& o) {
   std::ostringstream s;
   s << (o.flatten ? "flatten" : "noflatten") << "," << (o.split ? "split" : "nosplit") << "," << (o.median ? "median" : "nomedian") << ","
-    << (o.morton ? "morton" : "nomorton") << "," << (o.compact ? "compact" : "nocompact");
+    << (o.morton ? "morton" : "nomorton") << "," << (o.separate ? "separate" : "noseparate") << ","
+    << (o.compact ? "compact" : "nocompact");
   return s.str();
 }
 
@@ -502,7 +534,7 @@ BvhPrepOptions parse_bvh_prep(const std::string& text) {
   BvhPrepOptions o;
   if (text == "on" || text.empty()) return o;
   if (text == "off") {
-    o.flatten = o.split = o.median = o.morton = o.compact = false;
+    o.flatten = o.split = o.median = o.morton = o.separate = o.compact = false;
     return o;
   }
   std::stringstream ss(text);
@@ -518,8 +550,9 @@ BvhPrepOptions parse_bvh_prep(const std::string& text) {
     else if (name == "split") o.split = on;
     else if (name == "median") o.median = on;
     else if (name == "morton") o.morton = on;
+    else if (name == "separate") o.separate = on;
     else if (name == "compact") o.compact = on;
-    else throw InputError("RFPT_BVH_PREP: unknown lever '" + item + "' (flatten, split, median, morton, compact, each optionally with a 'no' prefix; or on / off)");
+    else throw InputError("RFPT_BVH_PREP: unknown lever '" + item + "' (flatten, split, median, morton, separate, compact, each optionally with a 'no' prefix; or on / off)");
   }
   return o;
 }

@@ -8,15 +8,17 @@
 //    vertex for both triangles of an edge, so no T-junctions), every attribute interpolated
 //    linearly as the shader interpolates it, in rounds over all primitives, the longest edges
 //    (relative to their limit) first while the triangle budget lasts;
-//  - Morton order: each primitive's triangles sorted by the Morton code of their centroids, and
-//    the TLAS instances by that of their world-space box centres; emissive primitives and the
-//    relative order of emissive instances are left alone, so the emitter table, hence the light
-//    sample a given random number picks, is unchanged (fixed-seed images stay bit-identical).
+//  - spatial order of each primitive's triangles and of the TLAS instances (by their world-space
+//    boxes): the median-partition order (`median`, the default), which makes lavapipe's builder,
+//    a cut of each node's index range in half, a top-down SAH-chosen object-median tree; or a
+//    Morton curve of the centroids (`nomedian,morton`). Emissive primitives and the relative
+//    order of emissive instances are left alone, so the emitter table, hence the light sample a
+//    given random number picks, is unchanged (fixed-seed images stay bit-identical).
 // None of these changes the surface or its shading; ray-query primitive indices and the alpha
 // hash of BLEND materials change, which moves the noise, not the image (BvhPrepRender test).
 // Compaction of the acceleration structures is applied by GpuScene (a device-side copy).
-// Defaults, chosen by measurement on the scene-complexity suite (notes/measurements.md): Morton
-// order and compaction on, splitting and flattening off.
+// Defaults, chosen by measurement on the scene-complexity suite (notes/measurements.md): the
+// median-partition order and compaction on; Morton order, splitting and flattening off.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -37,6 +39,7 @@ struct BvhPrepStats {
   size_t instances_in = 0, instances_out = 0;
   size_t instances_flattened = 0;
   size_t edges_split = 0;
+  size_t meshes_separated = 0;  // multi-primitive meshes given one BLAS per primitive
   bool split_budget_hit = false;
   double ms = 0.0;  // host time of the whole preparation
 };
@@ -46,7 +49,7 @@ SceneGeometry scene_geometry(const Scene& scene);
 // Applies the levers of `o` (scene.h's BvhPrepOptions) to a copy of the scene's geometry.
 SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhPrepStats* stats = nullptr);
 
-// "morton,split,flatten,compact" style list of what is on, for logs.
+// "noflatten,nosplit,median,nomorton,compact" style list of the levers, for logs.
 std::string describe(const BvhPrepOptions& o);
 // Parses RFPT_BVH_PREP-style text: "off", "on", or a comma list of lever names, each optionally
 // prefixed with "no" (e.g. "nosplit,nocompact"), starting from the defaults. Throws InputError.

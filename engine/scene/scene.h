@@ -87,6 +87,7 @@ struct BvhPrepOptions {
   // engine against Morton order, notes/measurements.md), else, with morton alone, a Morton curve.
   bool median = true;
   bool morton = false;
+  bool separate = false;              // one BLAS per primitive of a multi-primitive mesh (off until measured)
   bool compact = true;                // compact BLASes and the TLAS after building them
 };
 
