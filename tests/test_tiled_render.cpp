@@ -86,6 +86,7 @@ struct Case {
   uint32_t width, height, tile_w, tile_h, spp;
   uint32_t atrous_iterations;
   uint32_t expected_apron;  // for this spp
+  bool filter_direct = false;  // rf: --rf-direct (its direct kernel has the same reach)
 };
 
 // Sizes that the tiles do not divide; a-trous' default apron (64 px) needs a larger image for some
@@ -94,6 +95,7 @@ const Case kCases[] = {
     {"pt", Method::PathTracing, 96, 80, 40, 32, 4, 5, 0},
     {"rf 4 spp (pooled moments)", Method::RadianceFiltering, 96, 80, 32, 40, 4, 5, 4},
     {"rf 17 spp (bias test)", Method::RadianceFiltering, 72, 60, 28, 24, 17, 5, 4},
+    {"rf --rf-direct 17 spp", Method::RadianceFiltering, 72, 60, 28, 24, 17, 5, 4, true},
     {"atrous 2 spp (spatial variance), 2 iterations", Method::Atrous, 96, 80, 32, 40, 2, 2, 8},
     {"atrous 5 spp, 2 iterations", Method::Atrous, 96, 80, 40, 32, 5, 2, 6},
     {"atrous 2 spp, 5 iterations", Method::Atrous, 200, 150, 64, 48, 2, 5, 64},
@@ -106,6 +108,7 @@ RenderSettings settings_of(const Case& c) {
   s.height = c.height;
   s.seed = 3;
   s.atrous.iterations = c.atrous_iterations;
+  s.rf.filter_direct = c.filter_direct;
   return s;
 }
 
