@@ -211,7 +211,10 @@ void main() {
     // The pixel's own NEE sample (--rf-direct): its direct light, unless the trace pass kept that
     // per pixel (passthrough pixels).
     vec3 direct_self = vec3(0.0);
-    filter_direct = filter_direct && kind == RFPT_GBUFFER_FILTER;
+    // Its direct moments count whenever --rf-direct is on: a pixel whose roughness varies within it
+    // shares in some frames and not in others, and the bias test needs all of its direct light.
+    bool direct_moments = filter_direct && kind == RFPT_GBUFFER_FILTER;
+    filter_direct = direct_moments;
     if (filter_direct) {
       DirectTap d = direct_tap(g.normal.xyz, direct_record(int(gather_index(uint(pix.x), uint(pix.y), pc.width))));
       filter_direct = d.is_shared;  // a smooth pixel's direct light stayed per pixel: it gathers none either
@@ -219,7 +222,7 @@ void main() {
     }
     PixelStats st;
     st.moments = moments_of(index);
-    st.direct_moments = filter_direct ? direct_moments_of(index) : vec4(0.0);
+    st.direct_moments = direct_moments ? direct_moments_of(index) : vec4(0.0);
     indirect = y_self + direct_self;
 
     if (kind == RFPT_GBUFFER_FILTER) {
@@ -232,7 +235,7 @@ void main() {
           for (int dx = -1; dx <= 1; ++dx) {
             ivec2 q = clamp(pix + ivec2(dx, dy), ivec2(0), ivec2(pc.width - 1u, pc.height - 1u));
             m += moments_of(uint(q.y) * pc.width + uint(q.x));
-            if (filter_direct) md += direct_moments_of(uint(q.y) * pc.width + uint(q.x));
+            if (direct_moments) md += direct_moments_of(uint(q.y) * pc.width + uint(q.x));
           }
       }
       float n = max(m.w, 1.0);
