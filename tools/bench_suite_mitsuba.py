@@ -44,11 +44,18 @@ def scene_file(suite, name):
 
 
 def patch_alpha_mask():
-    """build_scene_dict treats every material as opaque; wrap MASK ones in `mask`."""
+    """build_scene_dict treats every material as opaque and one-sided; make diffuse materials
+    two-sided as rfpt shades them, and wrap MASK ones in `mask`."""
     orig = mr.material_params
 
     def material_params(gltf, mi_index, tmpdir):
         bsdf, rad, medium, needs_uv, warn = orig(gltf, mi_index, tmpdir)
+        # rfpt shades a surface on the side the ray arrives from; Mitsuba's diffuse is one-sided
+        # (black from behind). The suite's zero-thickness plates (cad) show both sides: without
+        # `twosided` Mitsuba's image mean was 4.6 % lower there (0.0589 against rfpt's 0.0616;
+        # two-sided 0.0615, 128², 64 spp).
+        if rad is None and medium is None and bsdf.get("type") == "diffuse":
+            bsdf = {"type": "twosided", "bsdf": bsdf}
         if mi_index is None:
             return bsdf, rad, medium, needs_uv, warn
         m = gltf.doc["materials"][mi_index]
