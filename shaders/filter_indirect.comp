@@ -35,6 +35,9 @@ layout(std430, binding = RFPT_FILTER_BINDING_TEMPORAL) readonly buffer TemporalB
 layout(binding = RFPT_FILTER_BINDING_DIRECT_GATHER) uniform utextureBuffer direct_records;     // DirectRecord = 1 texel
 layout(binding = RFPT_FILTER_BINDING_DIRECT_HISTORY) uniform utextureBuffer direct_history;
 
+layout(constant_id = RFPT_SPEC_FEATURES) const uint RFPT_FILTER_SPEC = 0u;
+bool direct_compiled() { return (RFPT_FILTER_SPEC & RFPT_FILTER_SPEC_DIRECT) != 0u; }
+
 const int MIS_MAX_TAPS = 64;  // MIS costs taps^2 pdf evaluations
 const float PLANE_EPS = 0.1;  // thin walls: |n . (x_j - x)| must stay below this fraction of the radius
 const float NORMAL_COS = 0.9; // ~25 degrees, as ReSTIR GI
@@ -117,7 +120,7 @@ Tap make_tap(TapContext c, uvec4 pn, uvec4 td, int dx) {
   float d2 = dot(d, d);
   t.w = exp2(d2 * c.gauss2);
   t.wd = 0.0;
-  if (c.filter_direct) t.wd = c.gauss2_direct < 0.0 ? exp2(d2 * c.gauss2_direct) : 0.0;
+  if (direct_compiled() && c.filter_direct) t.wd = c.gauss2_direct < 0.0 ? exp2(d2 * c.gauss2_direct) : 0.0;
   // The octahedral direction unnormalised: the hemisphere test needs only its sign, a Lambertian
   // cosine one product.
   vec3 wj_raw = oct_unpack_unnormalized(td.w);
@@ -127,7 +130,7 @@ Tap make_tap(TapContext c, uvec4 pn, uvec4 td, int dx) {
   bool in_reach = float(abs(dx)) <= c.half_row;
   bool real = pn.w != RFPT_GATHER_NONE;
   bool above = dot(wj_raw, c.ng) > 0.0 || c.both_sides;
-  bool weighty = max(t.w, t.wd) >= 1e-3;
+  bool weighty = (direct_compiled() ? max(t.w, t.wd) : t.w) >= 1e-3;
   bool on_plane = abs(dot(c.ng, d)) <= c.plane_limit;
   bool aligned = dot(c.ng, normal_unpack10(pn.w)) >= c.normal_limit;
   t.ok = all(bvec3(in_reach, real, all(bvec4(weighty, above, on_plane, aligned))));
@@ -196,7 +199,7 @@ void main() {
   vec3 dir_light = texelFetch(direct, int(index)).rgb;
   uint kind = kind_of(g);
   bool temporal = (pc.flags & RFPT_RF_FLAG_TEMPORAL) != 0u;
-  bool filter_direct = (pc.flags & RFPT_RF_FLAG_DIRECT) != 0u;
+  bool filter_direct = direct_compiled() && (pc.flags & RFPT_RF_FLAG_DIRECT) != 0u;
   // Frames this pixel's estimate holds, this one included: after camera motion each pixel's own
   // (reprojected) count, so a disoccluded pixel filters as on the first frame.
   float t = temporal ? acc.sum.w + 1.0 : float(pc.frame + 1u);
@@ -377,7 +380,7 @@ void main() {
               float cos_j = max(dot(s.n, tap.wj), 0.0) * tap.inv_len;
               // A select, not a product with 0: a rejected record's L/p may be huge.
               lambert_sum += tap.ok ? (tap.w * cos_j) * tap.lp : vec3(0.0);
-              if (direct_gathers) {
+              if (direct_compiled() && direct_gathers) {
                 DirectTap d = direct_tap(c.ng, direct_record(ri));
                 dwsum += tap.ok && d.is_shared ? tap.wd : 0.0;
                 lambert_dsum += tap.ok ? (tap.wd * max(dot(s.n, d.w), 0.0) * d.inv_len) * d.lp : vec3(0.0);
@@ -399,7 +402,7 @@ void main() {
                 wsum += tap.ok ? w : 0.0;
                 float cos_j = max(dot(s.n, tap.wj), 0.0) * tap.inv_len;
                 lambert_sum += tap.ok ? (w * cos_j) * tap.lp : vec3(0.0);
-                if (direct_gathers) {
+                if (direct_compiled() && direct_gathers) {
                   DirectTap d = direct_tap(c.ng, direct_history_record(ri));
                   float wd = wr * tap.wd;
                   dwsum += tap.ok && d.is_shared ? wd : 0.0;
@@ -421,7 +424,7 @@ void main() {
               wsum += tap.ok ? tap.w : 0.0;
               vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
               sum += tap.ok ? tap.w * f * tap.lp : vec3(0.0);
-              if (direct_gathers) {
+              if (direct_compiled() && direct_gathers) {
                 DirectTap d = direct_tap(c.ng, direct_record(ri));
                 vec3 y = shade_direct(s, d);
                 dwsum += tap.ok && d.is_shared ? tap.wd : 0.0;
@@ -444,7 +447,7 @@ void main() {
                 wsum += tap.ok ? w : 0.0;
                 vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
                 sum += tap.ok ? w * f * tap.lp : vec3(0.0);
-                if (direct_gathers) {
+                if (direct_compiled() && direct_gathers) {
                   DirectTap d = direct_tap(c.ng, direct_history_record(ri));
                   vec3 y = shade_direct(s, d);
                   float wd = wr * tap.wd;

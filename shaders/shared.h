@@ -122,6 +122,9 @@ using uint = uint32_t;
 #define RFPT_RF_FLAG_NO_BIAS_TEST 2u      // measurement only: drop the per-pixel kernel bias test
 #define RFPT_RF_FLAG_TEMPORAL 4u          // the camera moved since the reset: per-pixel frame counts, history records
 #define RFPT_RF_FLAG_DIRECT 8u            // --rf-direct: also filter the direct light (the DirectRecords)
+// filter_indirect.comp's specialisation constant (RFPT_SPEC_FEATURES): the --rf-direct code is
+// compiled in only for a renderer that uses it (it cost the default filter 30 % as a runtime branch).
+#define RFPT_FILTER_SPEC_DIRECT 1u
 
 // Temporal reuse under camera motion (engine/passes/reproject_pass.h, filter_indirect.comp).
 #define RFPT_FILTER_BINDING_RECORD_HISTORY 9   // GatherRecords of earlier frames, one image's worth per ring slot

@@ -24,7 +24,7 @@ RfTargets RfTargets::make(const vk::Context& ctx, uint32_t width, uint32_t heigh
                    vk::Buffer(ctx, std::max<VkDeviceSize>(1, ring_slots * direct_records) * sizeof(gpu::DirectRecord), tb, false)};
 }
 
-FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
+FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b, bool filter_direct) {
   // Read-only inputs are uniform texel buffers: on lavapipe a 16-byte texel fetch costs about half
   // of a storage-buffer load of the same bytes, which it gathers word by word with bounds checks.
   const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, TB = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
@@ -42,7 +42,7 @@ FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b) {
                                    {RFPT_FILTER_BINDING_TEMPORAL, SB},
                                    {RFPT_FILTER_BINDING_DIRECT_GATHER, TB},
                                    {RFPT_FILTER_BINDING_DIRECT_HISTORY, TB}},
-                                  sizeof(gpu::FilterConstants));
+                                  sizeof(gpu::FilterConstants), filter_direct ? RFPT_FILTER_SPEC_DIRECT : 0u);
   set_ = vk::DescriptorSet(ctx, pipeline_);
   auto texels = [&](uint32_t binding, const vk::Buffer& buffer, VkFormat format) {
     views_.push_back(vk::make_buffer_view(ctx, buffer, format));

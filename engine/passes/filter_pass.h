@@ -39,7 +39,8 @@ struct RfTargets {
 
 class FilterPass {
  public:
-  FilterPass(const vk::Context& ctx, const FilterBuffers& buffers);
+  // filter_direct: compile the --rf-direct code in (RFPT_FILTER_SPEC_DIRECT).
+  FilterPass(const vk::Context& ctx, const FilterBuffers& buffers, bool filter_direct = false);
   void record(VkCommandBuffer cmd, const gpu::FilterConstants& pc) const;
 
  private:

@@ -129,7 +129,8 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   if (rf)
     filter_ = std::make_unique<FilterPass>(
         ctx, FilterBuffers{r.gbuffer_geometry, r.gbuffer_material, r.samples, r.direct, r.stats, a.accum, a.counters, r.aov, r.gather, r.record_history,
-                           t.constants, r.direct_records, r.direct_record_history});
+                           t.constants, r.direct_records, r.direct_record_history},
+        settings.rf.filter_direct);
 
   cmd_ = vk::CommandBuffer(ctx);
 }
