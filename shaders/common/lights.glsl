@@ -181,7 +181,9 @@ LightSample sample_triangle_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t
 }
 
 // KHR_lights_punctual: the spec's spot falloff and its recommended range window.
-LightSample sample_punctual_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, float u, bool keep_record, inout uint rays) {
+// Never a shared record (--rf-direct keeps punctual samples per pixel: path.glsl), so the shadow ray
+// is traced only where this surface's BSDF is not zero.
+LightSample sample_punctual_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b, float u, inout uint rays) {
   uint n = light_info.punctual_count;
   uint lo = 0u, hi = n - 1u;
   while (lo < hi) {
@@ -228,7 +230,7 @@ LightSample sample_punctual_light(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t
   ls.wi = wi;
   if (max3(li) <= 0.0) return ls;
   ls.f = shade_light(h, wo_l, bp, t, b, wi);
-  if (!worth_tracing(ls.f, wi, h, keep_record)) return ls;
+  if (max3(ls.f) <= 0.0) return ls;
   rays += 1u;
   if (!visible_along(from, wi, dist)) return ls;
   ls.lp = li / pmf;
@@ -263,7 +265,7 @@ LightSample sample_direct(SurfaceHit h, vec3 wo_l, BsdfParams bp, vec3 t, vec3 b
   }
   if (u.x < cdf.y) {
     if (!has_feature(RFPT_FEATURE_PUNCTUAL) || light_info.punctual_count == 0u) return no_light();
-    return sample_punctual_light(h, wo_l, bp, t, b, min((u.x - cdf.x) / (cdf.y - cdf.x), ONE_MINUS_EPSILON), false, rays);
+    return sample_punctual_light(h, wo_l, bp, t, b, min((u.x - cdf.x) / (cdf.y - cdf.x), ONE_MINUS_EPSILON), rays);
   }
   if (!has_environment()) return no_light();
   u.x = min((u.x - cdf.y) / (cdf.z - cdf.y), ONE_MINUS_EPSILON);
