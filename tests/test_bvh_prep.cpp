@@ -92,7 +92,9 @@ std::string write_sliver_scene() {
   w.camera("{\"type\":\"perspective\",\"perspective\":{\"yfov\":0.9,\"znear\":0.01}}");
   w.node("{\"camera\":0,\"translation\":[0,1.1,3.2]}");
   w.root(0);
-  return w.write_gltf("bvh_prep_slivers");
+  // One file per test: ctest runs the tests in parallel processes, and two writing one file race
+  // (a reader saw an empty .bin).
+  return w.write_gltf(std::string("bvh_prep_slivers_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
 }
 
 BvhPrepOptions all_off() { return parse_bvh_prep("off"); }
