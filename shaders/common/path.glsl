@@ -38,8 +38,9 @@ struct PathResult {
   SurfaceHit primary;
   LightSample nee0;   // filter_direct: the primary hit's NEE sample, not in `direct` (its estimate is nee0.f * nee0.lp)
   uint rays;
-  bool invalid;       // a NaN/Inf appeared; the sample is dropped
+  bool invalid;       // a NaN/Inf appeared; the sample is dropped (set by finish_path())
 };
+#include "common/deferred_shadows.glsl"
 
 // The BSDF of a hit, seen from the side the ray arrived on (h.front: from outside a volume).
 bool surface_thin(SurfaceHit h) { return !has_feature(RFPT_FEATURE_TRANSMISSION) || !(scene_material(h.material).thickness > 0.0); }
@@ -72,6 +73,7 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
   r.nee0 = no_light();
   r.rays = 0u;
   r.invalid = false;
+  deferred_shadow_count = 0u;
 
   vec3 beta = vec3(1.0);  // throughput relative to the current segment's start (camera or primary hit)
   vec3 tr0 = vec3(1.0);   // transmittance of the camera ray's segment (a camera inside a volume)
@@ -129,15 +131,27 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
     if (!bsdf_is_delta(bp)) {
       bool keep = depth == 0u && filter_direct;
       LightSample ls = sample_direct(h, wo_l, bp, t, b, emitter_count, u_light, keep);
-      if (ls.shadow_tmax > 0.0) {
-        r.rays += 1u;
-        if (!trace_visible(ls.shadow_o, ls.shadow_d, ls.shadow_tmax)) ls.lp = vec3(0.0);
-      }
-      vec3 ld = ls.f * ls.lp;
       // A punctual light's sample stays per pixel: the shared record of this frame is then zero
       // radiance, the share of the light this pixel's NEE sent to the other kinds.
-      if (keep && !ls.delta) r.nee0 = ls;
-      else if (depth == 0u) r.direct += ld; else if (caustic) r.caustic += beta * ld; else r.incident += beta * ld;
+      bool as_nee0 = keep && !ls.delta;
+      uint bucket = as_nee0 ? RFPT_SHADOW_NEE0 : depth == 0u ? RFPT_SHADOW_DIRECT : caustic ? RFPT_SHADOW_CAUSTIC : RFPT_SHADOW_INCIDENT;
+      vec3 ld = depth == 0u ? ls.f * ls.lp : beta * (ls.f * ls.lp);
+      bool deferred = false;
+      bool defer = shadow_deferral_pays(ls.shadow_tmax > 0.0);
+      if (ls.shadow_tmax > 0.0) {
+        r.rays += 1u;
+        // Traced after the path (common/deferred_shadows.glsl); the camera segment's
+        // transmittance, applied to the sums below when the path ends, is final by now.
+        if (defer) deferred = defer_shadow(ls.shadow_o, ls.shadow_d, ls.shadow_tmax, ld * tr0, bucket);
+        if (!deferred && !trace_visible(ls.shadow_o, ls.shadow_d, ls.shadow_tmax)) {
+          ls.lp = vec3(0.0);
+          ld = vec3(0.0);
+        }
+      }
+      if (as_nee0) r.nee0 = ls;
+      else if (!deferred) {
+        if (bucket == RFPT_SHADOW_DIRECT) r.direct += ld; else if (bucket == RFPT_SHADOW_CAUSTIC) r.caustic += ld; else r.incident += ld;
+      }
     }
 
     BsdfSample s = bsdf_sample(bp, wo_l, vec3(rng_next2(rng), rng_next(rng)));
@@ -190,8 +204,12 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
   r.emitted1 *= tr0;
   r.incident *= tr0;
   r.caustic *= tr0;
+  return r;
+}
+
+// After the path's deferred shadow rays are resolved (resolve_deferred_shadows()).
+void finish_path(inout PathResult r) {
   r.invalid = !is_finite(r.direct) || !is_finite(r.incident) || !is_finite(r.caustic) || !is_finite(r.emitted1) || !is_finite(r.weight0) ||
               !is_finite(r.nee0.lp) || !is_finite(r.nee0.f);
-  return r;
 }
 #endif

@@ -7,6 +7,7 @@
 // common/trace_pipeline.glsl) first.
 #include "shared.h"
 #include "common/path.glsl"
+#include "common/shadow_batch_inline.glsl"  // unless the entry shader included another resolver first
 #include "common/accumulate.glsl"
 #include "common/sobol.glsl"
 #include "common/tile.glsl"
@@ -132,12 +133,11 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
 }
 
 // One path through pixel pix (the invocation's pixel: gl_GlobalInvocationID in path_trace.comp,
-// gl_LaunchIDEXT in path_trace.rgen).
-void path_trace_pixel(uvec2 pix) {
-  if (pix.x >= fc.width || pix.y >= fc.height) return;
-  uint index = pix.y * fc.width + pix.x;  // into this tile's buffers
+// gl_LaunchIDEXT in path_trace.rgen), its shadow rays still to resolve.
+void trace_pixel_path(uvec2 pix, out PathResult r, out vec3 dir, out uint index, out uint gindex) {
+  index = pix.y * fc.width + pix.x;  // into this tile's buffers
   uvec2 gpix = global_pixel(fc, pix);
-  uint gindex = global_pixel_index(fc, gpix);  // what the pixel draws: the same in every tiling
+  gindex = global_pixel_index(fc, gpix);  // what the pixel draws: the same in every tiling
   uint rng = rng_seed(gindex, fc.frame_index, fc.seed);
 
   // The per-pixel dimensions (pixel jitter, the primary hit's light sample) are stratified across
@@ -151,10 +151,14 @@ void path_trace_pixel(uvec2 pix) {
     jitter = sobol_owen_2d(fc.frame_index, pixel_seed);
     u_light = sobol_owen_2d(fc.frame_index, pcg_hash(pixel_seed ^ 0x02e5be93u));
   }
-  vec3 dir = camera_ray(fc, gpix, jitter);
+  dir = camera_ray(fc, gpix, jitter);
 
-  PathResult r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, u_light,
-                            (fc.flags & RFPT_FLAG_RF_DIRECT) != 0u, rng);
+  r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, u_light,
+                 (fc.flags & RFPT_FLAG_RF_DIRECT) != 0u, rng);
+}
+
+// The finished path into the pixel's sums, or handed to radiance filtering.
+void accumulate_pixel(uint index, uint gindex, vec3 dir, PathResult r) {
   accumulate_aux(index, r);
   if ((fc.flags & RFPT_FLAG_RF_SAMPLES) != 0u) {
     atomicAdd(counters.rays, r.rays);
@@ -180,5 +184,20 @@ void path_trace_pixel(uvec2 pix) {
   accum[index].sum = a.sum;
   accum[index].comp = a.comp;
   accum[index].sum_sq = a.sum_sq;
+}
+
+// Every invocation calls it, with or without a pixel (resolve_deferred_shadows() may need the
+// whole workgroup).
+void path_trace_pixel(uvec2 pix) {
+  bool inside = pix.x < fc.width && pix.y < fc.height;
+  PathResult r;
+  vec3 dir;
+  uint index, gindex;
+  deferred_shadow_count = 0u;
+  if (inside) trace_pixel_path(pix, r, dir, index, gindex);
+  resolve_deferred_shadows(r, inside);
+  if (!inside) return;
+  finish_path(r);
+  accumulate_pixel(index, gindex, dir, r);
 }
 #endif

@@ -1,0 +1,17 @@
+#version 460
+// Test variant of path_trace.comp (tests/test_deferred_shadows.cpp): a path's list of deferred
+// shadow rays holds two, so from its third on it traces them in place (the full list's fallback).
+#extension GL_EXT_ray_query : require
+#extension GL_EXT_nonuniform_qualifier : require
+#extension GL_GOOGLE_include_directive : require
+
+#define RFPT_DEFERRED_SHADOWS 2u
+#include "shared.h"
+#include "common/trace_query.glsl"
+#include "common/path.glsl"
+#include "common/shadow_batch_workgroup.glsl"
+#include "common/path_trace_pixel.glsl"
+
+layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
+
+void main() { path_trace_pixel(gl_GlobalInvocationID.xy); }
