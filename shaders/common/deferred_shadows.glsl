@@ -8,7 +8,7 @@
 // Why: on lavapipe a SIMD group's traversal costs nearly as much with one live lane as with all
 // eight, and a NEE shadow ray is drawn by few lanes of a group at a time (on a surface facing away
 // from the light there is none), so traced in place each cost several bounce rays
-// (notes/measurements.md, "deferred shadow rays"). Either way the same rays are traced and their
+// (notes/measurements.md, "Item 3, tenth session"). Either way the same rays are traced and their
 // contributions go to the same sums, only later (float rounding aside, the same samples), and
 // both backends add them in the same order.
 // Included by common/path.glsl after PathResult.
@@ -30,11 +30,6 @@ struct DeferredShadow {
 DeferredShadow deferred_shadows[RFPT_DEFERRED_SHADOWS > 0u ? RFPT_DEFERRED_SHADOWS : 1u];
 uint deferred_shadow_count = 0u;
 
-// Whether this vertex's shadow ray (wants: it has one) is deferred: defined by the resolver the
-// entry shader includes (shadow_batch_*.glsl). Called by every lane at the vertex, with or
-// without a ray.
-bool shadow_deferral_pays(bool wants);
-
 // false when the list is full: the caller traces the ray itself.
 bool defer_shadow(vec3 o, vec3 d, float tmax, vec3 contribution, uint bucket) {
   if (deferred_shadow_count >= RFPT_DEFERRED_SHADOWS) return false;
@@ -43,15 +38,20 @@ bool defer_shadow(vec3 o, vec3 d, float tmax, vec3 contribution, uint bucket) {
   return true;
 }
 
+// A light sample's contribution c into its part of the result (not RFPT_SHADOW_NEE0, which is
+// the sample itself, kept in r.nee0).
+void add_light_sample(inout PathResult r, uint bucket, vec3 c) {
+  if (bucket == RFPT_SHADOW_DIRECT) r.direct += c;
+  else if (bucket == RFPT_SHADOW_CAUSTIC) r.caustic += c;
+  else r.incident += c;
+}
+
 void apply_deferred_shadow(inout PathResult r, uint k, bool visible) {
   uint bucket = uint(deferred_shadows[k].direction_bucket.w);
-  vec3 c = deferred_shadows[k].contribution;
   if (bucket == RFPT_SHADOW_NEE0) {
     if (!visible) r.nee0.lp = vec3(0.0);
   } else if (visible) {
-    if (bucket == RFPT_SHADOW_DIRECT) r.direct += c;
-    else if (bucket == RFPT_SHADOW_CAUSTIC) r.caustic += c;
-    else r.incident += c;
+    add_light_sample(r, bucket, deferred_shadows[k].contribution);
   }
 }
 #endif

@@ -137,21 +137,18 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
       uint bucket = as_nee0 ? RFPT_SHADOW_NEE0 : depth == 0u ? RFPT_SHADOW_DIRECT : caustic ? RFPT_SHADOW_CAUSTIC : RFPT_SHADOW_INCIDENT;
       vec3 ld = depth == 0u ? ls.f * ls.lp : beta * (ls.f * ls.lp);
       bool deferred = false;
-      bool defer = shadow_deferral_pays(ls.shadow_tmax > 0.0);
       if (ls.shadow_tmax > 0.0) {
         r.rays += 1u;
         // Traced after the path (common/deferred_shadows.glsl); the camera segment's
         // transmittance, applied to the sums below when the path ends, is final by now.
-        if (defer) deferred = defer_shadow(ls.shadow_o, ls.shadow_d, ls.shadow_tmax, ld * tr0, bucket);
+        deferred = defer_shadow(ls.shadow_o, ls.shadow_d, ls.shadow_tmax, ld * tr0, bucket);
         if (!deferred && !trace_visible(ls.shadow_o, ls.shadow_d, ls.shadow_tmax)) {
           ls.lp = vec3(0.0);
           ld = vec3(0.0);
         }
       }
       if (as_nee0) r.nee0 = ls;
-      else if (!deferred) {
-        if (bucket == RFPT_SHADOW_DIRECT) r.direct += ld; else if (bucket == RFPT_SHADOW_CAUSTIC) r.caustic += ld; else r.incident += ld;
-      }
+      else if (!deferred) add_light_sample(r, bucket, ld);
     }
 
     BsdfSample s = bsdf_sample(bp, wo_l, vec3(rng_next2(rng), rng_next(rng)));

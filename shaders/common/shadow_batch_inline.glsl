@@ -1,11 +1,10 @@
 #ifndef RFPT_SHADOW_BATCH
 #define RFPT_SHADOW_BATCH
 // The deferred shadow rays of one path (common/deferred_shadows.glsl), traced one by one after it:
-// the ray-tracing pipeline's ray generation shader has no workgroup to share them with. It defers
-// them all the same so that its sums take their terms in the ray-query pass's order: both backends
+// the ray-tracing pipeline's ray generation shader has no workgroup to share them with. Deferring
+// them all the same, its sums take their terms in the ray-query pass's order: both backends
 // give the same image bit for bit (a tiled render through one equals an untiled one through the
 // other, tests/test_render_cli.cpp).
-bool shadow_deferral_pays(bool wants) { return true; }
 void resolve_deferred_shadows(inout PathResult r, bool has_path) {
   if (!has_path) return;
   for (uint k = 0u; k < deferred_shadow_count; ++k)

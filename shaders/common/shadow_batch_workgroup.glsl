@@ -6,8 +6,8 @@
 // only the few lanes whose vertex drew one did. The batch lists the rays vertex by vertex (the
 // first shadow ray of every path of a SIMD group, then the second, ...), so the lanes of a SIMD
 // group trace neighbouring pixels' rays of one depth, as coherent as in place.
-// Every shadow ray is deferred: deferring only those of vertices where few lanes of the SIMD group
-// draw one measured the same (notes/measurements.md).
+// Deferring only the shadow rays of vertices where few lanes of the SIMD group draw one measured
+// the same as deferring all (notes/measurements.md).
 // Every invocation of the workgroup must call resolve_deferred_shadows() (it has barriers); those
 // without a pixel pass has_path = false.
 #define RFPT_SHADOW_BATCH_GROUP (RFPT_WORKGROUP_X * RFPT_WORKGROUP_Y)
@@ -16,8 +16,6 @@ shared vec4 shadow_batch_origin_tmax[RFPT_SHADOW_BATCH_SIZE];
 shared vec4 shadow_batch_direction[RFPT_SHADOW_BATCH_SIZE];
 shared uint shadow_batch_visible[RFPT_SHADOW_BATCH_SIZE];
 shared uint shadow_batch_count;
-
-bool shadow_deferral_pays(bool wants) { return true; }
 
 void resolve_deferred_shadows(inout PathResult r, bool has_path) {
   if (gl_LocalInvocationIndex == 0u) shadow_batch_count = 0u;
