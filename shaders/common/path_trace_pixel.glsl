@@ -193,7 +193,6 @@ void path_trace_pixel(uvec2 pix) {
   PathResult r;
   vec3 dir;
   uint index, gindex;
-  deferred_shadow_count = 0u;
   if (inside) trace_pixel_path(pix, r, dir, index, gindex);
   resolve_deferred_shadows(r, inside);
   if (!inside) return;
