@@ -94,6 +94,11 @@ using uint = uint32_t;
 
 #define RFPT_NO_TEXTURE (-1)
 #define RFPT_NO_EMITTER 0xffffffffu
+// GeometryInfo::material's top bit: every vertex normal of the primitive is its triangle's face
+// normal (flat shading, or a glTF primitive without normals), so a hit takes the geometric normal
+// and reads none of the nine vertex-normal words (on lavapipe each is a per-lane gather).
+#define RFPT_GEOMETRY_FLAT_NORMALS 0x80000000u
+#define RFPT_GEOMETRY_MATERIAL_MASK 0x7fffffffu
 
 // FrameConstants::flags
 #define RFPT_FLAG_INJECT_NAN 1u    // tests: pixel 0 produces a NaN sample every frame
@@ -176,7 +181,7 @@ struct Vertex {
 struct GeometryInfo {
   uint first_index;     // into the index buffer
   uint vertex_offset;   // added to every index
-  uint material;
+  uint material;        // the material's index, and RFPT_GEOMETRY_FLAT_NORMALS
   uint emitter_offset;  // first EmissiveTriangle of this instance's primitive, or RFPT_NO_EMITTER
 };
 
@@ -421,6 +426,7 @@ struct AccumTestConstants {
 };
 
 #ifdef __cplusplus
+// common/scene.glsl reads these tables in 16-byte quads at these sizes (3, 1, 8 and 5 quads).
 static_assert(sizeof(Vertex) == 48);
 static_assert(sizeof(SceneAddresses) == 64);
 static_assert(sizeof(GeometryInfo) == 16);

@@ -433,5 +433,34 @@ TEST_F(BvhPrepRender, LeversOnMatchLeversOff) {
   EXPECT_LT(double(outliers), 1e-3 * n + 2.0);
 }
 
+
+// RFPT_GEOMETRY_FLAT_NORMALS: set where every vertex normal is its triangle's face normal (either
+// side: the shader turns normals to the face's side), and only there; the material index beside it
+// is kept.
+TEST(SceneTables, FlatNormalBitMarksFlatPrimitivesOnly) {
+  GltfWriter w;
+  int mat = w.material("{\"pbrMetallicRoughness\":{\"baseColorFactor\":[0.5,0.5,0.5,1]}}");
+  glm::vec3 c(0.0f), a(1.0f, 0.0f, 0.0f), b(0.0f, 0.0f, -1.0f);
+  std::vector<glm::vec3> pos = {c - a - b, c + a - b, c + a + b, c - a + b};
+  int idx = w.indices({0, 1, 2, 0, 2, 3});
+  auto with_normals = [&](std::vector<glm::vec3> n) {
+    return w.mesh(primitive({{"POSITION", w.vec3s(pos)}, {"NORMAL", w.vec3s(n)}}, idx, mat));
+  };
+  glm::vec3 up(0.0f, 1.0f, 0.0f), tilted = glm::normalize(glm::vec3(0.01f, 1.0f, 0.0f));
+  add_node(w, quad_mesh(w, c, a, b, mat));                               // 0: the face normal
+  add_node(w, with_normals({-up, -up, -up, -up}));                       // 1: the face normal's opposite
+  add_node(w, with_normals({up, up, tilted, up}));                       // 2: one vertex tilted by 0.01
+  add_node(w, w.mesh(primitive({{"POSITION", w.vec3s(pos)}}, idx, mat)));  // 3: no normals (the loader's flat ones)
+  add_node(w, with_normals({up, up, -up, up}));                          // 4: one vertex flipped
+  Scene scene = load_scene(w.write_gltf("scene_tables_flat_normals"));
+  EmitterTable t = build_emitter_table(scene);
+  ASSERT_EQ(t.geometries.size(), 5u);
+  const bool expected[5] = {true, true, false, true, false};
+  for (size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ((t.geometries[i].material & RFPT_GEOMETRY_FLAT_NORMALS) != 0u, expected[i]) << "geometry " << i;
+    EXPECT_EQ(t.geometries[i].material & RFPT_GEOMETRY_MATERIAL_MASK, scene.meshes[scene.instances[i].mesh].primitives[0].material);
+  }
+}
+
 }  // namespace
 }  // namespace rfpt::test

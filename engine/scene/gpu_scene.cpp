@@ -27,14 +27,47 @@ static glm::vec3 mean_texture_value(const Scene& scene, int slot) {
 
 EmitterTable build_emitter_table(const Scene& scene) { return build_emitter_table(scene, scene_geometry(scene)); }
 
+// Whether every vertex normal of p is parallel to its triangle's face normal, on the side the
+// shader turns it to (the face normal's): then the shading normal a hit interpolates is the
+// geometric one (up to float rounding), and RFPT_GEOMETRY_FLAT_NORMALS lets the shader skip it.
+// Degenerate triangles and zero or non-finite normals take the interpolating path.
+static bool has_flat_normals(const SceneGeometry& geo, const Primitive& p) {
+  const double max_sin = 1e-5;  // radians: far below what shading can show, far above float rounding
+  for (uint32_t i = 0; i + 2 < p.index_count; i += 3) {
+    const gpu::Vertex* v[3];
+    for (int k = 0; k < 3; ++k) v[k] = &geo.vertices[p.vertex_offset + geo.indices[p.first_index + i + k]];
+    glm::dvec3 a(v[0]->position_u), b(v[1]->position_u), c(v[2]->position_u);
+    glm::dvec3 fn = glm::cross(b - a, c - a);
+    double fl = glm::length(fn);
+    if (!(fl > 0.0) || !std::isfinite(fl)) return false;
+    fn /= fl;
+    double side = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      glm::dvec3 n(v[k]->normal_v);
+      double nl = glm::length(n);
+      if (!(nl > 0.0) || !std::isfinite(nl)) return false;
+      n /= nl;
+      double d = glm::dot(n, fn);
+      if (glm::length(glm::cross(n, fn)) > max_sin || d * side < 0.0) return false;
+      side = d;
+    }
+  }
+  return true;
+}
+
 EmitterTable build_emitter_table(const Scene& scene, const SceneGeometry& geo) {
   EmitterTable t;
   std::vector<double> power;
+  std::vector<std::vector<int8_t>> flat(geo.meshes.size());  // per mesh primitive, -1: not known yet
   for (const Instance& inst : geo.instances) {
     t.instance_geometry_base.push_back((uint32_t)t.geometries.size());
     float det = glm::determinant(glm::mat3(inst.transform));
-    for (const Primitive& p : geo.meshes[inst.mesh].primitives) {
-      gpu::GeometryInfo g{p.first_index, p.vertex_offset, p.material, RFPT_NO_EMITTER};
+    std::vector<int8_t>& mesh_flat = flat[inst.mesh];
+    mesh_flat.resize(geo.meshes[inst.mesh].primitives.size(), -1);
+    for (size_t pi = 0; pi < geo.meshes[inst.mesh].primitives.size(); ++pi) {
+      const Primitive& p = geo.meshes[inst.mesh].primitives[pi];
+      if (mesh_flat[pi] < 0) mesh_flat[pi] = has_flat_normals(geo, p) ? 1 : 0;
+      gpu::GeometryInfo g{p.first_index, p.vertex_offset, p.material | (mesh_flat[pi] ? RFPT_GEOMETRY_FLAT_NORMALS : 0u), RFPT_NO_EMITTER};
       const gpu::Material& m = scene.materials[p.material];
       glm::vec3 e = glm::vec3(m.emission) * mean_texture_value(scene, m.emissive_tex);
       if (luminance(glm::vec3(m.emission)) > 0.0f) {
@@ -98,7 +131,10 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) {
   // from, so primitive IDs and emitter offsets agree.
   SceneGeometry geo = prepare_geometry(scene, prep, &build_stats_.prep);
   vertices_ = vk::upload_vector(ctx, geo.vertices, as_input);
-  indices_ = vk::upload_vector(ctx, geo.indices, as_input);
+  // One padding word: the shader reads a triangle's indices as two 64-bit words (scene_indices3()).
+  std::vector<uint32_t> padded_indices = geo.indices;
+  padded_indices.push_back(0u);
+  indices_ = vk::upload_vector(ctx, padded_indices, as_input);
   // Read through buffer references (gpu::SceneAddresses).
   const VkBufferUsageFlags addressed = storage | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
   materials_ = vk::upload_vector(ctx, scene.materials, addressed);

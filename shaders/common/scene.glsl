@@ -11,18 +11,73 @@
 #extension GL_EXT_buffer_reference_uvec2 : require
 
 layout(set = 0, binding = RFPT_BINDING_TLAS) uniform accelerationStructureEXT tlas;
-// The per-hit tables, read through buffer references (SceneAddresses, shared.h, says why).
-layout(buffer_reference, std430, buffer_reference_align = 16) readonly buffer VertexArray { Vertex v[]; };
-layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer IndexArray { uint v[]; };
-layout(buffer_reference, std430, buffer_reference_align = 16) readonly buffer GeometryArray { GeometryInfo v[]; };
-layout(buffer_reference, std430, buffer_reference_align = 16) readonly buffer MaterialArray { Material v[]; };
-layout(buffer_reference, std430, buffer_reference_align = 16) readonly buffer EmitterArray { EmissiveTriangle v[]; };
+// The per-hit tables, read through buffer references (SceneAddresses, shared.h, says why), 8 bytes
+// per lane at a time: lavapipe on a CPU without fast gathers (AMD Zen) loads a buffer reference
+// lane by lane and word by word, so a 64-bit word reads two 32-bit members for the price of one
+// (a hit's 16-byte members in two loads instead of three or four; notes/measurements.md). The
+// records keep their std430 layouts (shared.h); only the reads are split this way.
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+layout(buffer_reference, std430, buffer_reference_align = 8) readonly buffer TableWords { uint64_t v[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_SCENE_ADDRESSES) readonly buffer SceneAddressBuffer { SceneAddresses scene_addresses; };
-Vertex scene_vertex(uint i) { return VertexArray(scene_addresses.vertices_indices.xy).v[i]; }
-uint scene_index(uint i) { return IndexArray(scene_addresses.vertices_indices.zw).v[i]; }
-GeometryInfo scene_geometry(uint i) { return GeometryArray(scene_addresses.geometries_materials.xy).v[i]; }
-Material scene_material(uint i) { return MaterialArray(scene_addresses.geometries_materials.zw).v[i]; }
-EmissiveTriangle scene_emitter(uint i) { return EmitterArray(scene_addresses.emitters.xy).v[i]; }
+uvec2 table_pair(uvec2 table, uint pair) { return unpackUint2x32(TableWords(table).v[pair]); }
+// The 16-byte member `quad` of a table of vec4-aligned records (record i of n quads: quad n * i + k).
+uvec4 table_quad(uvec2 table, uint quad) { return uvec4(table_pair(table, 2u * quad), table_pair(table, 2u * quad + 1u)); }
+vec4 table_vec4(uvec2 table, uint quad) { return uintBitsToFloat(table_quad(table, quad)); }
+
+// The three indices from index b on, in two 64-bit loads whatever b's parity (the index buffer
+// has one padding word at its end for the last triangle's second load).
+uvec3 scene_indices3(uint b) {
+  uvec2 t = scene_addresses.vertices_indices.zw;
+  uvec2 a = table_pair(t, b >> 1u), c = table_pair(t, (b >> 1u) + 1u);
+  return (b & 1u) == 0u ? uvec3(a, c.x) : uvec3(a.y, c);
+}
+GeometryInfo scene_geometry(uint i) {
+  uvec4 q = table_quad(scene_addresses.geometries_materials.xy, i);
+  return GeometryInfo(q.x, q.y, q.z, q.w);
+}
+Material scene_material(uint i) {
+  uvec2 t = scene_addresses.geometries_materials.zw;
+  uint k = 8u * i;  // sizeof(Material) = 8 quads
+  Material m;
+  m.base_color = table_vec4(t, k);
+  m.emission = table_vec4(t, k + 1u);
+  m.specular = table_vec4(t, k + 2u);
+  m.attenuation = table_vec4(t, k + 3u);
+  uvec4 q = table_quad(t, k + 4u);
+  m.metallic = uintBitsToFloat(q.x);
+  m.roughness = uintBitsToFloat(q.y);
+  m.normal_scale = uintBitsToFloat(q.z);
+  m.alpha_cutoff = uintBitsToFloat(q.w);
+  ivec4 tex = ivec4(table_quad(t, k + 5u));
+  m.base_color_tex = tex.x;
+  m.metallic_roughness_tex = tex.y;
+  m.normal_tex = tex.z;
+  m.emissive_tex = tex.w;
+  q = table_quad(t, k + 6u);
+  m.alpha_mode = q.x;
+  m.double_sided = q.y;
+  m.specular_tex = int(q.z);
+  m.specular_color_tex = int(q.w);
+  q = table_quad(t, k + 7u);
+  m.transmission = uintBitsToFloat(q.x);
+  m.ior = uintBitsToFloat(q.y);
+  m.thickness = uintBitsToFloat(q.z);
+  m.transmission_tex = int(q.w);
+  return m;
+}
+EmissiveTriangle scene_emitter(uint i) {
+  uvec2 t = scene_addresses.emitters.xy;
+  uint k = 5u * i;  // sizeof(EmissiveTriangle) = 5 quads
+  return EmissiveTriangle(table_vec4(t, k), table_vec4(t, k + 1u), table_vec4(t, k + 2u), table_vec4(t, k + 3u), table_vec4(t, k + 4u));
+}
+// Vertex: 3 quads (position_u, normal_v, tangent).
+vec3 vertex_position(uint i) { return table_vec4(scene_addresses.vertices_indices.xy, 3u * i).xyz; }
+vec3 vertex_normal(uint i) { return table_vec4(scene_addresses.vertices_indices.xy, 3u * i + 1u).xyz; }
+vec4 vertex_tangent(uint i) { return table_vec4(scene_addresses.vertices_indices.xy, 3u * i + 2u); }
+vec2 vertex_uv(uint i) {
+  uvec2 t = scene_addresses.vertices_indices.xy;
+  return uintBitsToFloat(uvec2(table_pair(t, 6u * i + 1u).y, table_pair(t, 6u * i + 3u).y));
+}
 layout(std430, set = 0, binding = RFPT_BINDING_TEXTURE_TRANSFORMS) readonly buffer TextureTransformBuffer { TextureTransform texture_transforms[]; };
 layout(set = 0, binding = RFPT_BINDING_TEXTURES) uniform sampler2D textures[];
 
@@ -42,15 +97,9 @@ vec4 sample_texture(int slot, vec2 uv) {
   return textureLod(textures[nonuniformEXT(slot)], uv, 0.0);
 }
 
-uvec3 triangle_indices(GeometryInfo g, uint prim) {
-  uint b = g.first_index + 3u * prim;
-  return uvec3(scene_index(b), scene_index(b + 1u), scene_index(b + 2u)) + g.vertex_offset;
-}
+uvec3 triangle_indices(GeometryInfo g, uint prim) { return scene_indices3(g.first_index + 3u * prim) + g.vertex_offset; }
 
-vec2 vertex_uv(uint i) {
-  Vertex v = scene_vertex(i);
-  return vec2(v.position_u.w, v.normal_v.w);
-}
+uint geometry_material(GeometryInfo g) { return g.material & RFPT_GEOMETRY_MATERIAL_MASK; }
 
 // A uniform number in [0, 1) for a candidate hit, from the ray (world origin and direction bits),
 // the geometry and the primitive: the same every time this ray meets this triangle, independent
@@ -69,7 +118,7 @@ float alpha_random(vec3 o, vec3 d, uint gi, uint prim) {
 // shader (trace_alpha.rahit) both decide with this, so camera, bounce and shadow rays see the same
 // surfaces on either backend.
 bool alpha_passes(vec3 o, vec3 d, GeometryInfo g, uint gi, uint prim, vec2 bary) {
-  Material m = scene_material(g.material);
+  Material m = scene_material(geometry_material(g));
   if (m.alpha_mode == RFPT_ALPHA_OPAQUE) return true;
   uvec3 tri = triangle_indices(g, prim);
   vec2 uv = vertex_uv(tri.x) * (1.0 - bary.x - bary.y) + vertex_uv(tri.y) * bary.x + vertex_uv(tri.z) * bary.y;
@@ -104,11 +153,10 @@ SurfaceHit committed_hit(HitRecord r, vec3 ray_dir) {
   mat4x3 w2o = r.world_to_object;
   GeometryInfo g = scene_geometry(gi);
   uvec3 tri = triangle_indices(g, prim);
-  Vertex v0 = scene_vertex(tri.x), v1 = scene_vertex(tri.y), v2 = scene_vertex(tri.z);
   vec3 b = vec3(1.0 - bary.x - bary.y, bary.x, bary.y);
-  vec3 p0 = o2w * vec4(v0.position_u.xyz, 1.0);
-  vec3 p1 = o2w * vec4(v1.position_u.xyz, 1.0);
-  vec3 p2 = o2w * vec4(v2.position_u.xyz, 1.0);
+  vec3 p0 = o2w * vec4(vertex_position(tri.x), 1.0);
+  vec3 p1 = o2w * vec4(vertex_position(tri.y), 1.0);
+  vec3 p2 = o2w * vec4(vertex_position(tri.z), 1.0);
   h.p = p0 * b.x + p1 * b.y + p2 * b.z;
   float det_sign = determinant(mat3(o2w)) < 0.0 ? -1.0 : 1.0;
   vec3 ng = cross(p1 - p0, p2 - p0) * det_sign;
@@ -117,35 +165,45 @@ SurfaceHit committed_hit(HitRecord r, vec3 ray_dir) {
   h.ng = ng_len > 0.0 && !isinf(ng_len) ? ng / ng_len : -ray_dir;
   h.front = dot(ray_dir, h.ng) < 0.0;
   h.uv = vertex_uv(tri.x) * b.x + vertex_uv(tri.y) * b.y + vertex_uv(tri.z) * b.z;
-  vec3 n_obj = v0.normal_v.xyz * b.x + v1.normal_v.xyz * b.y + v2.normal_v.xyz * b.z;
-  vec3 ns = n_obj * mat3(w2o);  // inverse transpose
-  float ns_len = length(ns);
-  ns = ns_len > 1e-20 && !isinf(ns_len) ? ns / ns_len : h.ng;
-  if (dot(ns, h.ng) < 0.0) ns = -ns;  // vertex normals opposing the winding follow the winding
+  vec3 ns = h.ng;
+  if ((g.material & RFPT_GEOMETRY_FLAT_NORMALS) == 0u) {
+    vec3 n_obj = vertex_normal(tri.x) * b.x + vertex_normal(tri.y) * b.y + vertex_normal(tri.z) * b.z;
+    ns = n_obj * mat3(w2o);  // inverse transpose
+    float ns_len = length(ns);
+    ns = ns_len > 1e-20 && !isinf(ns_len) ? ns / ns_len : h.ng;
+    if (dot(ns, h.ng) < 0.0) ns = -ns;  // vertex normals opposing the winding follow the winding
+  }
 
-  Material m = scene_material(g.material);
-  h.material = g.material;
+  h.material = geometry_material(g);
+  Material m = scene_material(h.material);
   vec4 bc = m.base_color * sample_texture(m.base_color_tex, h.uv);
   h.base_color = bc.rgb;
   vec4 mr = sample_texture(m.metallic_roughness_tex, h.uv);
   h.roughness = m.roughness * mr.g;
   h.metallic = m.metallic * mr.b;
-  h.emission = m.emission.rgb * sample_texture(m.emissive_tex, h.uv).rgb;
-  h.specular = m.specular;
+  h.emitter = g.emitter_offset == RFPT_NO_EMITTER ? RFPT_NO_EMITTER : g.emitter_offset + prim;
+  // Every emissive primitive is in the emitter table (build_emitter_table()): the others skip
+  // the emission's words.
+  h.emission = vec3(0.0);
+  if (h.emitter != RFPT_NO_EMITTER) h.emission = m.emission.rgb * sample_texture(m.emissive_tex, h.uv).rgb;
   // Without a glossy material every surface is Lambertian: the constants let the compiler drop
-  // the microfacet lobes from every BSDF evaluation and sample (the values are the same).
+  // the microfacet lobes from every BSDF evaluation and sample (the values are the same), and
+  // the specular colour, which a Lambertian BSDF never reads, is not loaded.
   if (!has_feature(RFPT_FEATURE_GLOSSY)) {
     h.metallic = 0.0;
-    h.specular.w = 0.0;
-  } else if (has_feature(RFPT_FEATURE_SPECULAR_TEXTURES)) {
-    h.specular.rgb *= sample_texture(m.specular_color_tex, h.uv).rgb;  // sRGB texture: linear after the lookup
-    h.specular.w *= sample_texture(m.specular_tex, h.uv).a;
+    h.specular = vec4(1.0, 1.0, 1.0, 0.0);
+  } else {
+    h.specular = m.specular;
+    if (has_feature(RFPT_FEATURE_SPECULAR_TEXTURES)) {
+      h.specular.rgb *= sample_texture(m.specular_color_tex, h.uv).rgb;  // sRGB texture: linear after the lookup
+      h.specular.w *= sample_texture(m.specular_tex, h.uv).a;
+    }
   }
   h.transmission = has_feature(RFPT_FEATURE_TRANSMISSION) ? m.transmission * sample_texture(m.transmission_tex, h.uv).r : 0.0;
-  h.emitter = g.emitter_offset == RFPT_NO_EMITTER ? RFPT_NO_EMITTER : g.emitter_offset + prim;
   if (has_feature(RFPT_FEATURE_TEXTURES) && m.normal_tex >= 0) {
-    vec3 t_obj = v0.tangent.xyz * b.x + v1.tangent.xyz * b.y + v2.tangent.xyz * b.z;
-    float tsign = v0.tangent.w;
+    vec4 t0 = vertex_tangent(tri.x);
+    vec3 t_obj = t0.xyz * b.x + vertex_tangent(tri.y).xyz * b.y + vertex_tangent(tri.z).xyz * b.z;
+    float tsign = t0.w;
     vec3 t = mat3(o2w) * t_obj;
     t = t - ns * dot(ns, t);
     float tl = length(t);
