@@ -30,7 +30,13 @@ static size_t count_triangles(const SceneGeometry& g) {
 // kept). Lavapipe builds a BLAS from its geometries' triangles concatenated and cut at the index
 // median, so the top of a multi-geometry BLAS splits between geometries wherever the count falls,
 // not in space; as separate BLASes the TLAS separates them.
+// Not applied where it would take the TLAS past kMaxSeparatedInstances instances (a mesh of many
+// primitives instanced many times), which a device's maxInstanceCount may not hold.
+static constexpr size_t kMaxSeparatedInstances = size_t(1) << 20;
 static void separate_primitives(SceneGeometry& g, size_t* separated) {
+  size_t after = 0;
+  for (const Instance& inst : g.instances) after += std::max<size_t>(1, g.meshes[inst.mesh].primitives.size());
+  if (after > std::max(kMaxSeparatedInstances, g.instances.size())) return;
   std::vector<std::vector<uint32_t>> mesh_of(g.meshes.size());  // original mesh -> its new meshes
   std::vector<Mesh> meshes;
   for (size_t m = 0; m < g.meshes.size(); ++m) {

@@ -8,6 +8,8 @@
 //    vertex for both triangles of an edge, so no T-junctions), every attribute interpolated
 //    linearly as the shader interpolates it, in rounds over all primitives, the longest edges
 //    (relative to their limit) first while the triangle budget lasts;
+//  - separation: every primitive of a multi-primitive mesh its own mesh (BLAS), each instance of
+//    such a mesh one instance per primitive;
 //  - spatial order of each primitive's triangles and of the TLAS instances (by their world-space
 //    boxes): the median-partition order (`median`, the default), which makes lavapipe's builder,
 //    a cut of each node's index range in half, a top-down SAH-chosen object-median tree; or a
@@ -18,7 +20,8 @@
 // hash of BLEND materials change, which moves the noise, not the image (BvhPrepRender test).
 // Compaction of the acceleration structures is applied by GpuScene (a device-side copy).
 // Defaults, chosen by measurement on the scene-complexity suite (notes/measurements.md): the
-// median-partition order and compaction on; Morton order, splitting and flattening off.
+// median-partition order, one BLAS per primitive of a multi-primitive mesh (separate) and
+// compaction on; Morton order, splitting and flattening off.
 #include <cstdint>
 #include <string>
 #include <vector>

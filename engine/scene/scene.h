@@ -87,7 +87,10 @@ struct BvhPrepOptions {
   // engine against Morton order, notes/measurements.md), else, with morton alone, a Morton curve.
   bool median = true;
   bool morton = false;
-  bool separate = false;              // one BLAS per primitive of a multi-primitive mesh (off until measured)
+  // One BLAS per primitive of a multi-primitive mesh (lavapipe cuts a multi-geometry BLAS between
+  // its geometries by count): 1.7x PT rays/s on the engine joined into one mesh of 34 primitives,
+  // neutral on the file's own meshes (notes/measurements.md, "Item 3, twelfth session").
+  bool separate = true;
   bool compact = true;                // compact BLASes and the TLAS after building them
 };
 
