@@ -24,14 +24,18 @@
 // engine/scene/bvh_prep.h: on, off, or e.g. "nosplit,nocompact"; benchmark-only items: "flatall"
 // bakes every instance, "flatN" meshes whose copies have <= N triangles, "boxR" / "edgeF" /
 // "growG" set split_min_box_ratio / split_edge_fraction / split_max_growth) measured in interleaved rounds, so a change of the host's load hits all alike; the
-// summary gives each configuration's minimum and median over the rounds.
+// summary gives each configuration's minimum and median over the rounds. Within a round the
+// bare loop, bare+shadow, PT (and RF) render one frame each in turn, and a second table gives
+// PT/bare from those frame pairs with a jackknife standard error.
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "apps/args.h"
@@ -79,6 +83,90 @@ static RunResult run(const vk::Context& ctx, const Scene& scene, RenderSettings 
                 res.rays_per_s_gpu, res.rays_per_sample);
   }
   return res;
+}
+
+// The suite's renderers, one frame each in turn (the order rotated every frame), so that the
+// shared VM's changes of speed, which move one binary's rays/s by +-10 % within a minute, fall on
+// all of them alike: PT/bare is taken from the same seconds of machine time. Per frame it keeps
+// each renderer's rays and GPU ms, for the ratio's spread.
+struct FrameSeries {
+  std::vector<double> rays, gpu_ms;  // per frame, per renderer
+};
+static std::vector<RunResult> run_interleaved(const vk::Context& ctx, const Scene& scene, const std::vector<RenderSettings>& settings,
+                                              uint32_t spp, std::vector<FrameSeries>* series) {
+  std::vector<std::unique_ptr<Renderer>> rs;
+  for (const RenderSettings& s : settings) {
+    rs.push_back(std::make_unique<Renderer>(ctx, scene, s));
+    rs.back()->render(1);  // warm-up: pipeline compilation and first-touch costs stay out of the numbers
+    rs.back()->reset();
+  }
+  const size_t n = rs.size();
+  series->assign(n, FrameSeries{});
+  std::vector<double> wall(n, 0.0);
+  auto gpu_total = [](const RenderStats& st) {
+    double ms = 0;
+    for (auto& [pass, v] : st.gpu_ms) ms += v;
+    return ms;
+  };
+  for (uint32_t f = 0; f < spp; ++f)
+    for (size_t j = 0; j < n; ++j) {
+      size_t k = (j + f) % n;
+      uint64_t rays0 = rs[k]->stats().rays;
+      double ms0 = gpu_total(rs[k]->stats());
+      auto t0 = std::chrono::steady_clock::now();
+      rs[k]->render(1);
+      wall[k] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      (*series)[k].rays.push_back(double(rs[k]->stats().rays - rays0));
+      (*series)[k].gpu_ms.push_back(gpu_total(rs[k]->stats()) - ms0);
+    }
+  std::vector<RunResult> out(n);
+  for (size_t k = 0; k < n; ++k) {
+    const RenderStats& st = rs[k]->stats();
+    double gpu_ms = gpu_total(st);
+    double samples = double(st.frames) * settings[k].width * settings[k].height;
+    out[k].wall_s = wall[k];
+    out[k].rays_per_s_gpu = gpu_ms > 0 ? st.rays / (gpu_ms * 1e-3) : 0.0;
+    out[k].rays_per_s_wall = wall[k] > 0 ? st.rays / wall[k] : 0.0;
+    out[k].rays_per_sample = double(st.rays) / samples;
+    out[k].gpu_ms_per_frame = st.frames ? gpu_ms / st.frames : 0.0;
+    out[k].build = rs[k]->gpu_scene().build_stats();
+  }
+  return out;
+}
+
+// A ratio of rays/s, num over den, from frame pairs (frame i of each, traced seconds apart): the
+// ratio of the totals, and its standard error by the jackknife over the pairs.
+struct RatioEstimate {
+  double ratio = 0, stderr_ = 0;
+  size_t pairs = 0;
+};
+static RatioEstimate rays_per_s_ratio(const std::vector<const FrameSeries*>& num, const std::vector<const FrameSeries*>& den) {
+  std::vector<double> nr, nm, dr, dm;
+  for (size_t s = 0; s < num.size(); ++s)
+    for (size_t i = 0; i < num[s]->rays.size() && i < den[s]->rays.size(); ++i) {
+      nr.push_back(num[s]->rays[i]);
+      nm.push_back(num[s]->gpu_ms[i]);
+      dr.push_back(den[s]->rays[i]);
+      dm.push_back(den[s]->gpu_ms[i]);
+    }
+  RatioEstimate e;
+  e.pairs = nr.size();
+  if (e.pairs == 0) return e;
+  double snr = 0, snm = 0, sdr = 0, sdm = 0;
+  for (size_t i = 0; i < e.pairs; ++i) snr += nr[i], snm += nm[i], sdr += dr[i], sdm += dm[i];
+  auto ratio = [](double a, double b, double c, double d) { return (b > 0 && c > 0 && d > 0) ? (a / b) / (c / d) : 0.0; };
+  e.ratio = ratio(snr, snm, sdr, sdm);
+  if (e.pairs < 2) return e;
+  double mean = 0;
+  std::vector<double> loo(e.pairs);
+  for (size_t i = 0; i < e.pairs; ++i) {
+    loo[i] = ratio(snr - nr[i], snm - nm[i], sdr - dr[i], sdm - dm[i]);
+    mean += loo[i] / double(e.pairs);
+  }
+  double ss = 0;
+  for (double v : loo) ss += (v - mean) * (v - mean);
+  e.stderr_ = std::sqrt(double(e.pairs - 1) / double(e.pairs) * ss);
+  return e;
 }
 
 static BvhPrepOptions parse_config(const std::string& text) {
@@ -181,6 +269,7 @@ static int run_suite(const vk::Context& ctx, const Args& args, vk::TraceBackend 
   std::printf("\n");
   struct Row {
     std::vector<double> bare, bare_shadow, pt, pt_ms, rf_ms;
+    std::vector<std::vector<FrameSeries>> series;  // per round: PT, bare, bare+shadow frame by frame
     AccelBuildStats build;
   };
   std::map<std::string, std::map<std::string, Row>> rows;
@@ -204,16 +293,21 @@ static int run_suite(const vk::Context& ctx, const Args& args, vk::TraceBackend 
           scene.bvh = parse_config(config);
           RenderSettings bare = s;
           bare.trace_shader = "bench_bare_rays";
-          RunResult b = bare_loop ? run(ctx, scene, bare, spp, "bare", false) : RunResult{};
           RenderSettings bare_shadow = s;
           bare_shadow.trace_shader = "bench_bare_shadow_rays";
-          RunResult bs = bare_loop ? run(ctx, scene, bare_shadow, spp, "bare+shadow", false) : RunResult{};
           RenderSettings pt = s;
           pt.trace_shader = shader.c_str();
-          RunResult p = run(ctx, scene, pt, spp, "pt", false);
           RenderSettings rf = s;
           rf.method = Method::RadianceFiltering;
-          RunResult f = with_rf ? run(ctx, scene, rf, spp, "rf", false) : RunResult{};
+          std::vector<RenderSettings> set = {pt};
+          if (bare_loop) set.insert(set.end(), {bare, bare_shadow});
+          if (with_rf) set.push_back(rf);
+          std::vector<FrameSeries> fs;
+          std::vector<RunResult> res = run_interleaved(ctx, scene, set, spp, &fs);
+          RunResult p = res[0];
+          RunResult b = bare_loop ? res[1] : RunResult{};
+          RunResult bs = bare_loop ? res[2] : RunResult{};
+          RunResult f = with_rf ? res.back() : RunResult{};
           Row& row = rows[name][c];
           row.bare.push_back(b.rays_per_s_gpu);
           row.bare_shadow.push_back(bs.rays_per_s_gpu);
@@ -221,6 +315,9 @@ static int run_suite(const vk::Context& ctx, const Args& args, vk::TraceBackend 
           row.pt_ms.push_back(p.gpu_ms_per_frame);
           row.rf_ms.push_back(f.gpu_ms_per_frame);
           row.build = p.build;
+          if (bare_loop) {
+            row.series.push_back(fs);
+          }
           std::printf("  round %u [%s]: bare %.3f Mrays/s, PT %.3f Mrays/s (%.2f rays/sample, %.2f s, %.1f ms/frame), PT/bare %.0f %%", round,
                       c.c_str(), b.rays_per_s_gpu * 1e-6, p.rays_per_s_gpu * 1e-6, p.rays_per_sample, p.wall_s, p.gpu_ms_per_frame,
                       bare_loop ? 100.0 * p.rays_per_s_gpu / b.rays_per_s_gpu : 0.0);
@@ -255,6 +352,25 @@ static int run_suite(const vk::Context& ctx, const Args& args, vk::TraceBackend 
                   r.build.blas_ms, mb(r.build.blas_bytes), mb(r.build.blas_compacted_bytes), r.build.tlas_bytes / 1024.0,
                   r.build.tlas_compacted_bytes / 1024.0);
     }
+  if (bare_loop) {
+    // The same ratios from the frames themselves: each PT frame beside the baselines' frame of the
+    // same index, traced in turn, over every round; the standard error is the jackknife's.
+    std::printf("\nPT/bare from interleaved frames (every round's frames; ratio of summed rays/s, +- jackknife standard error):\n");
+    std::printf("| scene | config | frame pairs | PT/bare | PT/bare+shadow | bare+shadow/bare |\n|---|---|---:|---:|---:|---:|\n");
+    for (const std::string& name : present)
+      for (const std::string& c : labels) {
+        Row& r = rows[name][c];
+        std::vector<const FrameSeries*> pt, bare, bshadow;
+        for (const std::vector<FrameSeries>& fs : r.series) {
+          pt.push_back(&fs[0]);
+          bare.push_back(&fs[1]);
+          bshadow.push_back(&fs[2]);
+        }
+        RatioEstimate a = rays_per_s_ratio(pt, bare), b = rays_per_s_ratio(pt, bshadow), d = rays_per_s_ratio(bshadow, bare);
+        std::printf("| %s | %s | %zu | %.1f +- %.1f %% | %.1f +- %.1f %% | %.1f +- %.1f %% |\n", name.c_str(), c.c_str(), a.pairs, 100 * a.ratio,
+                    100 * a.stderr_, 100 * b.ratio, 100 * b.stderr_, 100 * d.ratio, 100 * d.stderr_);
+      }
+  }
   return 0;
 }
 
