@@ -11,6 +11,7 @@
 #include <string>
 
 #include "gltf_test_writer.h"
+#include "render/renderer.h"
 #include "scene/scene.h"
 #include "test_support.h"
 
@@ -41,6 +42,37 @@ TEST_F(Specialisation, TextureBitFollowsTheMaterials) {
   int m = w.material(R"({"emissiveFactor":[1,1,1],"emissiveTexture":{"index":)" + std::to_string(tex) + "}}");
   add_node(w, quad_mesh(w, {0, 0, 0}, {1, 0, 0}, {0, 0, 1}, m));
   EXPECT_TRUE(load_scene(w.write_gltf("spec_emissive_texture")).features() & RFPT_FEATURE_TEXTURES);
+}
+
+// The Renderer compiles the trace pipeline for Scene::features() while the GpuScene is built, and
+// again where the GpuScene drops a bit: here an emissive material on a zero-area quad, which gives
+// no emitter, so the emissive bit goes.
+TEST_F(Specialisation, TracePipelineFollowsTheFeaturesTheGpuSceneKeeps) {
+  GltfWriter w;
+  int lit = w.material(R"({"emissiveFactor":[1,1,1]})");
+  int grey = w.material(R"({"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.5,0.5,1],"metallicFactor":0},
+                            "extensions":{"KHR_materials_specular":{"specularFactor":0}}})");
+  w.extensions_used.push_back("KHR_materials_specular");
+  {
+    glm::vec3 p(0, 1, 0), n(0, -1, 0);  // two triangles with all corners at one point
+    int pos = w.vec3s({p, p, p, p}), nrm = w.vec3s({n, n, n, n});
+    add_node(w, w.mesh(primitive({{"POSITION", pos}, {"NORMAL", nrm}}, w.indices({0, 1, 2, 0, 2, 3}), lit)));
+  }
+  add_node(w, quad_mesh(w, {-1, 0, -1}, {2, 0, 0}, {0, 0, 2}, grey));
+  Scene scene = load_scene(w.write_gltf("spec_zero_area_emitter"));
+  ASSERT_TRUE(scene.features() & RFPT_FEATURE_EMISSIVE);
+  RenderSettings s;
+  s.width = s.height = 16;
+  Renderer r(ctx(), scene, s);
+  EXPECT_FALSE(r.gpu_scene().features() & RFPT_FEATURE_EMISSIVE);
+  EXPECT_EQ(r.trace_features(), r.gpu_scene().features());
+  r.render(1);
+  FrameImage img = r.resolve();
+  EXPECT_EQ(*std::max_element(img.mean.begin(), img.mean.end()), 0.0f) << "no light reaches the plane";
+  // A scene whose features the GpuScene keeps uses the pipeline compiled beside it.
+  Scene cornell = load_scene(source_path("assets/cornell.gltf"));
+  Renderer rc(ctx(), cornell, s);
+  EXPECT_EQ(rc.trace_features(), cornell.features());
 }
 
 TEST_F(Specialisation, LambertianSceneRendersTheSamePixelsAsTheFullShader) {

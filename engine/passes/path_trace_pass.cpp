@@ -1,12 +1,14 @@
 #include "passes/path_trace_pass.h"
 
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace rfpt {
 
 namespace {
 
-std::vector<vk::BindingDesc> trace_bindings(const GpuScene& scene) {
+std::vector<vk::BindingDesc> trace_bindings(uint32_t texture_count) {
   const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   return {{RFPT_BINDING_TLAS, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR},
           {RFPT_BINDING_SCENE_ADDRESSES, SB},
@@ -27,8 +29,7 @@ std::vector<vk::BindingDesc> trace_bindings(const GpuScene& scene) {
           {RFPT_BINDING_ENV_TEXELS, SB},
           {RFPT_BINDING_ENV_CDF, SB},
           {RFPT_BINDING_TEMPORAL_AUX, SB},
-          {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
-           (uint32_t)scene.texture_descriptors().size()}};
+          {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, texture_count}};
 }
 
 }  // namespace
@@ -41,10 +42,12 @@ AccumTargets AccumTargets::make(const vk::Context& ctx, VkDeviceSize pixels) {
   return t;
 }
 
-PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
-                             const TemporalTargets& temporal, const char* shader, uint32_t features, vk::TraceBackend backend)
-    : backend_(backend) {
-  std::vector<vk::BindingDesc> bindings = trace_bindings(scene);
+TracePipeline TracePipeline::make(const vk::Context& ctx, const char* shader, uint32_t texture_count, uint32_t features, vk::TraceBackend backend) {
+  TracePipeline p;
+  p.backend = backend;
+  p.features = features;
+  p.texture_count = texture_count;
+  std::vector<vk::BindingDesc> bindings = trace_bindings(texture_count);
   if (backend == vk::TraceBackend::Pipeline) {
     if (std::string(shader) != "path_trace")
       throw InputError(std::string("the ray-tracing-pipeline backend has no ") + shader + " shader (it has path_trace only)");
@@ -54,12 +57,27 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
     rt.closest_hit = "trace_closest_rchit";
     // Without alpha-tested geometry every triangle is opaque and no any-hit shader would run.
     if (features & RFPT_FEATURE_ALPHA) rt.any_hit = "trace_alpha_rahit";
-    tracing_ = vk::RayTracingPipeline(ctx, rt, bindings, sizeof(gpu::FrameConstants), features);
-    set_ = vk::DescriptorSet(ctx, tracing_.set_layout(), tracing_.bindings());
+    p.tracing = vk::RayTracingPipeline(ctx, rt, bindings, sizeof(gpu::FrameConstants), features);
   } else {
-    compute_ = vk::ComputePipeline(ctx, shader, bindings, sizeof(gpu::FrameConstants), features);
-    set_ = vk::DescriptorSet(ctx, compute_);
+    p.compute = vk::ComputePipeline(ctx, shader, bindings, sizeof(gpu::FrameConstants), features);
   }
+  return p;
+}
+
+PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
+                             const TemporalTargets& temporal, const char* shader, uint32_t features, vk::TraceBackend backend)
+    : PathTracePass(ctx, scene, accum, rf, atrous, temporal,
+                    TracePipeline::make(ctx, shader, (uint32_t)scene.texture_descriptors().size(), features, backend)) {}
+
+PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
+                             const TemporalTargets& temporal, TracePipeline pipeline)
+    : pipeline_(std::move(pipeline)) {
+  if (pipeline_.texture_count != scene.texture_descriptors().size())
+    throw std::logic_error("PathTracePass: the pipeline's texture array does not match the scene's");
+  if (pipeline_.backend == vk::TraceBackend::Pipeline)
+    set_ = vk::DescriptorSet(ctx, pipeline_.tracing.set_layout(), pipeline_.tracing.bindings());
+  else
+    set_ = vk::DescriptorSet(ctx, pipeline_.compute);
   set_.acceleration_structure(RFPT_BINDING_TLAS, scene.tlas());
   set_.buffer(RFPT_BINDING_SCENE_ADDRESSES, scene.addresses());
   set_.buffer(RFPT_BINDING_ACCUM, accum.accum);
@@ -83,14 +101,14 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
 }
 
 void PathTracePass::record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const {
-  if (backend_ == vk::TraceBackend::Pipeline)
-    tracing_.trace(cmd, set_.get(), &fc, sizeof(fc), fc.width, fc.height);
+  if (pipeline_.backend == vk::TraceBackend::Pipeline)
+    pipeline_.tracing.trace(cmd, set_.get(), &fc, sizeof(fc), fc.width, fc.height);
   else
-    compute_.dispatch(cmd, set_.get(), &fc, sizeof(fc), fc.width, fc.height, RFPT_WORKGROUP_X, RFPT_WORKGROUP_Y);
+    pipeline_.compute.dispatch(cmd, set_.get(), &fc, sizeof(fc), fc.width, fc.height, RFPT_WORKGROUP_X, RFPT_WORKGROUP_Y);
 }
 
 VkPipelineStageFlags PathTracePass::stage() const {
-  return backend_ == vk::TraceBackend::Pipeline ? VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+  return pipeline_.backend == vk::TraceBackend::Pipeline ? VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
 }
 
 }  // namespace rfpt

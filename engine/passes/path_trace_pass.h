@@ -19,6 +19,18 @@ struct AccumTargets {
   static AccumTargets make(const vk::Context& ctx, VkDeviceSize pixels);
 };
 
+// The trace pass's pipeline, made apart from the pass so that the Renderer can have lavapipe compile
+// it (~0.3 s of LLVM for path_trace) on a second thread while the GpuScene prepares the geometry
+// and builds the acceleration structures. It depends on the scene only through the features it is
+// specialised for and the size of the texture array.
+struct TracePipeline {
+  vk::TraceBackend backend = vk::TraceBackend::Query;
+  uint32_t features = 0, texture_count = 0;
+  vk::ComputePipeline compute;     // Query
+  vk::RayTracingPipeline tracing;  // Pipeline
+  static TracePipeline make(const vk::Context& ctx, const char* shader, uint32_t texture_count, uint32_t features, vk::TraceBackend backend);
+};
+
 class PathTracePass {
  public:
   // shader: "path_trace", or a shader with the same bindings (bench_bare_rays). The trace shader
@@ -29,15 +41,17 @@ class PathTracePass {
   // RFPT_FEATURE_ALPHA, trace_miss_rmiss and trace_shadow_rmiss).
   PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
                 const TemporalTargets& temporal, const char* shader, uint32_t features, vk::TraceBackend backend = vk::TraceBackend::Query);
+  // With a pipeline made by TracePipeline::make() for this scene's texture count.
+  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
+                const TemporalTargets& temporal, TracePipeline pipeline);
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;
-  vk::TraceBackend backend() const { return backend_; }
+  vk::TraceBackend backend() const { return pipeline_.backend; }
+  uint32_t features() const { return pipeline_.features; }  // the RFPT_FEATURE_* bits the shader is specialised for
   // The pipeline stage its shaders run in, for the barriers around it.
   VkPipelineStageFlags stage() const;
 
  private:
-  vk::TraceBackend backend_;
-  vk::ComputePipeline compute_;     // Query
-  vk::RayTracingPipeline tracing_;  // Pipeline
+  TracePipeline pipeline_;
   vk::DescriptorSet set_;
 };
 

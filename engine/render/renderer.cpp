@@ -1,8 +1,10 @@
 #include "render/renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <future>
 
 namespace rfpt {
 
@@ -102,6 +104,16 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   if (iw > 65535 || ih > 65535 || settings.tile_x + settings.width > iw || settings.tile_y + settings.height > ih)
     throw InputError("tile " + std::to_string(settings.width) + "x" + std::to_string(settings.height) + " at " + std::to_string(settings.tile_x) +
                      "," + std::to_string(settings.tile_y) + " does not lie within the " + std::to_string(iw) + "x" + std::to_string(ih) + " image");
+  // The trace pipeline compiles on a second thread while the GpuScene prepares and builds the
+  // geometry (on lavapipe both are CPU work of ~0.1-0.3 s each; a 2-core machine runs them side by
+  // side). It is specialised for the scene's features as loaded; the GpuScene may drop the
+  // emissive or punctual bit (lights of zero power), and then the pipeline is made again.
+  const char* shader = settings.trace_shader;
+  const uint32_t textures = (uint32_t)std::max<size_t>(1, scene.textures.size());  // GpuScene's array: a white texel when empty
+  const uint32_t guessed = settings.shader_features ? settings.shader_features : scene.features();
+  std::future<TracePipeline> pending = std::async(std::launch::async, [&ctx, shader, textures, guessed, b = backend_] {
+    return TracePipeline::make(ctx, shader, textures, guessed, b);
+  });
   scene_ = std::make_unique<GpuScene>(ctx, scene);
   // Each method's per-frame targets, made by its pass's header; the methods not in use get 1-element
   // buffers, since the trace shader binds them all.
@@ -115,8 +127,11 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   rf_targets_ = RfTargets::make(ctx, settings.width, settings.height, rf, ring_slots_, settings.rf.filter_direct);
   atrous_targets_ = AtrousTargets::make(ctx, pixels, atrous);
   temporal_targets_ = TemporalTargets::make(ctx, pixels, temporal, rf, atrous);
-  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, accum_targets_, rf_targets_, atrous_targets_, temporal_targets_, settings.trace_shader,
-                                                settings.shader_features ? settings.shader_features : scene_->features(), backend_);
+  TracePipeline trace = pending.get();
+  const uint32_t features = settings.shader_features ? settings.shader_features : scene_->features();
+  if (trace.features != features || trace.texture_count != scene_->texture_descriptors().size())
+    trace = TracePipeline::make(ctx, shader, (uint32_t)scene_->texture_descriptors().size(), features, backend_);
+  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, accum_targets_, rf_targets_, atrous_targets_, temporal_targets_, std::move(trace));
   const AccumTargets& a = accum_targets_;
   const RfTargets& r = rf_targets_;
   const AtrousTargets& at = atrous_targets_;
@@ -136,6 +151,8 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
 }
 
 Renderer::~Renderer() { vkDeviceWaitIdle(ctx_.device()); }
+
+uint32_t Renderer::trace_features() const { return path_trace_->features(); }
 
 void Renderer::set_camera(const Camera& cam) {
   uint32_t iw = settings_.image_width ? settings_.image_width : settings_.width;

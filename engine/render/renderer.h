@@ -138,6 +138,7 @@ class Renderer {
   bool temporal_active() const { return temporal_active_; }
   uint32_t frames_since_move() const { return frames_since_move_; }
   const GpuScene& gpu_scene() const { return *scene_; }
+  uint32_t trace_features() const;  // the trace shader's RFPT_FEATURE_* specialisation
   const Camera& camera() const { return camera_; }
   // Device buffers for passes that read the accumulation (display, image filters).
   const vk::Buffer& accum_buffer() const { return accum_targets_.accum; }   // gpu::AccumPixel per pixel
