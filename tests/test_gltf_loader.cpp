@@ -226,6 +226,37 @@ TEST(GltfLoader, IndexedUByteUShortUIntAndNonIndexed) {
   EXPECT_VEC_NEAR(vertex(s, prims[1], 3).position_u, glm::vec3(0, 1, 0), kEps);
 }
 
+// Sparse accessors (glTF 2.0, 3.6.2.4): the base data, or zeros where the accessor has no
+// bufferView, with the listed elements replaced.
+TEST(GltfLoader, SparseAccessorsReplaceTheirElements) {
+  GltfWriter w;
+  std::vector<glm::vec3> base = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  int base_view = w.view(base);
+  std::vector<uint16_t> which = {1, 3};
+  std::vector<glm::vec3> values = {{2, 0, 0}, {0, 3, 0}};
+  int iv = w.view(which), vv = w.view(values);
+  std::string sparse = R"(,"sparse":{"count":2,"indices":{"bufferView":)" + std::to_string(iv) +
+                       R"(,"componentType":5123},"values":{"bufferView":)" + std::to_string(vv) + "}}";
+  int pos = w.accessor(base_view, kFloat, 4, "VEC3", false, 0, R"(,"min":[0,0,0],"max":[2,3,0])" + sparse);
+  // No bufferView: zeros, then the same two elements. Written by hand (accessor() always names one).
+  w.accessors.push_back(R"({"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[2,3,0])" + sparse + "}");
+  int pos_zero = int(w.accessors.size()) - 1;
+  int idx = w.indices({0, 1, 2, 0, 2, 3});
+  int nrm = w.vec3s({{0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}});  // with normals the vertices stay as they are
+  int mesh = w.mesh({primitive({{"POSITION", pos}, {"NORMAL", nrm}}, idx), primitive({{"POSITION", pos_zero}, {"NORMAL", nrm}}, idx)}, "sparse");
+  w.root(w.node("{\"mesh\":" + std::to_string(mesh) + "}"));
+  Scene s = load_scene(w.write_gltf("sparse"));
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const auto& prims = s.meshes[0].primitives;
+  ASSERT_EQ(prims.size(), 2u);
+  const std::vector<glm::vec3> want[2] = {{{0, 0, 0}, {2, 0, 0}, {1, 1, 0}, {0, 3, 0}}, {{0, 0, 0}, {2, 0, 0}, {0, 0, 0}, {0, 3, 0}}};
+  for (int p = 0; p < 2; ++p)
+    for (uint32_t k = 0; k < 4; ++k) {
+      SCOPED_TRACE("primitive " + std::to_string(p) + " vertex " + std::to_string(k));
+      EXPECT_VEC_NEAR(vertex(s, prims[p], k).position_u, want[p][k], kEps);
+    }
+}
+
 TEST(GltfLoader, TriangleStripAndFanAreTriangulated) {
   GltfWriter w;
   // Strip zig-zag, counter-clockwise seen from +z; no normals, so every triangle gets a flat one.
@@ -719,6 +750,29 @@ TEST(GltfLoaderErrors, IndexOutOfRange) {
   int idx = w.indices({0, 1, 7}, kUShort);
   w.root(w.node("{\"mesh\":" + std::to_string(w.mesh(primitive({{"POSITION", pos}}, idx), "bad_idx")) + "}"));
   expect_input_error(w.write_gltf("index_range"), {"bad_idx", "index 7 out of range"});
+}
+
+TEST(GltfLoaderErrors, SparseAccessorOutOfRange) {
+  auto write = [](const std::string& name, uint16_t index, int count, int values_bytes) {
+    GltfWriter w;
+    int base = w.view(std::vector<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+    int iv = w.view(std::vector<uint16_t>{index, 0});
+    std::vector<uint8_t> vals(size_t(values_bytes), 0);
+    int vv = w.view(vals);
+    int pos = w.accessor(base, kFloat, 3, "VEC3", false, 0,
+                         R"(,"min":[0,0,0],"max":[1,1,0],"sparse":{"count":)" + std::to_string(count) + R"(,"indices":{"bufferView":)" +
+                             std::to_string(iv) + R"(,"componentType":5123},"values":{"bufferView":)" + std::to_string(vv) + "}}");
+    w.root(w.node("{\"mesh\":" + std::to_string(w.mesh(primitive({{"POSITION", pos}}), "bad_sparse")) + "}"));
+    return w.write_gltf(name);
+  };
+  expect_input_error(write("sparse_index", 9, 1, 12), {"bad_sparse", "sparse index 9 out of range"});
+  expect_input_error(write("sparse_count", 0, 4, 48), {"bad_sparse", "sparse count 4 is not in 1..3"});
+  expect_input_error(write("sparse_values", 1, 2, 12), {"bad_sparse", "sparse values", "reads past the end"});
+  // No bufferView and a huge count: refused before anything is allocated.
+  GltfWriter w;
+  w.accessors.push_back(R"({"componentType":5126,"count":4000000000,"type":"VEC3","min":[0,0,0],"max":[0,0,0]})");
+  w.root(w.node("{\"mesh\":" + std::to_string(w.mesh(primitive({{"POSITION", 0}}), "huge")) + "}"));
+  expect_input_error(w.write_gltf("sparse_huge"), {"huge", "exceed 1 GiB"});
 }
 
 TEST(GltfLoaderErrors, AccessorPastEndOfBufferView) {

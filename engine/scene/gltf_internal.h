@@ -5,6 +5,7 @@
 // registers a NodeHook before the hierarchy is visited and gets every node with its world matrix.
 #include <tiny_gltf.h>
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
@@ -47,6 +48,10 @@ struct Loader {
     bool normalized;
   };
   View view(int accessor_index, const std::string& what) const;
+  // Accessors without a bufferView (zeros) or with sparse substitutions, materialised tightly
+  // packed by view() and kept for the loader's lifetime.
+  mutable std::map<int, std::vector<uint8_t>> dense_accessors;
+  mutable uint64_t dense_bytes = 0;
   std::vector<glm::vec4> read_floats(int accessor, int want_components, const std::string& what, bool allow_normalized_ints) const;
   std::vector<uint32_t> read_indices(int accessor, const std::string& what) const;
   void load_primitive(const tinygltf::Primitive& p, const std::string& mesh_name, size_t prim_index, Mesh& mesh);

@@ -92,32 +92,81 @@ glm::mat4 local_matrix(const tinygltf::Node& n) {
 
 }  // namespace
 
+// The bytes [offset, offset + bytes) of bufferView `index`, after checking that they lie inside it
+// and that it lies inside its buffer.
+static const uint8_t* bufferview_bytes(const Loader& L, int index, uint64_t offset, uint64_t bytes, const std::string& name) {
+  const tinygltf::Model& model = L.model;
+  if (index < 0 || index >= (int)model.bufferViews.size()) L.fail(name + " has no valid bufferView");
+  const auto& bv = model.bufferViews[index];
+  if (bv.buffer < 0 || bv.buffer >= (int)model.buffers.size()) L.fail(name + ": bufferView " + std::to_string(index) + " names a missing buffer");
+  const auto& buf = model.buffers[bv.buffer];
+  // Offsets and counts come from the file as 64-bit values: every check is written so it cannot wrap.
+  if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
+    L.fail("bufferView " + std::to_string(index) + " exceeds buffer " + std::to_string(bv.buffer) + " (byteOffset " +
+           std::to_string(bv.byteOffset) + " + byteLength " + std::to_string(bv.byteLength) + " > " + std::to_string(buf.data.size()) + " bytes)");
+  if (offset > bv.byteLength || bytes > bv.byteLength - offset) L.fail(name + " reads past the end of bufferView " + std::to_string(index));
+  return buf.data.data() + bv.byteOffset + offset;
+}
+
 // Bytes of one accessor element, after checking that the whole accessor lies inside its buffer.
+// An accessor without a bufferView is zeros (glTF 2.0, 3.6.2.3), and a sparse one the base data (or
+// zeros) with its listed elements replaced (3.6.2.4); both are materialised in dense_accessors.
 Loader::View Loader::view(int accessor_index, const std::string& what) const {
   if (accessor_index < 0 || accessor_index >= (int)model.accessors.size())
     fail(what + " accessor " + std::to_string(accessor_index) + " out of range");
   const auto& acc = model.accessors[accessor_index];
   std::string name = what + " accessor " + std::to_string(accessor_index);
-  if (acc.sparse.isSparse) fail(name + " is sparse (unsupported)");
   int comps = tinygltf::GetNumComponentsInType(acc.type);
   int csize = component_size(acc.componentType);
   if (comps <= 0 || csize <= 0) fail(name + " has an invalid type");
   size_t elem = size_t(comps) * csize;
-  if (acc.bufferView < 0 || acc.bufferView >= (int)model.bufferViews.size())
-    fail(name + " has no valid bufferView");
-  const auto& bv = model.bufferViews[acc.bufferView];
-  if (bv.buffer < 0 || bv.buffer >= (int)model.buffers.size()) fail(name + ": bufferView " + std::to_string(acc.bufferView) + " names a missing buffer");
-  const auto& buf = model.buffers[bv.buffer];
-  // Offsets and counts come from the file as 64-bit values: every check is written so it cannot wrap.
-  if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
-    fail("bufferView " + std::to_string(acc.bufferView) + " exceeds buffer " + std::to_string(bv.buffer) + " (byteOffset " +
-         std::to_string(bv.byteOffset) + " + byteLength " + std::to_string(bv.byteLength) + " > " + std::to_string(buf.data.size()) + " bytes)");
-  size_t stride = bv.byteStride ? bv.byteStride : elem;
-  if (stride < elem) fail(name + ": byteStride smaller than the element");
-  if (acc.byteOffset > bv.byteLength ||
-      (acc.count > 0 && (elem > bv.byteLength - acc.byteOffset || acc.count - 1 > (bv.byteLength - acc.byteOffset - elem) / stride)))
-    fail(name + " reads past the end of bufferView " + std::to_string(acc.bufferView));
-  return View{buf.data.data() + bv.byteOffset + acc.byteOffset, stride, acc.count, acc.componentType, comps, acc.normalized};
+  const bool dense = acc.bufferView >= 0 && !acc.sparse.isSparse;
+  const uint8_t* base = nullptr;
+  size_t stride = elem;
+  if (acc.bufferView >= 0) {
+    if (acc.bufferView >= (int)model.bufferViews.size()) fail(name + " has no valid bufferView");
+    const auto& bv = model.bufferViews[acc.bufferView];
+    stride = bv.byteStride ? bv.byteStride : elem;
+    if (stride < elem) fail(name + ": byteStride smaller than the element");
+    uint64_t span = acc.count > 0 ? (acc.count - 1 > (UINT64_MAX - elem) / stride ? UINT64_MAX : (acc.count - 1) * stride + elem) : 0;
+    base = bufferview_bytes(*this, acc.bufferView, acc.byteOffset, span, name);
+  }
+  if (dense) return View{base, stride, acc.count, acc.componentType, comps, acc.normalized};
+
+  if (auto it = dense_accessors.find(accessor_index); it != dense_accessors.end())
+    return View{it->second.data(), elem, acc.count, acc.componentType, comps, acc.normalized};
+  // A file can claim any count for an accessor that has no data of its own (a few bytes of JSON):
+  // cap what all of them together may allocate.
+  constexpr uint64_t kMaxDenseBytes = uint64_t(1) << 30;
+  if (acc.count > (kMaxDenseBytes - dense_bytes) / elem)
+    fail(name + ": " + std::to_string(acc.count) + " elements to materialise (sparse or without a bufferView) exceed 1 GiB with the others");
+  dense_bytes += uint64_t(acc.count) * elem;
+  std::vector<uint8_t> out(size_t(acc.count) * elem, 0);
+  if (base)
+    for (size_t i = 0; i < acc.count; ++i) std::memcpy(out.data() + i * elem, base + i * stride, elem);
+  if (acc.sparse.isSparse) {
+    const auto& sp = acc.sparse;
+    std::string sname = name + " sparse";
+    if (sp.count < 1 || size_t(sp.count) > acc.count)
+      fail(sname + " count " + std::to_string(sp.count) + " is not in 1.." + std::to_string(acc.count));
+    int isize = sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
+                : sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                : sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT   ? 4
+                                                                                      : 0;
+    if (isize == 0) fail(sname + " indices must be unsigned byte, short or int");
+    if (sp.indices.byteOffset < 0 || sp.values.byteOffset < 0) fail(sname + " has a negative byteOffset");
+    const uint8_t* idx = bufferview_bytes(*this, sp.indices.bufferView, uint64_t(sp.indices.byteOffset), uint64_t(sp.count) * isize, sname + " indices");
+    const uint8_t* val = bufferview_bytes(*this, sp.values.bufferView, uint64_t(sp.values.byteOffset), uint64_t(sp.count) * elem, sname + " values");
+    for (int k = 0; k < sp.count; ++k) {
+      uint32_t i = 0;
+      std::memcpy(&i, idx + size_t(k) * isize, isize);  // little-endian, as glTF's buffers are
+      if (i >= acc.count) fail(sname + " index " + std::to_string(i) + " out of range (" + std::to_string(acc.count) + " elements)");
+      std::memcpy(out.data() + size_t(i) * elem, val + size_t(k) * elem, elem);
+    }
+  }
+  const uint8_t* data = out.data();
+  dense_accessors.emplace(accessor_index, std::move(out));
+  return View{data, elem, acc.count, acc.componentType, comps, acc.normalized};
 }
 
 std::vector<glm::vec4> Loader::read_floats(int accessor, int want_components, const std::string& what, bool allow_normalized_ints) const {
