@@ -102,7 +102,7 @@ BvhPrepOptions all_off() { return parse_bvh_prep("off"); }
 // largest change of the geometry.
 BvhPrepOptions all_on() {
   BvhPrepOptions o = parse_bvh_prep("on");
-  o.flatten = o.split = o.median = o.separate = o.compact = true;
+  o.flatten = o.split = o.median = o.diagonals = o.separate = o.compact = true;
   o.split_min_box_ratio = 0.0f;
   return o;
 }
@@ -309,35 +309,42 @@ TEST(BvhPrep, MedianOrderMakesEveryIndexMedianCutASpatialSplit) {
   for (auto& t : tris) idx.insert(idx.end(), t.begin(), t.end());
   add_node(w, w.mesh(primitive({{"POSITION", w.vec3s(pos)}}, w.indices(idx), -1)));
   Scene scene = load_scene(w.write_gltf("bvh_prep_grid"));
-  BvhPrepOptions o = all_off();
-  o.median = true;
-  SceneGeometry g = prepare_geometry(scene, o);
-  const Primitive& p = g.meshes.at(0).primitives.at(0);
-  auto centroid = [&](size_t t) {
-    glm::vec3 c(0.0f);
-    for (int k = 0; k < 3; ++k) c += glm::vec3(g.vertices[p.vertex_offset + g.indices[p.first_index + 3 * t + k]].position_u);
-    return c / 3.0f;
-  };
-  std::vector<std::pair<size_t, size_t>> todo{{0, p.index_count / 3 - 1}};
-  int cuts = 0;
-  while (!todo.empty()) {
-    auto [f, l] = todo.back();
-    todo.pop_back();
-    if (l - f + 1 < 8) continue;
-    size_t split = (f + l) / 2;
-    bool separated = false;
-    for (int axis = 0; axis < 3 && !separated; ++axis) {
-      float left_max = -1e30f, right_min = 1e30f;
-      for (size_t t = f; t <= split; ++t) left_max = std::max(left_max, centroid(t)[axis]);
-      for (size_t t = split + 1; t <= l; ++t) right_min = std::min(right_min, centroid(t)[axis]);
-      separated = left_max <= right_min;
+  // With the diagonals lever a cut may run along a face or body diagonal: check those directions too.
+  const std::vector<glm::vec3> directions = {{1, 0, 0}, {0, 1, 0},  {0, 0, 1},  {1, 1, 0},  {1, -1, 0}, {1, 0, 1},  {1, 0, -1},
+                                             {0, 1, 1}, {0, 1, -1}, {1, 1, 1},  {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
+  for (bool diagonals : {false, true}) {
+    SCOPED_TRACE(diagonals ? "diagonals" : "axes");
+    BvhPrepOptions o = all_off();
+    o.median = true;
+    o.diagonals = diagonals;
+    SceneGeometry g = prepare_geometry(scene, o);
+    const Primitive& p = g.meshes.at(0).primitives.at(0);
+    auto centroid = [&](size_t t) {
+      glm::vec3 c(0.0f);
+      for (int k = 0; k < 3; ++k) c += glm::vec3(g.vertices[p.vertex_offset + g.indices[p.first_index + 3 * t + k]].position_u);
+      return c / 3.0f;
+    };
+    std::vector<std::pair<size_t, size_t>> todo{{0, p.index_count / 3 - 1}};
+    int cuts = 0;
+    while (!todo.empty()) {
+      auto [f, l] = todo.back();
+      todo.pop_back();
+      if (l - f + 1 < 8) continue;
+      size_t split = (f + l) / 2;
+      bool separated = false;
+      for (size_t d = 0; d < (diagonals ? directions.size() : 3) && !separated; ++d) {
+        float left_max = -1e30f, right_min = 1e30f;
+        for (size_t t = f; t <= split; ++t) left_max = std::max(left_max, glm::dot(centroid(t), directions[d]));
+        for (size_t t = split + 1; t <= l; ++t) right_min = std::min(right_min, glm::dot(centroid(t), directions[d]));
+        separated = left_max <= right_min;
+      }
+      EXPECT_TRUE(separated) << "range [" << f << ", " << l << "] cut at " << split;
+      ++cuts;
+      todo.push_back({f, split});
+      todo.push_back({split + 1, l});
     }
-    EXPECT_TRUE(separated) << "range [" << f << ", " << l << "] cut at " << split;
-    ++cuts;
-    todo.push_back({f, split});
-    todo.push_back({split + 1, l});
+    EXPECT_GT(cuts, 100);
   }
-  EXPECT_GT(cuts, 100);
 }
 
 // One BLAS per primitive: flattening bakes the sliver scene into one mesh with a primitive per

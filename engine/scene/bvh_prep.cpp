@@ -383,7 +383,18 @@ struct Boxes {
   std::vector<glm::vec3> centre, lo, hi;
 };
 
-static void median_partition(std::vector<uint32_t>& idx, const Boxes& b, size_t first, size_t last) {
+// The directions a range may be cut along: the axes, then (with the `diagonals` lever) the six
+// face and four body diagonals. A balanced cut along a diagonal separates a part that runs at 45
+// degrees to the axes (CAD models are full of them) where no axis does: on the engine joined into
+// one mesh the surface-area cost of the tree falls by 8 % (notes/measurements.md).
+static const glm::vec3 kCutDirections[13] = {{1, 0, 0}, {0, 1, 0},  {0, 0, 1},  {1, 1, 0},  {1, -1, 0}, {1, 0, 1},  {1, 0, -1},
+                                             {0, 1, 1}, {0, 1, -1}, {1, 1, 1},  {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
+
+static void median_partition(std::vector<uint32_t>& idx, const Boxes& b, int directions, size_t first, size_t last) {
+  // Each primitive's centre projected on every direction, once.
+  std::vector<float> key(b.centre.size() * size_t(directions));
+  for (size_t i = 0; i < b.centre.size(); ++i)
+    for (int d = 0; d < directions; ++d) key[i * directions + d] = glm::dot(b.centre[i], kCutDirections[d]);
   // An explicit stack: a sorted input would recurse log2(n) deep only, but stay safe on any n.
   std::vector<std::pair<size_t, size_t>> todo{{first, last}};
   while (!todo.empty()) {
@@ -391,42 +402,42 @@ static void median_partition(std::vector<uint32_t>& idx, const Boxes& b, size_t 
     todo.pop_back();
     if (f >= l) continue;
     size_t split = (f + l) / 2;
-    auto by_axis = [&](int axis) {
+    auto by_direction = [&](int d) {
       std::nth_element(idx.begin() + f, idx.begin() + split + 1, idx.begin() + l + 1,
-                       [&](uint32_t x, uint32_t y) { return b.centre[x][axis] < b.centre[y][axis]; });
+                       [&](uint32_t x, uint32_t y) { return key[size_t(x) * directions + d] < key[size_t(y) * directions + d]; });
     };
-    int best_axis = 0;
+    int best_dir = 0;
     float best = 3e38f;
-    for (int axis = 0; axis < 3; ++axis) {
-      by_axis(axis);
+    for (int d = 0; d < directions; ++d) {
+      by_direction(d);
       glm::vec3 l0(3e38f), l1(-3e38f), r0(3e38f), r1(-3e38f);
       for (size_t i = f; i <= split; ++i) { l0 = glm::min(l0, b.lo[idx[i]]); l1 = glm::max(l1, b.hi[idx[i]]); }
       for (size_t i = split + 1; i <= l; ++i) { r0 = glm::min(r0, b.lo[idx[i]]); r1 = glm::max(r1, b.hi[idx[i]]); }
       float cost = half_area(l0, l1) * float(split - f + 1) + half_area(r0, r1) * float(l - split);
       if (cost < best) {
         best = cost;
-        best_axis = axis;
+        best_dir = d;
       }
     }
-    if (best_axis != 2) by_axis(best_axis);
+    if (best_dir != directions - 1) by_direction(best_dir);
     todo.push_back({f, split});
     todo.push_back({split + 1, l});
   }
 }
 
 // Non-finite points count as the origin (a NaN vertex must not break the partition's ordering).
-static std::vector<uint32_t> median_permutation(Boxes b) {
+static std::vector<uint32_t> median_permutation(Boxes b, int directions) {
   for (size_t i = 0; i < b.centre.size(); ++i)
     if (!std::isfinite(b.centre[i].x + b.centre[i].y + b.centre[i].z + b.lo[i].x + b.lo[i].y + b.lo[i].z + b.hi[i].x + b.hi[i].y + b.hi[i].z))
       b.centre[i] = b.lo[i] = b.hi[i] = glm::vec3(0.0f);
   std::vector<uint32_t> idx(b.centre.size());
   for (size_t i = 0; i < idx.size(); ++i) idx[i] = uint32_t(i);
-  if (!idx.empty()) median_partition(idx, b, 0, idx.size() - 1);
+  if (!idx.empty()) median_partition(idx, b, directions, 0, idx.size() - 1);
   return idx;
 }
 
-static std::vector<uint32_t> spatial_permutation(Boxes b, bool median) {
-  return median ? median_permutation(std::move(b)) : morton_permutation(std::move(b.centre));
+static std::vector<uint32_t> spatial_permutation(Boxes b, bool median, int directions) {
+  return median ? median_permutation(std::move(b), directions) : morton_permutation(std::move(b.centre));
 }
 
 // Emissive primitives (as build_emitter_table counts them) keep their triangle order and emissive
@@ -437,7 +448,7 @@ static bool emissive(const Scene& scene, const Primitive& p) {
   return 0.2126f * m.emission.x + 0.7152f * m.emission.y + 0.0722f * m.emission.z > 0.0f;
 }
 
-static void order_triangles(const Scene& scene, SceneGeometry& g, bool median) {
+static void order_triangles(const Scene& scene, SceneGeometry& g, bool median, int directions) {
   for (const Mesh& m : g.meshes)
     for (const Primitive& p : m.primitives) {
       uint32_t n = p.index_count / 3;
@@ -451,7 +462,7 @@ static void order_triangles(const Scene& scene, SceneGeometry& g, bool median) {
         b.lo[t] = glm::min(v0, glm::min(v1, v2));
         b.hi[t] = glm::max(v0, glm::max(v1, v2));
       }
-      std::vector<uint32_t> order = spatial_permutation(std::move(b), median);
+      std::vector<uint32_t> order = spatial_permutation(std::move(b), median, directions);
       std::vector<uint32_t> sorted(3 * size_t(n));
       for (uint32_t t = 0; t < n; ++t)
         for (int k = 0; k < 3; ++k) sorted[3 * t + k] = I[3 * order[t] + k];
@@ -461,7 +472,7 @@ static void order_triangles(const Scene& scene, SceneGeometry& g, bool median) {
 
 // TLAS instances in the order of their world-space boxes (the TLAS builder sees them in this
 // order; the geometry and emitter tables follow the instance order, so they stay consistent).
-static void order_instances(const Scene& scene, SceneGeometry& g, bool median) {
+static void order_instances(const Scene& scene, SceneGeometry& g, bool median, int directions) {
   size_t n = g.instances.size();
   if (n < 3) return;
   std::vector<bool> lit(g.meshes.size(), false);
@@ -490,7 +501,7 @@ static void order_instances(const Scene& scene, SceneGeometry& g, bool median) {
   }
   std::vector<Instance> sorted;
   sorted.reserve(n);
-  for (uint32_t i : spatial_permutation(std::move(boxes), median)) sorted.push_back(g.instances[i]);
+  for (uint32_t i : spatial_permutation(std::move(boxes), median, directions)) sorted.push_back(g.instances[i]);
   // The slots the sort gave to emissive instances take them in their original order.
   std::vector<Instance> lit_in_order;
   for (const Instance& inst : g.instances)
@@ -518,8 +529,9 @@ SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhP
   }
   if (o.separate) separate_primitives(g, &st.meshes_separated);
   if (o.median || o.morton) {
-    order_triangles(scene, g, o.median);
-    order_instances(scene, g, o.median);
+    const int directions = o.diagonals ? 13 : 3;
+    order_triangles(scene, g, o.median, directions);
+    order_instances(scene, g, o.median, directions);
   }
   st.triangles_out = count_triangles(g);
   st.instances_out = g.instances.size();
@@ -531,7 +543,7 @@ SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhP
 std::string describe(const BvhPrepOptions& o) {
   std::ostringstream s;
   s << (o.flatten ? "flatten" : "noflatten") << "," << (o.split ? "split" : "nosplit") << "," << (o.median ? "median" : "nomedian") << ","
-    << (o.morton ? "morton" : "nomorton") << "," << (o.separate ? "separate" : "noseparate") << ","
+    << (o.diagonals ? "diagonals" : "nodiagonals") << "," << (o.morton ? "morton" : "nomorton") << "," << (o.separate ? "separate" : "noseparate") << ","
     << (o.compact ? "compact" : "nocompact");
   return s.str();
 }
@@ -540,7 +552,7 @@ BvhPrepOptions parse_bvh_prep(const std::string& text) {
   BvhPrepOptions o;
   if (text == "on" || text.empty()) return o;
   if (text == "off") {
-    o.flatten = o.split = o.median = o.morton = o.separate = o.compact = false;
+    o.flatten = o.split = o.median = o.diagonals = o.morton = o.separate = o.compact = false;
     return o;
   }
   std::stringstream ss(text);
@@ -555,10 +567,11 @@ BvhPrepOptions parse_bvh_prep(const std::string& text) {
     if (name == "flatten") o.flatten = on;
     else if (name == "split") o.split = on;
     else if (name == "median") o.median = on;
+    else if (name == "diagonals") o.diagonals = on;
     else if (name == "morton") o.morton = on;
     else if (name == "separate") o.separate = on;
     else if (name == "compact") o.compact = on;
-    else throw InputError("RFPT_BVH_PREP: unknown lever '" + item + "' (flatten, split, median, morton, separate, compact, each optionally with a 'no' prefix; or on / off)");
+    else throw InputError("RFPT_BVH_PREP: unknown lever '" + item + "' (flatten, split, median, diagonals, morton, separate, compact, each optionally with a 'no' prefix; or on / off)");
   }
   return o;
 }

@@ -86,6 +86,10 @@ struct BvhPrepOptions {
   // order that lavapipe's index-median builder turns into a good tree (2.1x PT rays/s on the
   // engine against Morton order, notes/measurements.md), else, with morton alone, a Morton curve.
   bool median = true;
+  // The median cuts may also run along the 6 face and 4 body diagonals. Off: it takes the engine
+  // joined into one single-material mesh from 0.67 to 0.78 Mrays/s of PT, is neutral on every
+  // suite scene as its files have it, and makes the preparation 4-5x slower (interior 0.29 -> 1.15 s).
+  bool diagonals = false;
   bool morton = false;
   // One BLAS per primitive of a multi-primitive mesh (lavapipe cuts a multi-geometry BLAS between
   // its geometries by count): 1.7x PT rays/s on the engine joined into one mesh of 34 primitives,
