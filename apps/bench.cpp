@@ -54,6 +54,27 @@ struct RunResult {
   AccelBuildStats build;
 };
 
+static double gpu_ms_total(const RenderStats& st) {
+  double ms = 0;
+  for (auto& [pass, v] : st.gpu_ms) ms += v;
+  return ms;
+}
+
+// What a renderer's frames so far measured, over `wall` seconds of rendering.
+static RunResult result_of(const Renderer& r, const RenderSettings& s, double wall) {
+  const RenderStats& st = r.stats();
+  double samples = double(st.frames) * s.width * s.height;
+  double gpu_ms = gpu_ms_total(st);
+  RunResult res;
+  res.wall_s = wall;
+  res.rays_per_s_gpu = gpu_ms > 0 ? st.rays / (gpu_ms * 1e-3) : 0.0;
+  res.rays_per_s_wall = wall > 0 ? st.rays / wall : 0.0;
+  res.rays_per_sample = double(st.rays) / samples;
+  res.gpu_ms_per_frame = st.frames ? gpu_ms / st.frames : 0.0;
+  res.build = r.gpu_scene().build_stats();
+  return res;
+}
+
 static RunResult run(const vk::Context& ctx, const Scene& scene, RenderSettings s, uint32_t spp, const char* label, bool print) {
   Renderer r(ctx, scene, s);
   r.render(1);  // warm-up: pipeline compilation and first-touch costs stay out of the numbers
@@ -64,18 +85,10 @@ static RunResult run(const vk::Context& ctx, const Scene& scene, RenderSettings 
     r.render(n);
     done += n;
   }
-  double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  RunResult res = result_of(r, s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   const RenderStats& st = r.stats();
   double samples = double(st.frames) * s.width * s.height;
-  double gpu_ms = 0;
-  for (auto& [pass, ms] : st.gpu_ms) gpu_ms += ms;
-  RunResult res;
-  res.wall_s = wall;
-  res.rays_per_s_gpu = gpu_ms > 0 ? st.rays / (gpu_ms * 1e-3) : 0.0;
-  res.rays_per_s_wall = st.rays / wall;
-  res.rays_per_sample = double(st.rays) / samples;
-  res.gpu_ms_per_frame = st.frames ? gpu_ms / st.frames : 0.0;
-  res.build = r.gpu_scene().build_stats();
+  double wall = res.wall_s;
   if (print) {
     std::printf("%-16s %ux%u %4u spp  wall %7.2f s  ", label, s.width, s.height, st.frames, wall);
     for (auto& [pass, ms] : st.gpu_ms) std::printf("%s %.1f ms/frame  ", pass.c_str(), ms / st.frames);
@@ -103,34 +116,19 @@ static std::vector<RunResult> run_interleaved(const vk::Context& ctx, const Scen
   const size_t n = rs.size();
   series->assign(n, FrameSeries{});
   std::vector<double> wall(n, 0.0);
-  auto gpu_total = [](const RenderStats& st) {
-    double ms = 0;
-    for (auto& [pass, v] : st.gpu_ms) ms += v;
-    return ms;
-  };
   for (uint32_t f = 0; f < spp; ++f)
     for (size_t j = 0; j < n; ++j) {
       size_t k = (j + f) % n;
       uint64_t rays0 = rs[k]->stats().rays;
-      double ms0 = gpu_total(rs[k]->stats());
+      double ms0 = gpu_ms_total(rs[k]->stats());
       auto t0 = std::chrono::steady_clock::now();
       rs[k]->render(1);
       wall[k] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       (*series)[k].rays.push_back(double(rs[k]->stats().rays - rays0));
-      (*series)[k].gpu_ms.push_back(gpu_total(rs[k]->stats()) - ms0);
+      (*series)[k].gpu_ms.push_back(gpu_ms_total(rs[k]->stats()) - ms0);
     }
   std::vector<RunResult> out(n);
-  for (size_t k = 0; k < n; ++k) {
-    const RenderStats& st = rs[k]->stats();
-    double gpu_ms = gpu_total(st);
-    double samples = double(st.frames) * settings[k].width * settings[k].height;
-    out[k].wall_s = wall[k];
-    out[k].rays_per_s_gpu = gpu_ms > 0 ? st.rays / (gpu_ms * 1e-3) : 0.0;
-    out[k].rays_per_s_wall = wall[k] > 0 ? st.rays / wall[k] : 0.0;
-    out[k].rays_per_sample = double(st.rays) / samples;
-    out[k].gpu_ms_per_frame = st.frames ? gpu_ms / st.frames : 0.0;
-    out[k].build = rs[k]->gpu_scene().build_stats();
-  }
+  for (size_t k = 0; k < n; ++k) out[k] = result_of(*rs[k], settings[k], wall[k]);
   return out;
 }
 
