@@ -65,11 +65,6 @@ TracePipeline TracePipeline::make(const vk::Context& ctx, const char* shader, ui
 }
 
 PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
-                             const TemporalTargets& temporal, const char* shader, uint32_t features, vk::TraceBackend backend)
-    : PathTracePass(ctx, scene, accum, rf, atrous, temporal,
-                    TracePipeline::make(ctx, shader, (uint32_t)scene.texture_descriptors().size(), features, backend)) {}
-
-PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
                              const TemporalTargets& temporal, TracePipeline pipeline)
     : pipeline_(std::move(pipeline)) {
   if (pipeline_.texture_count != scene.texture_descriptors().size())

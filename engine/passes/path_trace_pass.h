@@ -28,20 +28,18 @@ struct TracePipeline {
   uint32_t features = 0, texture_count = 0;
   vk::ComputePipeline compute;     // Query
   vk::RayTracingPipeline tracing;  // Pipeline
+  // shader: "path_trace", or a shader with the same bindings (bench_bare_rays). features: the
+  // shader's RFPT_FEATURE_* specialisation (normally the GpuScene's). backend: Query or Pipeline
+  // (resolve_backend() turns Auto into one); the pipeline backend has only "path_trace" (its stages
+  // path_trace_rgen, trace_closest_rchit, trace_alpha_rahit with RFPT_FEATURE_ALPHA,
+  // trace_miss_rmiss and trace_shadow_rmiss).
   static TracePipeline make(const vk::Context& ctx, const char* shader, uint32_t texture_count, uint32_t features, vk::TraceBackend backend);
 };
 
 class PathTracePass {
  public:
-  // shader: "path_trace", or a shader with the same bindings (bench_bare_rays). The trace shader
-  // binds every method's targets; a method that is not in use hands in its 1-element ones.
-  // features: the shader's RFPT_FEATURE_* specialisation (normally scene.features()).
-  // backend: Query or Pipeline (resolve_backend() turns Auto into one); the pipeline backend has
-  // only "path_trace" (its stages path_trace_rgen, trace_closest_rchit, trace_alpha_rahit with
-  // RFPT_FEATURE_ALPHA, trace_miss_rmiss and trace_shadow_rmiss).
-  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
-                const TemporalTargets& temporal, const char* shader, uint32_t features, vk::TraceBackend backend = vk::TraceBackend::Query);
-  // With a pipeline made by TracePipeline::make() for this scene's texture count.
+  // The trace shader binds every method's targets; a method that is not in use hands in its
+  // 1-element ones. pipeline: made by TracePipeline::make() for this scene's texture count.
   PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
                 const TemporalTargets& temporal, TracePipeline pipeline);
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;
