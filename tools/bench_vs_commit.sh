@@ -43,7 +43,8 @@ fi
 old="$old_tree/build/rfpt"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
-ms() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('%.1f %d' % (d['gpu_ms_per_frame']['path_trace'], d['rays']))" "$1"; }
+# GPU ms per frame of the trace pass, rays, wall seconds.
+stats() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('%.1f %d %.2f' % (d['gpu_ms_per_frame']['path_trace'], d['rays'], d['wall_seconds']))" "$1"; }
 echo "PT, $size, $spp spp; old = $rev, new = $(git -C "$root" rev-parse --short HEAD) (working tree as built)"
 for scene in "${scenes[@]}"; do
   olds=() news=()
@@ -53,11 +54,9 @@ for scene in "${scenes[@]}"; do
       "$bin" render "$scene" --method pt --size "$size" --spp "$spp" --out "$tmp/$which.exr" --stats "$tmp/$which.json" >/dev/null 2>"$tmp/log" ||
         { cat "$tmp/log" >&2; exit 2; }
     done
-    read -r o orays < <(ms "$tmp/old.json")
-    read -r n nrays < <(ms "$tmp/new.json")
+    read -r o orays ow < <(stats "$tmp/old.json")
+    read -r n nrays nw < <(stats "$tmp/new.json")
     olds+=("$o") news+=("$n")
-    ow=$(python3 -c "import json,sys; print('%.2f' % json.load(open(sys.argv[1]))['wall_seconds'])" "$tmp/old.json")
-    nw=$(python3 -c "import json,sys; print('%.2f' % json.load(open(sys.argv[1]))['wall_seconds'])" "$tmp/new.json")
     echo "$(basename "$scene") round $r: old $o ms/frame ($orays rays, $ow s wall), new $n ms/frame ($nrays rays, $nw s wall), new/old rays/s of GPU time $(python3 -c "print('%.2f' % (($nrays/$n)/($orays/$o)))")x"
   done
   python3 - "$(basename "$scene")" "${olds[*]}" "${news[*]}" <<'PY'
