@@ -75,8 +75,10 @@ static RunResult result_of(const Renderer& r, const RenderSettings& s, double wa
   return res;
 }
 
-static RunResult run(const vk::Context& ctx, const Scene& scene, RenderSettings s, uint32_t spp, const char* label, bool print) {
-  Renderer r(ctx, scene, s);
+static RunResult run(const vk::Context& ctx, const Scene& scene, RenderSettings s, uint32_t spp, const char* label, bool print,
+                     const BenchHooks& hooks = {}) {
+  std::unique_ptr<Renderer> renderer = make_renderer(ctx, scene, s, hooks);
+  Renderer& r = *renderer;
   r.render(1);  // warm-up: pipeline compilation and first-touch costs stay out of the numbers
   r.reset();
   auto t0 = std::chrono::steady_clock::now();
@@ -105,11 +107,15 @@ static RunResult run(const vk::Context& ctx, const Scene& scene, RenderSettings 
 struct FrameSeries {
   std::vector<double> rays, gpu_ms;  // per frame, per renderer
 };
-static std::vector<RunResult> run_interleaved(const vk::Context& ctx, const Scene& scene, const std::vector<RenderSettings>& settings,
+struct BenchConfig {
+  RenderSettings settings;
+  BenchHooks hooks;
+};
+static std::vector<RunResult> run_interleaved(const vk::Context& ctx, const Scene& scene, const std::vector<BenchConfig>& configs,
                                               uint32_t spp, std::vector<FrameSeries>* series) {
   std::vector<std::unique_ptr<Renderer>> rs;
-  for (const RenderSettings& s : settings) {
-    rs.push_back(std::make_unique<Renderer>(ctx, scene, s));
+  for (const BenchConfig& c : configs) {
+    rs.push_back(make_renderer(ctx, scene, c.settings, c.hooks));
     rs.back()->render(1);  // warm-up: pipeline compilation and first-touch costs stay out of the numbers
     rs.back()->reset();
   }
@@ -128,7 +134,7 @@ static std::vector<RunResult> run_interleaved(const vk::Context& ctx, const Scen
       (*series)[k].gpu_ms.push_back(gpu_ms_total(rs[k]->stats()) - ms0);
     }
   std::vector<RunResult> out(n);
-  for (size_t k = 0; k < n; ++k) out[k] = result_of(*rs[k], settings[k], wall[k]);
+  for (size_t k = 0; k < n; ++k) out[k] = result_of(*rs[k], configs[k].settings, wall[k]);
   return out;
 }
 
@@ -289,15 +295,12 @@ static int run_suite(const vk::Context& ctx, const Args& args, vk::TraceBackend 
         for (const std::string& shader : shaders) {
           const std::string c = shaders.size() > 1 ? config + "/" + shader : config;
           scene.bvh = parse_config(config);
-          RenderSettings bare = s;
-          bare.trace_shader = "bench_bare_rays";
-          RenderSettings bare_shadow = s;
-          bare_shadow.trace_shader = "bench_bare_shadow_rays";
-          RenderSettings pt = s;
-          pt.trace_shader = shader.c_str();
-          RenderSettings rf = s;
-          rf.method = Method::RadianceFiltering;
-          std::vector<RenderSettings> set = {pt};
+          BenchConfig bare{s}, bare_shadow{s}, pt{s}, rf{s};
+          bare.hooks.trace_shader = "bench_bare_rays";
+          bare_shadow.hooks.trace_shader = "bench_bare_shadow_rays";
+          pt.hooks.trace_shader = shader.c_str();
+          rf.settings.method = Method::RadianceFiltering;
+          std::vector<BenchConfig> set = {pt};
           if (bare_loop) set.insert(set.end(), {bare, bare_shadow});
           if (with_rf) set.push_back(rf);
           std::vector<FrameSeries> fs;
@@ -395,13 +398,12 @@ int main(int argc, char** argv) {
     if (args.has("prep")) scene.bvh = parse_config(args.get("prep"));
     std::printf("device: %s (%s), %s backend, scene %s, %zu triangles\n", ctx.device_name().c_str(), ctx.driver_name().c_str(),
                 vk::backend_name(backend), args.get("scene", "builtin:cornell").c_str(), scene.triangle_count());
-    RenderSettings bare = s;
+    BenchHooks bare, bare_shadow;
     bare.trace_shader = "bench_bare_rays";
-    RenderSettings bare_shadow = s;
     bare_shadow.trace_shader = "bench_bare_shadow_rays";
     if (backend == vk::TraceBackend::Query) {
-      run(ctx, scene, bare, spp, "bare ray loop", true);
-      run(ctx, scene, bare_shadow, spp, "bare loop + shadow rays", true);
+      run(ctx, scene, s, spp, "bare ray loop", true, bare);
+      run(ctx, scene, s, spp, "bare loop + shadow rays", true, bare_shadow);
     }
     RunResult b = run(ctx, scene, s, spp, "path tracer", true);
     RenderSettings rf = s;

@@ -61,8 +61,10 @@ int main(int argc, char** argv) {
     for (uint32_t round = 0; round < 3; ++round)
       for (auto variant : variants) {
         s.backend = variant.first;
-        s.shader_features = variant.second;
-        Renderer r(ctx, scene, s);
+        BenchHooks hooks;
+        hooks.shader_features = variant.second;
+        std::unique_ptr<Renderer> renderer = make_renderer(ctx, scene, s, hooks);
+        Renderer& r = *renderer;
         r.render(frames);
         for (auto& [pass, v] : r.time_passes((reps + 2) / 3)) all[variant][pass].insert(all[variant][pass].end(), v.begin(), v.end());
       }

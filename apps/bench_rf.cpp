@@ -46,7 +46,8 @@ double pt_time_for(const std::vector<Run>& pt, double e) {
 
 FrameImage render(const vk::Context& ctx, const Scene& scene, const RenderSettings& s, uint32_t spp, Run* run) {
   auto t0 = std::chrono::steady_clock::now();
-  Renderer r(ctx, scene, s);
+  std::unique_ptr<Renderer> renderer = make_renderer(ctx, scene, s);
+  Renderer& r = *renderer;
   for (uint32_t done = 0; done < spp;) {
     uint32_t n = std::min<uint32_t>(16, spp - done);
     r.render(n);

@@ -156,6 +156,8 @@ struct Viewer {
   const Scene& scene;
   Options& o;
   CameraController controller;
+  std::shared_ptr<const GpuScene> gpu_scene;
+  uint64_t scene_builds = 0;  // acceleration structures built by the time the GpuScene was
   std::unique_ptr<Renderer> renderer;
   std::unique_ptr<DisplayPass> pass;
   uint64_t camera_version = 0;
@@ -180,7 +182,15 @@ struct Viewer {
                    o.settings.height);
     w = o.settings.width;
     h = o.settings.height;
-    renderer = std::make_unique<Renderer>(ctx, scene, o.settings);
+    // The GpuScene outlives the Renderers: a change of method, size or threshold rebuilds the
+    // per-pixel buffers and passes, not the acceleration structures.
+    if (gpu_scene) {
+      renderer = std::make_unique<Renderer>(ctx, gpu_scene, o.settings);
+    } else {
+      renderer = make_renderer(ctx, scene, o.settings);
+      gpu_scene = renderer->shared_gpu_scene();
+      scene_builds = vk::AccelerationStructure::builds_so_far();
+    }
     renderer->set_camera(controller.camera());
     camera_version = controller.version();
     DisplaySources src;
@@ -483,8 +493,9 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
   if (v.renderer)
     summary += " (" + std::to_string(v.renderer->settings().width) + "x" + std::to_string(v.renderer->settings().height) + ", " +
                method_word(o.settings.method) + ", " + std::to_string(v.renderer->stats().frames) + " spp, " +
-               std::to_string(swapchain.recreations()) + " swapchain recreations, " + format("%.2f s", build_seconds) +
-               " of renderer builds not counted)";
+               std::to_string(swapchain.recreations()) + " swapchain recreations, " +
+               std::to_string(vk::AccelerationStructure::builds_so_far() - v.scene_builds) + " acceleration structure rebuilds, " +
+               format("%.2f s", build_seconds) + " of renderer builds not counted)";
   std::printf("%s\n", summary.c_str());
   std::fflush(stdout);
   return kExitOk;

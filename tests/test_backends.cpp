@@ -73,7 +73,7 @@ class Backends : public GpuTest {
     const vk::TraceBackend backends[2] = {vk::TraceBackend::Query, vk::TraceBackend::Pipeline};
     for (int k = 0; k < 2; ++k) {
       s.backend = backends[k];
-      Renderer r(ctx(), scene, s);
+      Renderer r(ctx(), upload(ctx(), scene), s);
       ASSERT_EQ(r.backend(), backends[k]);
       r.render(spp);
       EXPECT_EQ(r.stats().dropped_samples, 0u);

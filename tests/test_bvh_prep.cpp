@@ -405,7 +405,7 @@ TEST_F(BvhPrepRender, LeversOnMatchLeversOff) {
     Scene scene = load_scene(file);
     scene.bvh = k == 0 ? all_off() : all_on();
     s.seed = 101 + 7 * k;
-    Renderer r(ctx(), scene, s);
+    Renderer r(ctx(), upload(ctx(), scene), s);
     for (int f = 0; f < 512; f += 32) r.render(32);
     EXPECT_EQ(r.stats().dropped_samples, 0u);
     img[k] = r.resolve();

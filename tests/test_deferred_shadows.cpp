@@ -28,8 +28,9 @@ struct Rendered {
 class DeferredShadows : public GpuTest {
  protected:
   Rendered render(const Scene& scene, RenderSettings s, const char* shader, uint32_t spp) {
-    s.trace_shader = shader;
-    Renderer r(ctx(), scene, s);
+    BenchHooks hooks;
+    hooks.trace_shader = shader;
+    Renderer r(ctx(), upload(ctx(), scene), s, hooks);
     r.render(spp);
     return {r.resolve(), r.stats()};
   }

@@ -106,7 +106,7 @@ TEST_P(ImageHashes, FixedSeedRenderKeepsItsBits) {
   const Case& c = GetParam();
   RenderSettings s = settings_for(c);
   Scene scene = load_scene(source_path(c.scene));
-  Renderer r(ctx(), scene, s);
+  Renderer r(ctx(), upload(ctx(), scene), s);
   if (c.temporal) {
     r.render(3);
     Camera moved = scene.camera;

@@ -27,7 +27,7 @@ TEST_F(ImageLimits, TooLargeAnImageIsRefusedWithItsReason) {
     std::string e = image_size_error(ctx(), huge(m));
     EXPECT_NE(e.find("--size 16384x16384"), std::string::npos) << e;
     EXPECT_NE(e.find("maxStorageBufferRange"), std::string::npos) << e;
-    EXPECT_THROW(Renderer(ctx(), load_scene("builtin:cornell"), huge(m)), InputError);
+    EXPECT_THROW(Renderer(ctx(), upload(ctx(), load_scene("builtin:cornell")), huge(m)), InputError);
   }
   RenderSettings small;
   small.method = Method::RadianceFiltering;

@@ -76,7 +76,7 @@ TEST_F(LargeScene, VertexTableLargerThanAStorageBufferRenders) {
   FrameImage img[2];
   const Scene* scenes[2] = {&small, &big};
   for (int k = 0; k < 2; ++k) {
-    Renderer r(ctx(), *scenes[k], s);
+    Renderer r(ctx(), upload(ctx(), *scenes[k]), s);
     r.render(4);
     EXPECT_EQ(r.stats().dropped_samples, 0u);
     img[k] = r.resolve();

@@ -130,7 +130,7 @@ class Lights : public GpuTest {
     s.width = s.height = kSize;
     s.seed = 5;
     s.sampler = Sampler::Independent;  // the z-tests need unbiased per-pixel variances
-    Renderer r(ctx(), scene, s);
+    Renderer r(ctx(), upload(ctx(), scene), s);
     for (uint32_t done = 0; done < spp; done += 32) r.render(std::min<uint32_t>(32, spp - done));
     *stats = r.stats();
     return r.resolve();
@@ -334,7 +334,7 @@ TEST_F(Lights, EnvironmentMappingMatchesTheDocumentedConvention) {
     scene.camera.yfov = 0.01f;
     RenderSettings s;
     s.width = s.height = 4;
-    Renderer r(ctx(), scene, s);
+    Renderer r(ctx(), upload(ctx(), scene), s);
     r.render(1);
     FrameImage img = r.resolve();
     return glm::ivec2(int(std::lround(img.mean[0])) - 1, int(std::lround(img.mean[1])) - 1);
@@ -372,7 +372,7 @@ TEST_F(Lights, RadianceFilteringUnderAnEnvironmentStaysUnbiased) {
     s.method = Method::RadianceFiltering;
     s.width = s.height = kSize;
     s.seed = 100 + k;
-    Renderer r(ctx(), scene, s);
+    Renderer r(ctx(), upload(ctx(), scene), s);
     r.render(32);
     FrameImage img = r.resolve();
     double m = 0.0;

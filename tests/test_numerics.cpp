@@ -129,9 +129,12 @@ INSTANTIATE_TEST_SUITE_P(Scales, NumericsScale, ::testing::Values(1e-3f, 1e4f),
 TEST_F(Numerics, NanSamplesAreDroppedAndCounted) {
   RenderSettings s;
   s.width = s.height = 16;
-  s.debug_flags = RFPT_FLAG_INJECT_NAN;
-  RenderStats st;
-  FrameImage img = render_scene(ctx(), "builtin:cornell", s, 8, {}, &st);
+  BenchHooks hooks;
+  hooks.debug_flags = RFPT_FLAG_INJECT_NAN;
+  Renderer r(ctx(), upload(ctx(), load_scene("builtin:cornell")), s, hooks);
+  r.render(8);
+  const RenderStats& st = r.stats();
+  FrameImage img = r.resolve();
   EXPECT_EQ(st.dropped_samples, 8u);
   EXPECT_EQ(img.count[0], 0.0f);
   EXPECT_EQ(img.count[1], 8.0f);

@@ -560,7 +560,7 @@ TEST_P(GlassInFrontOfWall, NoLeakAcrossTheInterface) {
   RenderSettings rf = rf_settings(size, 32);
   rf.sampler = Sampler::Independent;
   auto render = [&](const RenderSettings& s, RenderStats* st) {
-    Renderer r(ctx(), scene, s);
+    Renderer r(ctx(), upload(ctx(), scene), s);
     for (uint32_t done = 0; done < spp; done += 8) r.render(8);
     *st = r.stats();
     return r.resolve();

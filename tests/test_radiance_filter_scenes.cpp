@@ -61,9 +61,9 @@ TEST_P(RfDirectPunctual, PunctualLightsAreNotShared) {
   s.width = s.height = 48;
   s.seed = 3;
   s.method = Method::RadianceFiltering;
-  Renderer plain(ctx(), scene, s);
+  Renderer plain(ctx(), upload(ctx(), scene), s);
   s.rf.filter_direct = true;
-  Renderer direct(ctx(), scene, s);
+  Renderer direct(ctx(), upload(ctx(), scene), s);
   plain.render(20);  // past the 16 frames of 3x3 moment pooling, with the bias test running
   direct.render(20);
   FrameImage a = plain.resolve(), b = direct.resolve();

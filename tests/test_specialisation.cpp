@@ -63,7 +63,7 @@ TEST_F(Specialisation, TracePipelineFollowsTheFeaturesTheGpuSceneKeeps) {
   ASSERT_TRUE(scene.features() & RFPT_FEATURE_EMISSIVE);
   RenderSettings s;
   s.width = s.height = 16;
-  Renderer r(ctx(), scene, s);
+  Renderer r(ctx(), upload(ctx(), scene), s);
   EXPECT_FALSE(r.gpu_scene().features() & RFPT_FEATURE_EMISSIVE);
   EXPECT_EQ(r.trace_features(), r.gpu_scene().features());
   r.render(1);
@@ -71,8 +71,8 @@ TEST_F(Specialisation, TracePipelineFollowsTheFeaturesTheGpuSceneKeeps) {
   EXPECT_EQ(*std::max_element(img.mean.begin(), img.mean.end()), 0.0f) << "no light reaches the plane";
   // A scene whose features the GpuScene keeps uses the pipeline compiled beside it.
   Scene cornell = load_scene(source_path("assets/cornell.gltf"));
-  Renderer rc(ctx(), cornell, s);
-  EXPECT_EQ(rc.trace_features(), cornell.features());
+  std::unique_ptr<Renderer> rc = make_renderer(ctx(), cornell, s);
+  EXPECT_EQ(rc->trace_features(), cornell.features());
 }
 
 TEST_F(Specialisation, LambertianSceneRendersTheSamePixelsAsTheFullShader) {
@@ -86,8 +86,9 @@ TEST_F(Specialisation, LambertianSceneRendersTheSamePixelsAsTheFullShader) {
       s.width = s.height = 48;
       s.method = method;
       s.seed = 7;
-      s.shader_features = k == 0 ? 0u : RFPT_FEATURES_ALL;
-      Renderer r(ctx(), scene, s);
+      BenchHooks hooks;
+      hooks.shader_features = k == 0 ? 0u : RFPT_FEATURES_ALL;
+      Renderer r(ctx(), upload(ctx(), scene), s, hooks);
       r.render(4);
       img[k] = r.resolve();
     }

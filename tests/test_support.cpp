@@ -24,10 +24,12 @@ void GpuTest::TearDown() {
   ctx_.reset();
 }
 
+std::shared_ptr<const GpuScene> upload(const vk::Context& ctx, const Scene& scene) { return std::make_shared<const GpuScene>(ctx, scene); }
+
 FrameImage render_scene(const vk::Context& ctx, const std::string& source, const RenderSettings& settings, uint32_t spp,
                         const LoadOptions& options, RenderStats* stats) {
   Scene scene = load_scene(source, options);
-  Renderer r(ctx, scene, settings);
+  Renderer r(ctx, upload(ctx, scene), settings);
   for (uint32_t done = 0; done < spp;) {
     uint32_t n = std::min<uint32_t>(spp - done, 32);
     r.render(n);
@@ -57,10 +59,10 @@ StoredReference load_stored_reference(const std::string& prefix) {
 
 RenderStats expect_rf_consistent(const vk::Context& ctx, const Scene& scene, const RenderSettings& rf_settings,
                                  const std::vector<float>& reference, const std::string& label, bool match_pt_at_256) {
-  Renderer rf(ctx, scene, rf_settings);
+  Renderer rf(ctx, upload(ctx, scene), rf_settings);
   RenderSettings p = rf_settings;
   p.method = Method::PathTracing;
-  Renderer pt(ctx, scene, p);
+  Renderer pt(ctx, upload(ctx, scene), p);
   double previous = 1e30;
   uint32_t done = 0;
   for (uint32_t spp : {4u, 16u, 64u, 256u}) {

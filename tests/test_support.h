@@ -22,6 +22,9 @@ class GpuTest : public ::testing::Test {
   std::unique_ptr<vk::Context> ctx_;
 };
 
+// The scene on the device, for a Renderer.
+std::shared_ptr<const GpuScene> upload(const vk::Context& ctx, const Scene& scene);
+
 // Loads and renders `spp` frames; the image is resolved on return.
 FrameImage render_scene(const vk::Context& ctx, const std::string& source, const RenderSettings& settings, uint32_t spp,
                         const LoadOptions& options = {}, RenderStats* stats = nullptr);

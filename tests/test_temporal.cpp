@@ -81,7 +81,7 @@ TEST_F(Temporal, StillCameraIsBitIdenticalToTemporalOff) {
       FrameImage img[2];
       for (int on = 0; on < 2; ++on) {
         s.temporal.enabled = on == 1;
-        Renderer r(ctx(), scene, s);
+        Renderer r(ctx(), upload(ctx(), scene), s);
         if (camera_before_first_frame) r.set_camera(moved);
         r.render(7);  // temporal on: one submit per frame; off: one batch
         r.render(11);
@@ -225,7 +225,7 @@ TEST_F(Temporal, PanRevealsWallWithoutGhosting) {
   rs.width = W;
   rs.height = H;
   rs.seed = 1000;
-  Renderer ref_r(ctx(), scene, rs);
+  Renderer ref_r(ctx(), upload(ctx(), scene), rs);
   ref_r.set_camera(last);
   ref_r.render(256);
   FrameImage ref = ref_r.resolve();
@@ -236,7 +236,7 @@ TEST_F(Temporal, PanRevealsWallWithoutGhosting) {
   FrameImage first_view;
   {
     RenderSettings fs = rs;
-    Renderer r(ctx(), scene, fs);
+    Renderer r(ctx(), upload(ctx(), scene), fs);
     r.set_camera(first);
     r.render(4);
     first_view = r.resolve();
@@ -266,7 +266,7 @@ TEST_F(Temporal, PanRevealsWallWithoutGhosting) {
     s.method = m;
     s.seed = 7;
     s.temporal.enabled = true;
-    Renderer r(ctx(), scene, s);
+    Renderer r(ctx(), upload(ctx(), scene), s);
     r.set_camera(first);
     r.render(1);
     for (uint32_t f = 1; f < kFrames; ++f) {
@@ -368,7 +368,7 @@ TEST_F(Temporal, LightBorderDoesNotTurnIntoTheLight) {
     Checked c;
     RenderSettings s = rs;
     s.seed = 3000 + f;
-    Renderer ref_r(ctx(), scene, s);
+    Renderer ref_r(ctx(), upload(ctx(), scene), s);
     ref_r.set_camera(camera_at(f));
     ref_r.render(kRefFrames);
     c.ref = ref_r.resolve();
@@ -404,7 +404,7 @@ TEST_F(Temporal, LightBorderDoesNotTurnIntoTheLight) {
     s.method = m;
     s.seed = 17;
     s.temporal.enabled = true;
-    Renderer r(ctx(), scene, s);
+    Renderer r(ctx(), upload(ctx(), scene), s);
     double worst_z = -1e30, worst_px = 0.0;
     for (uint32_t f = 0; f < kFrames; ++f) {
       r.set_camera(camera_at(f));
@@ -458,7 +458,7 @@ TEST_F(Temporal, ConvergesToTheStillCameraAfterMotionStops) {
   rs.sampler = Sampler::Independent;
   rs.width = rs.height = 32;
   rs.seed = 2000;
-  Renderer ref_r(ctx(), scene, rs);
+  Renderer ref_r(ctx(), upload(ctx(), scene), rs);
   ref_r.set_camera(final_camera);
   ref_r.render(1024);
   FrameImage ref = ref_r.resolve();
@@ -472,7 +472,7 @@ TEST_F(Temporal, ConvergesToTheStillCameraAfterMotionStops) {
     s.method = m;
     s.seed = 11;
     s.temporal.enabled = true;
-    Renderer r(ctx(), scene, s);
+    Renderer r(ctx(), upload(ctx(), scene), s);
     r.set_camera(home);
     r.render(2);
     for (int k = 1; k <= 4; ++k) {
@@ -485,7 +485,7 @@ TEST_F(Temporal, ConvergesToTheStillCameraAfterMotionStops) {
     RenderSettings os = s;
     os.temporal.enabled = false;
     os.seed = 12;
-    Renderer still(ctx(), scene, os);
+    Renderer still(ctx(), upload(ctx(), scene), os);
     still.set_camera(final_camera);
 
     FrameImage t[2], o[2];

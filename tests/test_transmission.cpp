@@ -54,7 +54,7 @@ TEST_P(FurnaceGlass, EnergyAndNoNaN) {
   // the critical angle at the rim: 0.24 % of the smooth ior-1.5 sphere's energy, 0.7 % at ior 2.4.
   // Energy conservation is a property of the BSDF and the path logic, so it is tested without it.
   s.max_depth = 1024;
-  Renderer r(ctx(), scene, s);
+  Renderer r(ctx(), upload(ctx(), scene), s);
   const uint32_t spp = 64;
   for (uint32_t done = 0; done < spp; done += 16) r.render(16);
   FrameImage img = r.resolve();
@@ -123,7 +123,7 @@ TEST_F(FurnaceGlass, BeerLambertAttenuatesByTheChord) {
   RenderSettings s;
   s.width = s.height = 32;
   s.seed = 5;
-  Renderer r(ctx(), scene, s);
+  Renderer r(ctx(), upload(ctx(), scene), s);
   r.render(16);
   FrameImage img = r.resolve();
   EXPECT_EQ(r.stats().dropped_samples, 0u);

@@ -287,6 +287,8 @@ TEST(Viewer, ResizeCameraMoveAndMethodSwitchStayCleanAndConverge) {
   size_t at = r.output.find(" swapchain recreations");
   ASSERT_NE(at, std::string::npos) << r.output;
   EXPECT_GE(std::atoi(r.output.c_str() + r.output.rfind(' ', at - 1) + 1), 2) << "both resizes recreate the swapchain: " << r.output;
+  // Resizes, method switches and the threshold change rebuild the renderer over the same GpuScene.
+  EXPECT_NE(r.output.find(", 0 acceleration structure rebuilds,"), std::string::npos) << r.output;
   // The last 8 frames accumulate from the scene camera after the last restart.
   expect_matches_render(shot, "--size 64x64 --spp 8 --method atrous", "script", true);
 }
@@ -390,7 +392,7 @@ TEST_F(DisplayPassTest, ColorViewIsTheRenderToneMapping) {
   s.height = 24;
   s.seed = 3;
   s.method = Method::RadianceFiltering;
-  Renderer r(ctx(), scene, s);
+  Renderer r(ctx(), upload(ctx(), scene), s);
   r.render(4);
   DisplaySources src;
   src.width = s.width;

@@ -90,9 +90,10 @@ bool fit_image_to_device(const vk::Context& ctx, RenderSettings& s) {
   return s.width != w || s.height != h;
 }
 
-Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings)
+Renderer::Renderer(const vk::Context& ctx, std::shared_ptr<const GpuScene> scene, const RenderSettings& settings, const BenchHooks& hooks,
+                   std::optional<TracePipeline> pipeline)
     : ctx_(ctx), settings_(settings), backend_(vk::resolve_backend(ctx, settings.backend)), capacity_width_(settings.width),
-      capacity_height_(settings.height), camera_(scene.camera), timer_(ctx) {
+      capacity_height_(settings.height), camera_(scene->camera()), hooks_(hooks), scene_(std::move(scene)), timer_(ctx) {
   if (std::string e = image_size_error(ctx, settings); !e.empty()) throw InputError(e);
   uint32_t iw = settings.image_width ? settings.image_width : settings.width;
   uint32_t ih = settings.image_height ? settings.image_height : settings.height;
@@ -104,17 +105,6 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   if (iw > 65535 || ih > 65535 || settings.tile_x + settings.width > iw || settings.tile_y + settings.height > ih)
     throw InputError("tile " + std::to_string(settings.width) + "x" + std::to_string(settings.height) + " at " + std::to_string(settings.tile_x) +
                      "," + std::to_string(settings.tile_y) + " does not lie within the " + std::to_string(iw) + "x" + std::to_string(ih) + " image");
-  // The trace pipeline compiles on a second thread while the GpuScene prepares and builds the
-  // geometry (on lavapipe both are CPU work of ~0.1-0.3 s each; a 2-core machine runs them side by
-  // side). It is specialised for the scene's features as loaded; the GpuScene may drop the
-  // emissive or punctual bit (lights of zero power), and then the pipeline is made again.
-  const char* shader = settings.trace_shader;
-  const uint32_t textures = (uint32_t)std::max<size_t>(1, scene.textures.size());  // GpuScene's array: a white texel when empty
-  const uint32_t guessed = settings.shader_features ? settings.shader_features : scene.features();
-  std::future<TracePipeline> pending = std::async(std::launch::async, [&ctx, shader, textures, guessed, b = backend_] {
-    return TracePipeline::make(ctx, shader, textures, guessed, b);
-  });
-  scene_ = std::make_unique<GpuScene>(ctx, scene);
   // Each method's per-frame targets, made by its pass's header; the methods not in use get 1-element
   // buffers, since the trace shader binds them all.
   VkDeviceSize pixels = VkDeviceSize(settings.width) * settings.height;
@@ -127,10 +117,14 @@ Renderer::Renderer(const vk::Context& ctx, const Scene& scene, const RenderSetti
   rf_targets_ = RfTargets::make(ctx, settings.width, settings.height, rf, ring_slots_, settings.rf.filter_direct);
   atrous_targets_ = AtrousTargets::make(ctx, pixels, atrous);
   temporal_targets_ = TemporalTargets::make(ctx, pixels, temporal, rf, atrous);
-  TracePipeline trace = pending.get();
-  const uint32_t features = settings.shader_features ? settings.shader_features : scene_->features();
-  if (trace.features != features || trace.texture_count != scene_->texture_descriptors().size())
-    trace = TracePipeline::make(ctx, shader, (uint32_t)scene_->texture_descriptors().size(), features, backend_);
+  // The pipeline is specialised for the scene's features; one compiled for a guess of them (from
+  // the Scene, before the GpuScene dropped the emissive or punctual bit of lights of zero power)
+  // is made again.
+  const uint32_t features = hooks.shader_features ? hooks.shader_features : scene_->features();
+  const uint32_t textures = (uint32_t)scene_->texture_descriptors().size();
+  TracePipeline trace = pipeline && pipeline->features == features && pipeline->texture_count == textures && pipeline->backend == backend_
+                            ? std::move(*pipeline)
+                            : TracePipeline::make(ctx, hooks.trace_shader, textures, features, backend_);
   path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, accum_targets_, rf_targets_, atrous_targets_, temporal_targets_, std::move(trace));
   const AccumTargets& a = accum_targets_;
   const RfTargets& r = rf_targets_;
@@ -204,7 +198,7 @@ gpu::FrameConstants Renderer::frame_constants() const {
   fc.emitter_count = scene_->emitter_count();
   fc.max_depth = settings_.max_depth;
   fc.rr_start_depth = settings_.rr_start_depth;
-  fc.flags = settings_.debug_flags | (filter_ ? RFPT_FLAG_RF_SAMPLES : 0u) | (atrous_ ? RFPT_FLAG_SPLIT_ACCUM : 0u) |
+  fc.flags = hooks_.debug_flags | (filter_ ? RFPT_FLAG_RF_SAMPLES : 0u) | (atrous_ ? RFPT_FLAG_SPLIT_ACCUM : 0u) |
              (settings_.sampler == Sampler::Independent ? RFPT_FLAG_INDEPENDENT_SAMPLES : 0u) |
              (settings_.temporal.enabled ? RFPT_FLAG_TEMPORAL_AUX : 0u) | (filter_ && settings_.rf.filter_direct ? RFPT_FLAG_RF_DIRECT : 0u);
   fc.rf_roughness_threshold = settings_.rf.roughness_threshold;
@@ -462,6 +456,17 @@ FrameImage Renderer::resolve() {
     }
   }
   return img;
+}
+
+std::unique_ptr<Renderer> make_renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings, const BenchHooks& hooks) {
+  const vk::TraceBackend backend = vk::resolve_backend(ctx, settings.backend);
+  const uint32_t textures = (uint32_t)std::max<size_t>(1, scene.textures.size());  // GpuScene's array: a white texel when empty
+  const uint32_t guessed = hooks.shader_features ? hooks.shader_features : scene.features();
+  std::future<TracePipeline> pending = std::async(std::launch::async, [&ctx, shader = hooks.trace_shader, textures, guessed, backend] {
+    return TracePipeline::make(ctx, shader, textures, guessed, backend);
+  });
+  auto gpu_scene = std::make_shared<const GpuScene>(ctx, scene);
+  return std::make_unique<Renderer>(ctx, std::move(gpu_scene), settings, hooks, pending.get());
 }
 
 }  // namespace rfpt

@@ -2,6 +2,7 @@
 // Drives the passes frame by frame: progressive accumulation, counters, GPU timings, readback.
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -62,14 +63,18 @@ struct RenderSettings {
   uint32_t max_depth = 64;     // a guard only: Russian roulette ends paths long before
   uint32_t rr_start_depth = 3;
   Sampler sampler = Sampler::Sobol;
-  uint32_t debug_flags = 0;    // RFPT_FLAG_* (tests)
-  const char* trace_shader = "path_trace";  // bench_bare_rays in the benchmark
-  // The trace shader's RFPT_FEATURE_* specialisation: 0 = what the scene uses (the default);
-  // benchmarks set RFPT_FEATURES_ALL to measure what specialisation saves.
-  uint32_t shader_features = 0;
   // How the trace pass traces: Auto = ray queries where the device has them, else a ray-tracing
   // pipeline. Either gives the same image (tests/test_backends.cpp).
   vk::TraceBackend backend = vk::TraceBackend::Auto;
+};
+
+// Hooks of benchmarks and tests into the Renderer, apart from what a user renders with.
+struct BenchHooks {
+  uint32_t debug_flags = 0;                 // RFPT_FLAG_* (tests: RFPT_FLAG_INJECT_NAN)
+  const char* trace_shader = "path_trace";  // or a shader with its bindings (bench_bare_rays)
+  // The trace shader's RFPT_FEATURE_* specialisation: 0 = what the scene uses (the default);
+  // benchmarks set RFPT_FEATURES_ALL to measure what specialisation saves.
+  uint32_t shader_features = 0;
 };
 
 struct RenderStats {
@@ -112,7 +117,11 @@ gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint
 
 class Renderer {
  public:
-  Renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings);
+  // Renders `scene`, which the caller builds and may share between Renderers (the viewer keeps it
+  // across method and size changes). `pipeline`: the trace pipeline, if the caller had it compiled
+  // already (make_renderer() compiles it while the GpuScene builds); else the Renderer makes it.
+  Renderer(const vk::Context& ctx, std::shared_ptr<const GpuScene> scene, const RenderSettings& settings, const BenchHooks& hooks = {},
+           std::optional<TracePipeline> pipeline = std::nullopt);
   ~Renderer();
   // Restarts accumulation, or, with settings.temporal.enabled and an image to reuse, keeps the
   // reprojected history (the next render() reprojects it; see TemporalSettings).
@@ -138,6 +147,7 @@ class Renderer {
   bool temporal_active() const { return temporal_active_; }
   uint32_t frames_since_move() const { return frames_since_move_; }
   const GpuScene& gpu_scene() const { return *scene_; }
+  const std::shared_ptr<const GpuScene>& shared_gpu_scene() const { return scene_; }
   uint32_t trace_features() const;  // the trace shader's RFPT_FEATURE_* specialisation
   const Camera& camera() const { return camera_; }
   // Device buffers for passes that read the accumulation (display, image filters).
@@ -159,7 +169,8 @@ class Renderer {
   vk::TraceBackend backend_;
   uint32_t capacity_width_, capacity_height_;  // what the per-pixel buffers were allocated for
   Camera camera_;
-  std::unique_ptr<GpuScene> scene_;
+  BenchHooks hooks_;
+  std::shared_ptr<const GpuScene> scene_;
   // Every method's per-frame targets (each made by its pass; 1-element buffers for methods not in use).
   AccumTargets accum_targets_;
   RfTargets rf_targets_;
@@ -185,5 +196,10 @@ class Renderer {
   bool needs_clear_ = true;
   uint32_t filtered_frames_ = ~0u;  // frames the image filter's output reflects
 };
+
+// Builds the GpuScene of `scene` and a Renderer over it, the trace pipeline compiling on a second
+// thread meanwhile (on lavapipe both are CPU work of ~0.1-0.3 s each; a 2-core machine runs them
+// side by side).
+std::unique_ptr<Renderer> make_renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings, const BenchHooks& hooks = {});
 
 }  // namespace rfpt

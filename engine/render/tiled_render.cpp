@@ -268,10 +268,10 @@ FrameImage render_tiled(const vk::Context& ctx, const Scene& scene, const Render
                         const FrameBudget& budget, const ImageLayers& layers, RenderStats* stats, const ProgressFn& progress) {
   if (!plan.tiled()) {
     // Untiled: exactly the single Renderer of before.
-    Renderer r(ctx, scene, settings);
-    render_frames(r, budget.spp, budget.seconds, progress);
-    FrameImage img = r.resolve();  // runs the image filter (a-trous), whose time lands in the stats
-    if (stats) *stats = r.stats();
+    std::unique_ptr<Renderer> r = make_renderer(ctx, scene, settings);
+    render_frames(*r, budget.spp, budget.seconds, progress);
+    FrameImage img = r->resolve();  // runs the image filter (a-trous), whose time lands in the stats
+    if (stats) *stats = r->stats();
     return img;
   }
   const uint32_t W = plan.image_width, H = plan.image_height;
@@ -282,7 +282,8 @@ FrameImage render_tiled(const vk::Context& ctx, const Scene& scene, const Render
   rs.width = plan.capacity_width();
   rs.height = plan.capacity_height();
   rs.tile_x = rs.tile_y = 0;
-  Renderer r(ctx, scene, rs);
+  std::unique_ptr<Renderer> renderer = make_renderer(ctx, scene, rs);
+  Renderer& r = *renderer;
 
   FrameImage img;
   img.width = W;

@@ -121,7 +121,7 @@ static BvhPrepOptions effective_options(const Scene& scene) {
   return env ? parse_bvh_prep(env) : scene.bvh;
 }
 
-GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) {
+GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.camera) {
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
   const VkBufferUsageFlags as_input = storage | VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR |
                                       VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;

@@ -41,6 +41,7 @@ class GpuScene {
   uint32_t emitter_count() const { return emitter_count_; }
   const AccelBuildStats& build_stats() const { return build_stats_; }
   double emitted_power() const { return total_power_; }
+  const Camera& camera() const { return camera_; }  // the scene's camera, where a Renderer starts
   // One combined image sampler per texture slot (at least one, a white dummy, so the binding is never empty).
   const std::vector<VkDescriptorImageInfo>& texture_descriptors() const { return texture_infos_; }
 
@@ -53,6 +54,7 @@ class GpuScene {
   std::vector<vk::Texture> textures_;
   std::vector<vk::Unique<VkSampler>> samplers_;  // index: repeat_u + 2 * repeat_v + 4 * nearest
   std::vector<VkDescriptorImageInfo> texture_infos_;
+  Camera camera_;
   uint32_t emitter_count_ = 0;
   double total_power_ = 0.0;
   AccelBuildStats build_stats_;

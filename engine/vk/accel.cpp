@@ -1,6 +1,12 @@
 #include "vk/accel.h"
 
+#include <atomic>
+
 namespace rfpt::vk {
+
+namespace {
+std::atomic<uint64_t> build_count{0};
+}  // namespace
 
 static VkDeviceSize align_up(VkDeviceSize v, VkDeviceSize a) { return (v + a - 1) / a * a; }
 
@@ -106,8 +112,11 @@ AccelerationStructure AccelerationStructure::build(const Context& ctx, VkAcceler
     }
   }
   if (build_info) *build_info = bi;
+  build_count.fetch_add(1, std::memory_order_relaxed);
   return as;
 }
+
+uint64_t AccelerationStructure::builds_so_far() { return build_count.load(std::memory_order_relaxed); }
 
 AccelerationStructure AccelerationStructure::build_blas(const Context& ctx, const std::vector<TriangleGeometry>& geometries, bool compact,
                                                         BuildInfo* info) {

@@ -1,5 +1,6 @@
 #pragma once
 // Bottom- and top-level acceleration structures, built on the device.
+#include <cstdint>
 #include <vector>
 
 #include "vk/resources.h"
@@ -32,6 +33,9 @@ class AccelerationStructure {
   static AccelerationStructure build_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances,
                                           bool compact = false, BuildInfo* info = nullptr);
   VkDeviceSize size() const { return storage_.size(); }
+  // Structures built so far in this process, BLASes and TLASes together: what a viewer or batch
+  // renderer that means to reuse its scene can count to show that it did.
+  static uint64_t builds_so_far();
 
  private:
   static AccelerationStructure build(const Context& ctx, VkAccelerationStructureTypeKHR type,
