@@ -13,6 +13,8 @@
 #include <vector>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <set>
 #include <sstream>
 
 #include "apps/args.h"
@@ -68,7 +70,10 @@ FrameImage render(const vk::Context& ctx, const Scene& scene, const RenderSettin
 
 int main(int argc, char** argv) {
   try {
-    Args args(argc, argv, 1, {"scene", "sizes", "max-spp", "ref-spp", "rf-taps", "rf-threshold", "rf-alpha", "rf-mode"}, {});
+    // The rf options as `rfpt render` takes them (one table: engine/methods/radiance_filtering.cpp).
+    std::set<std::string> value_options{"scene", "sizes", "max-spp", "ref-spp"}, flag_options;
+    for (const MethodOption& o : radiance_filtering_method().options) (o.value ? value_options : flag_options).insert(o.name);
+    Args args(argc, argv, 1, value_options, flag_options);
     std::string scene_name = args.get("scene", "builtin:cornell");
     uint32_t max_spp = (uint32_t)args.count("max-spp", 256, 1, 1 << 16);
     uint32_t ref_spp = (uint32_t)args.count("ref-spp", 1024, 16, 1 << 20);
@@ -118,10 +123,13 @@ int main(int argc, char** argv) {
         FrameImage a = render(ctx, scene, base, spp, &pt);
         RenderSettings r = base;
         r.method = Method::RadianceFiltering;
-        r.rf.max_taps = (uint32_t)args.count("rf-taps", r.rf.max_taps, 1, RFPT_RF_MAX_TAPS);
-        r.rf.threshold = (float)args.number("rf-threshold", r.rf.threshold);
-        r.rf.alpha = (float)args.number("rf-alpha", r.rf.alpha);
-        r.rf.mode = args.get("rf-mode", "copy") == "mis" ? RFPT_RF_MODE_MIS : RFPT_RF_MODE_COPY;
+        apply_method_options(
+            [&](const char* name) -> std::optional<std::string> {
+              if (args.flag(name)) return std::string();
+              if (args.has(name)) return args.get(name);
+              return std::nullopt;
+            },
+            r, true);
         FrameImage b = render(ctx, scene, r, spp, &rf);
         pt.relmse = compare_images(a.mean, ref).relmse - ref_noise;
         rf.relmse = compare_images(b.mean, ref).relmse - ref_noise;

@@ -25,7 +25,8 @@
 namespace rfpt {
 
 const char* render_usage() {
-  return "usage: rfpt render SCENE --out FILE.exr [options]\n"
+  static const std::string usage = std::string() +
+         "usage: rfpt render SCENE --out FILE.exr [options]\n"
          "\n"
          "SCENE is a .gltf/.glb path or builtin:NAME (builtin:cornell, builtin:furnace).\n"
          "\n"
@@ -34,17 +35,14 @@ const char* render_usage() {
          "  --size WxH           image size (default 512x512, at most 16384x16384); an image larger than the\n"
          "                       device's buffer limits renders in tiles (below), seamlessly\n"
          "  --tile N|WxH         render in tiles of N x N (W x H) pixels even where the image would fit; each\n"
-         "                       tile renders with an apron as wide as the method reads neighbours (pt 0,\n"
-         "                       rf 4, atrous 64 px by default,\n"
-         "                       62 from 4 spp on), so the image equals the untiled one\n"
+         "                       tile renders with an apron as wide as the method reads neighbours (none\n"
+         "                       for path tracing, 4 px for radiance filtering by default), so the image\n"
+         "                       equals the untiled one\n"
          "  --spp N              samples per pixel (default 64)\n"
          "  --seconds S          render for S seconds of wall time instead of a fixed spp\n"
          "  --seed N             random seed (default 0); the same seed gives the same image\n"
-         RFPT_SAMPLER_OPTION_USAGE
-         "  --method pt|rf|atrous  pt: path tracing; rf: radiance filtering of the first indirect bounce;\n"
-         "                       atrous: path tracing + an SVGF-style edge-avoiding a-trous filter of the\n"
-         "                       albedo-demodulated indirect light (5 iterations, sigma_l 4, sigma_n 128)\n"
-         RFPT_TUNING_OPTIONS_USAGE
+         RFPT_SAMPLER_OPTION_USAGE +
+         method_usage() +
          "  --stats FILE.json    write spp, timings, GPU ms per pass, samples/s, rays/s, dropped samples, device\n"
          "  --quiet              no progress output\n"
          "  --exposure E         PNG exposure multiplier (default 1)\n"
@@ -63,6 +61,7 @@ const char* render_usage() {
          RFPT_BACKEND_OPTION_USAGE
          "\n"
          "exit codes: 0 success, 2 bad input or usage, 3 device or driver failure\n";
+  return usage.c_str();
 }
 
 namespace {

@@ -1,6 +1,7 @@
 #include "apps/render_options.h"
 
 #include <cmath>
+#include <optional>
 
 #include "apps/backend_option.h"
 #include "apps/scene_options.h"
@@ -10,58 +11,28 @@ namespace rfpt {
 void add_common_options(std::set<std::string>* value_options, std::set<std::string>* flags) {
   const std::set<std::string>& scene = scene_value_options();
   value_options->insert(scene.begin(), scene.end());
-  value_options->insert({"size", "seed", "sampler", "method", "rf-threshold", "rf-max-window", "rf-mode", "rf-roughness", "rf-taps",
-                         "atrous-iterations", "atrous-phi-color", "atrous-phi-normal", "atrous-phi-depth", "exposure", "device",
-                         "backend"});
-  flags->insert({"quiet", "validate", "help", "rf-direct"});
+  value_options->insert({"size", "seed", "sampler", "method", "exposure", "device", "backend"});
+  flags->insert({"quiet", "validate", "help"});
+  std::vector<std::string> method_values, method_flags;
+  method_option_names(&method_values, &method_flags);
+  value_options->insert(method_values.begin(), method_values.end());
+  flags->insert(method_flags.begin(), method_flags.end());
 }
 
 bool parse_method(const std::string& s, Method* m) {
-  if (s == "pt") *m = Method::PathTracing;
-  else if (s == "rf") *m = Method::RadianceFiltering;
-  else if (s == "atrous") *m = Method::Atrous;
-  else return false;
-  return true;
+  const MethodInfo* info = find_method(s);
+  if (info) *m = info->id;
+  return info != nullptr;
 }
 
 const char* method_word(Method m) {
-  switch (m) {
-    case Method::RadianceFiltering: return "rf";
-    case Method::Atrous: return "atrous";
-    default: return "pt";
-  }
+  RenderSettings s;
+  s.method = m;
+  return method_info(s).name;
 }
 
 const char* sampler_word(Sampler s) { return s == Sampler::Sobol ? "sobol" : "independent"; }
 const char* rf_mode_word(uint32_t mode) { return mode == RFPT_RF_MODE_MIS ? "mis" : "copy"; }
-
-namespace {
-
-void parse_rf(const Args& args, RfSettings& rf) {
-  rf.threshold = (float)args.number("rf-threshold", rf.threshold);
-  if (!(rf.threshold > 0.0f)) throw InputError("--rf-threshold must be positive, got '" + args.get("rf-threshold") + "'");
-  rf.max_window = (float)args.number("rf-max-window", rf.max_window);
-  if (!(rf.max_window >= 1.0f) || rf.max_window > 64.0f || rf.max_window != std::floor(rf.max_window))
-    throw InputError("--rf-max-window must be an integer in [1, 64], got '" + args.get("rf-max-window") + "'");
-  std::string mode = args.get("rf-mode", "copy");
-  if (mode != "copy" && mode != "mis") throw InputError("--rf-mode must be copy or mis, got '" + mode + "'");
-  rf.mode = mode == "mis" ? RFPT_RF_MODE_MIS : RFPT_RF_MODE_COPY;
-  rf.roughness_threshold = (float)args.number("rf-roughness", rf.roughness_threshold);
-  if (!(rf.roughness_threshold >= 0.0f) || rf.roughness_threshold > 1.0f) throw InputError("--rf-roughness must be in [0, 1]");
-  rf.max_taps = (uint32_t)args.count("rf-taps", rf.max_taps, 1, RFPT_RF_MAX_TAPS);
-  rf.filter_direct = args.flag("rf-direct");
-  if (rf.filter_direct && rf.mode != RFPT_RF_MODE_COPY) throw InputError("--rf-direct needs --rf-mode copy");
-}
-
-void parse_atrous(const Args& args, AtrousSettings& a) {
-  a.iterations = (uint32_t)args.count("atrous-iterations", a.iterations, 1, 8);
-  a.phi_color = (float)args.number("atrous-phi-color", a.phi_color);
-  a.phi_normal = (float)args.number("atrous-phi-normal", a.phi_normal);
-  a.phi_depth = (float)args.number("atrous-phi-depth", a.phi_depth);
-  if (!(a.phi_color > 0.0f) || !(a.phi_normal >= 0.0f) || !(a.phi_depth > 0.0f)) throw InputError("--atrous-phi-* must be positive");
-}
-
-}  // namespace
 
 CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
   const std::string command = rules.command;
@@ -77,17 +48,14 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
   if (sampler != "sobol" && sampler != "independent") throw InputError("--sampler must be sobol or independent, got '" + sampler + "'");
   s.sampler = sampler == "sobol" ? Sampler::Sobol : Sampler::Independent;
   std::string method = args.get("method", "pt");
-  if (!parse_method(method, &s.method)) throw InputError("--method must be pt, rf or atrous, got '" + method + "'");
-  parse_rf(args, s.rf);
-  parse_atrous(args, s.atrous);
-  if (rules.tuning_needs_method) {
-    if (s.method != Method::Atrous && (args.has("atrous-iterations") || args.has("atrous-phi-color") || args.has("atrous-phi-normal") ||
-                                       args.has("atrous-phi-depth")))
-      throw InputError("--atrous-* options need --method atrous");
-    if (s.method != Method::RadianceFiltering && (args.has("rf-threshold") || args.has("rf-max-window") || args.has("rf-mode") ||
-                                                  args.has("rf-roughness") || args.has("rf-taps") || args.flag("rf-direct")))
-      throw InputError("--rf-* options need --method rf");
-  }
+  if (!parse_method(method, &s.method)) throw InputError("--method must be " + method_choices() + ", got '" + method + "'");
+  apply_method_options(
+      [&](const char* name) -> std::optional<std::string> {
+        if (args.flag(name)) return std::string();
+        if (args.has(name)) return args.get(name);
+        return std::nullopt;
+      },
+      s, rules.tuning_needs_method);
   o.exposure = (float)args.number("exposure", 1.0);
   if (!(o.exposure > 0.0f)) throw InputError("--exposure must be positive");
   s.backend = parse_backend(args);
@@ -96,6 +64,21 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
   o.device = args.get("device");
   o.load = scene_load_options(args);
   return o;
+}
+
+std::string method_usage() {
+  std::string out = "  --method " + method_names("|");
+  const size_t column = 23;
+  std::string indent(column, ' ');
+  out += out.size() + 1 <= column ? std::string(column - out.size(), ' ') : "  ";
+  bool first = true;
+  for (const MethodInfo* m : all_methods()) {
+    std::string text = std::string(m->name) + ": " + m->summary;
+    for (size_t at = 0; (at = text.find('\n', at)) != std::string::npos; at += indent.size() + 1) text.insert(at + 1, indent);
+    out += (first ? "" : indent) + text + (m == all_methods().back() ? "\n" : ";\n");
+    first = false;
+  }
+  return out + method_options_usage();
 }
 
 }  // namespace rfpt

@@ -38,8 +38,18 @@
 
 namespace rfpt {
 
+namespace {
+// "1 PT, 2 RF, ...": the number keys of the methods.
+std::string method_keys() {
+  std::string s;
+  for (size_t i = 0; i < all_methods().size(); ++i) s += (i ? ", " : "") + std::to_string(i + 1) + " " + all_methods()[i]->label;
+  return s;
+}
+}  // namespace
+
 const char* view_usage() {
-  return "usage: rfpt view SCENE [options]\n"
+  static const std::string usage = std::string() +
+         "usage: rfpt view SCENE [options]\n"
          "\n"
          "A window in which SCENE (a .gltf/.glb path or builtin:NAME) converges progressively, one\n"
          "sample per pixel and frame. The render follows the window's size. With --temporal on (the\n"
@@ -47,9 +57,8 @@ const char* view_usage() {
          "accumulation. Any change of method, size or threshold restarts it (exposure and the view do not).\n"
          "\n"
          "  --size WxH           initial window and render size (default 256x256)\n"
-         "  --method pt|rf|atrous  path tracing, radiance filtering, or path tracing + a-trous filter\n"
-         RFPT_TUNING_OPTIONS_USAGE
-         "                       (the rf-* and atrous-* options apply whenever that method is shown)\n"
+         "                       (a method's options apply whenever that method is shown)\n" +
+         method_usage() +
          RFPT_TEMPORAL_OPTIONS_USAGE
          "  --seed N             random seed (default 0): frames equal `rfpt render --seed N` ones\n"
          RFPT_SAMPLER_OPTION_USAGE
@@ -72,7 +81,7 @@ const char* view_usage() {
          "                                                        degrees; linear to the next keyframe\n"
          "                         FRAME home                     the scene's camera exactly (as R)\n"
          "                         FRAME resize W H               resize the window (and render)\n"
-         "                         FRAME method pt|rf|atrous      FRAME view V\n"
+         "                         FRAME method NAME              FRAME view V\n"
          "                         FRAME threshold T              FRAME exposure E\n"
          "                       '#' starts a comment; entries apply before their frame renders\n"
          "                       (`rfpt render --camera-path FILE --path-frame K` renders frame K's camera)\n"
@@ -88,14 +97,15 @@ const char* view_usage() {
          "keys and mouse:\n"
          "  left drag: orbit   middle drag: pan   wheel: zoom   right drag: look, with W A S D (move),\n"
          "  Q E (down, up), Shift (4x faster): fly   F: frame the scene   R: back to the scene's camera\n"
-         "  M: next method (1 PT, 2 RF, 3 a-trous)   [ ]: RF threshold / or x 1.5\n"
+         "  M: next method (" + method_keys() + ")   [ ]: RF threshold / or x 1.5\n"
          "  V / Shift+V: next / previous view   - =: exposure down / up half a stop\n"
          "  P: screenshot (EXR + PNG)   H: heads-up display   Space: pause   Esc: quit\n"
          "\n"
          "The summary line (stdout, at exit): view: N frames, X fps, M ms/frame, then the mean GPU ms per\n"
-         "frame of every pass over the frames it ran in (path_trace, filter, atrous, display).\n"
+         "frame of every pass over the frames it ran in (path_trace, the method's, display).\n"
          "Needs a display (X11 or Wayland); without one it fails with exit code 3 (xvfb-run gives one).\n"
          "exit codes: 0 success, 2 bad input or usage, 3 device, driver or display failure\n";
+  return usage.c_str();
 }
 
 namespace {
@@ -113,14 +123,19 @@ struct GlfwSession {
 };
 
 const char* method_label(Method m) {
-  switch (m) {
-    case Method::RadianceFiltering: return "RF";
-    case Method::Atrous: return "a-trous";
-    default: return "PT";
-  }
+  RenderSettings s;
+  s.method = m;
+  return method_info(s).label;
 }
-const Method kMethods[] = {Method::PathTracing, Method::RadianceFiltering, Method::Atrous};
-const size_t kMethodCount = sizeof(kMethods) / sizeof(kMethods[0]);
+
+// The passes in the order a frame runs them (the method's own between reprojection and display).
+std::vector<std::string> pass_order(const std::map<std::string, double>& ms) {
+  std::vector<std::string> order{"path_trace", "reproject"};
+  for (auto& [pass, t] : ms)
+    if (pass != "path_trace" && pass != "reproject" && pass != "display") order.push_back(pass);
+  order.push_back("display");
+  return order;
+}
 
 std::string format(const char* fmt, double v) {
   char b[64];
@@ -198,10 +213,10 @@ struct Viewer {
     src.height = h;
     src.accum = &renderer->accum_buffer();
     src.aux = &renderer->aux_buffer();
-    src.rf_aov = &renderer->rf_aov_buffer();
-    src.has_rf_aov = o.settings.method == Method::RadianceFiltering;
-    // A-trous shows the renderer's filtered image, straight from the device.
-    if (o.settings.method == Method::Atrous) src.filtered = &renderer->atrous_output_buffer();
+    src.rf_aov = renderer->method_aov_buffer();
+    src.has_rf_aov = src.rf_aov != nullptr;
+    // A method that filters the image shows its output, straight from the device.
+    src.filtered = renderer->method_image_buffer();
     pass = std::make_unique<DisplayPass>(ctx, src);
     o.display.heat_max = o.settings.rf.max_window;
     o.display.history_max = float(o.settings.temporal.max_history);
@@ -233,14 +248,16 @@ struct Viewer {
       case GLFW_KEY_R: if (press) controller.home(); break;
       case GLFW_KEY_M:
         if (press) {
+          const auto& all = all_methods();
           size_t i = 0;
-          while (i < kMethodCount && kMethods[i] != o.settings.method) ++i;
-          set_method(kMethods[(i + 1) % kMethodCount]);
+          while (i < all.size() && all[i]->id != o.settings.method) ++i;
+          set_method(all[(i + 1) % all.size()]->id);
         }
         break;
-      case GLFW_KEY_1: set_method(Method::PathTracing); break;
-      case GLFW_KEY_2: set_method(Method::RadianceFiltering); break;
-      case GLFW_KEY_3: set_method(Method::Atrous); break;
+      case GLFW_KEY_1: case GLFW_KEY_2: case GLFW_KEY_3: case GLFW_KEY_4: case GLFW_KEY_5:
+      case GLFW_KEY_6: case GLFW_KEY_7: case GLFW_KEY_8: case GLFW_KEY_9:
+        if (size_t(key - GLFW_KEY_1) < all_methods().size()) set_method(all_methods()[key - GLFW_KEY_1]->id);
+        break;
       case GLFW_KEY_LEFT_BRACKET: set_threshold(o.settings.rf.threshold / 1.5f); break;
       case GLFW_KEY_RIGHT_BRACKET: set_threshold(o.settings.rf.threshold * 1.5f); break;
       case GLFW_KEY_V: o.display.view = next_display_view(o.display.view, (mods & GLFW_MOD_SHIFT) ? -1 : 1); break;
@@ -263,9 +280,9 @@ struct Viewer {
     std::vector<std::string> l2;
     if (ema_frame_ms > 0.0) l2 = {format("%.1f fps", 1000.0 / ema_frame_ms), format("%.1f ms/frame", ema_frame_ms)};
     std::vector<std::string> l3;
-    for (const char* p : {"path_trace", "reproject", "filter", "atrous", "display"}) {
+    for (const std::string& p : pass_order(ema_ms)) {
       auto it = ema_ms.find(p);
-      if (it != ema_ms.end()) l3.push_back(std::string(p) + format(" %.1f ms", it->second));
+      if (it != ema_ms.end()) l3.push_back(p + format(" %.1f ms", it->second));
     }
     std::vector<std::string> l4{std::string("view ") + display_view_name(o.display.view)};
     if (o.display.view == DisplayView::Radius) l4[0] += format(" 0-%.0f px", o.display.heat_max);
@@ -426,7 +443,7 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
     if (rendering) {
       std::map<std::string, double> before = v.renderer->stats().gpu_ms;
       v.renderer->render(1);
-      v.renderer->run_image_filter();  // a-trous: the displayed frame shows the filtered image
+      v.renderer->run_image_filter();  // a method that filters the image: the displayed frame shows its output
       for (auto& [pass, ms] : v.renderer->stats().gpu_ms) pass_ms[pass] = ms - before[pass];
       if (recorder) {  // resolve() reuses the filtered image; the readback and write are no frame time
         auto tr = clock();
@@ -488,7 +505,7 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
 
   std::string summary = "view: " + std::to_string(frame) + " frames, " + format("%.2f fps", frame / std::max(seconds, 1e-9)) + ", " +
                         format("%.1f ms/frame", 1000.0 * seconds / std::max(frame, 1u));
-  for (const char* p : {"path_trace", "reproject", "filter", "atrous", "display"})
+  for (const std::string& p : pass_order(total_ms))
     if (total_ms.count(p)) summary += std::string(", ") + p + format(" %.2f ms", total_ms[p] / std::max(pass_frames[p], 1u));
   if (v.renderer)
     summary += " (" + std::to_string(v.renderer->settings().width) + "x" + std::to_string(v.renderer->settings().height) + ", " +

@@ -6,7 +6,7 @@
 
 #include "io/image_io.h"
 #include "io/metrics.h"
-#include "passes/atrous_pass.h"
+#include "methods/method.h"
 #include "test_support.h"
 
 namespace rfpt::test {
@@ -17,27 +17,34 @@ class Atrous : public GpuTest {};
 TEST_F(Atrous, PreservesAFlatNoiseFreeImageExactly) {
   const uint32_t W = 40, H = 24;
   const size_t n = size_t(W) * H;
-  const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-  vk::Buffer accum(ctx(), n * sizeof(gpu::AccumPixel), sb, true), direct(ctx(), n * sizeof(gpu::AccumPixel), sb, true);
-  vk::Buffer aux(ctx(), n * sizeof(gpu::AuxPixel), sb, true), ping(ctx(), n * 16, sb, true), pong(ctx(), n * 16, sb, true),
-      out(ctx(), n * 16, sb, true);
+  // The method's filter alone, over trace outputs written by hand.
+  const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+  TraceOutputs trace;
+  trace.flags = RFPT_FLAG_SPLIT_ACCUM;
+  trace.accum = vk::Buffer(ctx(), n * sizeof(gpu::AccumPixel), sb, true);
+  trace.direct_accum = vk::Buffer(ctx(), n * sizeof(gpu::AccumPixel), sb, true);
+  trace.aux = vk::Buffer(ctx(), n * sizeof(gpu::AuxPixel), sb, true);
+  vk::Buffer temporal_constants(ctx(), sizeof(gpu::TemporalConstants), sb, true);
   const glm::vec3 value(0.7f, 0.3f, 0.11f), direct_value(0.2f, 0.1f, 0.05f), albedo(0.6f, 0.5f, 0.4f);
   const float frames = 16.0f;
-  auto* a = static_cast<gpu::AccumPixel*>(accum.mapped());
-  auto* d = static_cast<gpu::AccumPixel*>(direct.mapped());
-  auto* x = static_cast<gpu::AuxPixel*>(aux.mapped());
+  auto* a = static_cast<gpu::AccumPixel*>(trace.accum.mapped());
+  auto* d = static_cast<gpu::AccumPixel*>(trace.direct_accum.mapped());
+  auto* x = static_cast<gpu::AuxPixel*>(trace.aux.mapped());
   for (size_t i = 0; i < n; ++i) {
     a[i] = {glm::vec4(value * frames, frames), glm::vec4(0), glm::vec4(value * value * frames, 0)};
     d[i] = {glm::vec4(direct_value * frames, frames), glm::vec4(0), glm::vec4(direct_value * direct_value * frames, 0)};
     x[i] = {glm::vec4(albedo * frames, frames), glm::vec4(0, 0, frames, frames), glm::vec4(0, 0, 0, 3.0f * frames)};
   }
-  AtrousPass pass(ctx(), AtrousPass::Buffers{accum, direct, aux, ping, pong, out});
-  vk::submit_now(ctx(), [&](VkCommandBuffer cmd) {
-    pass.record(cmd, W, H, AtrousSettings{});
-    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
-                       VK_ACCESS_HOST_READ_BIT);
-  });
-  auto* o = static_cast<glm::vec4*>(out.mapped());
+  RenderSettings s;
+  s.method = Method::Atrous;
+  s.width = W;
+  s.height = H;
+  std::unique_ptr<RenderMethod> method = method_info(s).create(MethodSetup{ctx(), s, trace, temporal_constants});
+  RenderStats stats;
+  method->run_image_filter(W, H, uint32_t(frames), stats);
+  ASSERT_NE(method->display_image(), nullptr);
+  std::vector<glm::vec4> o(n);
+  vk::download_buffer(ctx(), *method->display_image(), o.data(), n * sizeof(glm::vec4));
   for (size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) ASSERT_NEAR(o[i][c], value[c], 1e-6f * value[c]) << "pixel " << i << " channel " << c;
 }

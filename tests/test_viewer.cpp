@@ -399,7 +399,7 @@ TEST_F(DisplayPassTest, ColorViewIsTheRenderToneMapping) {
   src.height = s.height;
   src.accum = &r.accum_buffer();
   src.aux = &r.aux_buffer();
-  src.rf_aov = &r.rf_aov_buffer();
+  src.rf_aov = r.method_aov_buffer();
   src.has_rf_aov = true;
   DisplayPass pass(ctx(), src);
   FrameImage img = r.resolve();

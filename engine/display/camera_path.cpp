@@ -1,5 +1,7 @@
 #include "display/camera_path.h"
 
+#include "methods/method.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -69,7 +71,7 @@ CameraPath parse_camera_path(const std::string& text, const std::string& name) {
       want_args(1);
       e.kind = PathEvent::Method;
       e.word = tok[2];
-      if (e.word != "pt" && e.word != "rf" && e.word != "atrous") throw fail("method must be pt, rf or atrous, got '" + e.word + "'");
+      if (!find_method(e.word)) throw fail("method must be " + method_choices() + ", got '" + e.word + "'");
       path.events.push_back(e);
     } else if (kind == "view") {
       want_args(1);

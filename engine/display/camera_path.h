@@ -6,7 +6,7 @@
 //                                   the scene camera's); interpolated linearly to the next keyframe
 //   FRAME home                      the scene's own camera, exactly (as the R key)
 //   FRAME resize W H                resize the window, and with it the render, to W x H
-//   FRAME method pt|rf|atrous       switch method
+//   FRAME method NAME               switch method (a --method word)
 //   FRAME view color|radius|variance|albedo|normal|history
 //   FRAME threshold T               radiance filtering threshold
 //   FRAME exposure E

@@ -37,7 +37,7 @@ DisplayView next_display_view(DisplayView v, int step) {
 
 DisplayPass::DisplayPass(const vk::Context& ctx, const DisplaySources& src)
     : ctx_(ctx), width_(src.width), height_(src.height), sources_(src) {
-  if (!src.accum || !src.aux || !src.rf_aov || width_ == 0 || height_ == 0) throw std::runtime_error("internal error: display sources missing");
+  if (!src.accum || !src.aux || width_ == 0 || height_ == 0) throw std::runtime_error("internal error: display sources missing");
   VkFormatProperties fp;
   vkGetPhysicalDeviceFormatProperties(ctx.physical(), kFormat, &fp);
   const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT | VK_FORMAT_FEATURE_BLIT_SRC_BIT | VK_FORMAT_FEATURE_TRANSFER_SRC_BIT;
@@ -62,7 +62,7 @@ DisplayPass::DisplayPass(const vk::Context& ctx, const DisplaySources& src)
   set_ = vk::DescriptorSet(ctx, pipeline_);
   set_.buffer(RFPT_DISPLAY_BINDING_ACCUM, *src.accum);
   set_.buffer(RFPT_DISPLAY_BINDING_AUX, *src.aux);
-  set_.buffer(RFPT_DISPLAY_BINDING_AOV, *src.rf_aov);
+  set_.buffer(RFPT_DISPLAY_BINDING_AOV, src.rf_aov ? *src.rf_aov : dummy_);
   set_.buffer(RFPT_DISPLAY_BINDING_FILTERED, src.filtered ? *src.filtered : dummy_);
   set_.buffer(RFPT_DISPLAY_BINDING_HUD, overlay_);
   set_.storage_image(RFPT_DISPLAY_BINDING_OUT, image_.view());

@@ -24,12 +24,12 @@ std::string display_view_names();                    // "color, radius, variance
 bool parse_display_view(const std::string& name, DisplayView* out);
 DisplayView next_display_view(DisplayView v, int step);
 
-// What the pass reads: the renderer's buffers (Renderer::accum_buffer() and friends).
+// What the pass reads: the renderer's buffers (Renderer::accum_buffer(), method_image_buffer(), ...).
 struct DisplaySources {
   uint32_t width = 0, height = 0;
   const vk::Buffer* accum = nullptr;     // gpu::AccumPixel per pixel
   const vk::Buffer* aux = nullptr;       // gpu::AuxPixel per pixel
-  const vk::Buffer* rf_aov = nullptr;    // gpu::FilterAov per pixel when has_rf_aov
+  const vk::Buffer* rf_aov = nullptr;    // gpu::FilterAov per pixel when has_rf_aov, or null
   bool has_rf_aov = false;
   const vk::Buffer* filtered = nullptr;  // vec4 per pixel (an image filter's output), or null: the accumulation is shown
 };

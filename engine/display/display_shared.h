@@ -13,7 +13,7 @@ using uint = uint32_t;
 #define RFPT_DISPLAY_BINDING_ACCUM 0     // AccumPixel[]: the accumulation (PT, RF)
 #define RFPT_DISPLAY_BINDING_AUX 1       // AuxPixel[]: albedo / normal sums
 #define RFPT_DISPLAY_BINDING_AOV 2       // FilterAov[]: RF kernel radius (1 element without RF)
-#define RFPT_DISPLAY_BINDING_FILTERED 3  // vec4[]: an image filter's output (a-trous), 1 element otherwise
+#define RFPT_DISPLAY_BINDING_FILTERED 3  // vec4[]: the method's filtered image (an image filter's output), 1 element otherwise
 #define RFPT_DISPLAY_BINDING_HUD 4       // uint[]: overlay coverage, one byte per pixel, 4 per uint
 #define RFPT_DISPLAY_BINDING_OUT 5       // rgba8 storage image: what is shown and screenshotted
 

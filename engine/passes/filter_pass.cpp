@@ -6,24 +6,6 @@
 
 namespace rfpt {
 
-RfTargets RfTargets::make(const vk::Context& ctx, uint32_t width, uint32_t height, bool enabled, uint32_t ring_slots, bool filter_direct) {
-  VkDeviceSize pixels = enabled ? VkDeviceSize(width) * height : 1;
-  VkDeviceSize records = enabled ? gpu::gather_record_count(width, height) : 1;
-  VkDeviceSize direct_records = enabled && filter_direct ? records : 1;
-  const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  const VkBufferUsageFlags tb = sb | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;  // the filter reads these as texels
-  return RfTargets{vk::Buffer(ctx, pixels * sizeof(gpu::GBufferGeometry), tb, false),
-                   vk::Buffer(ctx, pixels * sizeof(gpu::GBufferMaterial), tb, false),
-                   vk::Buffer(ctx, pixels * sizeof(gpu::RadianceSample), tb, false),
-                   vk::Buffer(ctx, pixels * sizeof(glm::vec4), tb, false),
-                   vk::Buffer(ctx, pixels * sizeof(gpu::PixelStats), tb, false),
-                   vk::Buffer(ctx, pixels * sizeof(gpu::FilterAov), sb, false),
-                   vk::Buffer(ctx, records * sizeof(gpu::GatherRecord), tb, false),
-                   vk::Buffer(ctx, std::max<VkDeviceSize>(1, ring_slots * records) * sizeof(gpu::GatherRecord), tb, false),
-                   vk::Buffer(ctx, direct_records * sizeof(gpu::DirectRecord), tb, false),
-                   vk::Buffer(ctx, std::max<VkDeviceSize>(1, ring_slots * direct_records) * sizeof(gpu::DirectRecord), tb, false)};
-}
-
 FilterPass::FilterPass(const vk::Context& ctx, const FilterBuffers& b, bool filter_direct) {
   // Read-only inputs are uniform texel buffers: on lavapipe a 16-byte texel fetch costs about half
   // of a storage-buffer load of the same bytes, which it gathers word by word with bounds checks.

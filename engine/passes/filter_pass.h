@@ -1,6 +1,7 @@
 #pragma once
-// The radiance filtering pass (filter_indirect.comp): gathers neighbours' radiance samples with
-// this pixel's BSDF, adds the per-pixel direct light and accumulates the result.
+// Radiance filtering's pass (filter_indirect.comp; the method is engine/methods/radiance_filtering.*):
+// gathers neighbours' radiance samples with this pixel's BSDF, adds the per-pixel direct light
+// and accumulates the result.
 #include <vector>
 
 #include "vk/pipeline.h"
@@ -24,17 +25,6 @@ struct FilterBuffers {
   const vk::Buffer& temporal;        // TemporalConstants (read under motion)
   const vk::Buffer& direct_records;         // --rf-direct: DirectRecords, in the grid of `gather`
   const vk::Buffer& direct_record_history;  // --rf-direct under motion: earlier frames' DirectRecords, as record_history
-};
-
-// Radiance filtering's per-frame targets, 1 element each when the method is not in use.
-struct RfTargets {
-  vk::Buffer gbuffer_geometry, gbuffer_material, samples, direct, stats;  // read as texels
-  vk::Buffer aov;            // gpu::FilterAov per pixel
-  vk::Buffer gather;         // GatherRecords of the image and its apron
-  vk::Buffer record_history; // temporal reuse: ring_slots images' worth of earlier frames' GatherRecords
-  vk::Buffer direct_records, direct_record_history;  // --rf-direct: the NEE records, like gather and record_history
-  // width x height image; ring_slots: earlier frames of records kept (0: none); filter_direct: --rf-direct.
-  static RfTargets make(const vk::Context& ctx, uint32_t width, uint32_t height, bool enabled, uint32_t ring_slots, bool filter_direct);
 };
 
 class FilterPass {

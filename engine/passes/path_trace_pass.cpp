@@ -34,14 +34,6 @@ std::vector<vk::BindingDesc> trace_bindings(uint32_t texture_count) {
 
 }  // namespace
 
-AccumTargets AccumTargets::make(const vk::Context& ctx, VkDeviceSize pixels) {
-  const VkBufferUsageFlags sb = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  AccumTargets t{vk::Buffer(ctx, pixels * sizeof(gpu::AccumPixel), sb, false), vk::Buffer(ctx, sizeof(gpu::Counters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true),
-                 vk::Buffer(ctx, pixels * sizeof(gpu::AuxPixel), sb, false)};
-  std::memset(t.counters.mapped(), 0, sizeof(gpu::Counters));
-  return t;
-}
-
 TracePipeline TracePipeline::make(const vk::Context& ctx, const char* shader, uint32_t texture_count, uint32_t features, vk::TraceBackend backend) {
   TracePipeline p;
   p.backend = backend;
@@ -64,8 +56,7 @@ TracePipeline TracePipeline::make(const vk::Context& ctx, const char* shader, ui
   return p;
 }
 
-PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
-                             const TemporalTargets& temporal, TracePipeline pipeline)
+PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const TraceOutputs& out, TracePipeline pipeline)
     : pipeline_(std::move(pipeline)) {
   if (pipeline_.texture_count != scene.texture_descriptors().size())
     throw std::logic_error("PathTracePass: the pipeline's texture array does not match the scene's");
@@ -75,18 +66,18 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
     set_ = vk::DescriptorSet(ctx, pipeline_.compute);
   set_.acceleration_structure(RFPT_BINDING_TLAS, scene.tlas());
   set_.buffer(RFPT_BINDING_SCENE_ADDRESSES, scene.addresses());
-  set_.buffer(RFPT_BINDING_ACCUM, accum.accum);
-  set_.buffer(RFPT_BINDING_COUNTERS, accum.counters);
-  set_.buffer(RFPT_BINDING_AUX, accum.aux);
-  set_.buffer(RFPT_BINDING_GBUFFER, rf.gbuffer_geometry);  // written with RFPT_FLAG_RF_SAMPLES
-  set_.buffer(RFPT_BINDING_GBUFFER_MATERIAL, rf.gbuffer_material);
-  set_.buffer(RFPT_BINDING_SAMPLES, rf.samples);
-  set_.buffer(RFPT_BINDING_DIRECT, rf.direct);
-  set_.buffer(RFPT_BINDING_STATS, rf.stats);
-  set_.buffer(RFPT_BINDING_GATHER, rf.gather);
-  set_.buffer(RFPT_BINDING_DIRECT_GATHER, rf.direct_records);  // written with RFPT_FLAG_RF_DIRECT
-  set_.buffer(RFPT_BINDING_DIRECT_ACCUM, atrous.direct_accum);  // written with RFPT_FLAG_SPLIT_ACCUM
-  set_.buffer(RFPT_BINDING_TEMPORAL_AUX, temporal.temporal_aux);  // written with RFPT_FLAG_TEMPORAL_AUX
+  set_.buffer(RFPT_BINDING_ACCUM, out.accum);
+  set_.buffer(RFPT_BINDING_COUNTERS, out.counters);
+  set_.buffer(RFPT_BINDING_AUX, out.aux);
+  set_.buffer(RFPT_BINDING_GBUFFER, out.primary_hit_geometry);  // written with RFPT_FLAG_RF_SAMPLES
+  set_.buffer(RFPT_BINDING_GBUFFER_MATERIAL, out.primary_hit_material);
+  set_.buffer(RFPT_BINDING_SAMPLES, out.radiance_samples);
+  set_.buffer(RFPT_BINDING_DIRECT, out.direct_light);
+  set_.buffer(RFPT_BINDING_STATS, out.moments);
+  set_.buffer(RFPT_BINDING_GATHER, out.gather_records);
+  set_.buffer(RFPT_BINDING_DIRECT_GATHER, out.direct_records);  // written with RFPT_FLAG_RF_DIRECT
+  set_.buffer(RFPT_BINDING_DIRECT_ACCUM, out.direct_accum);     // written with RFPT_FLAG_SPLIT_ACCUM
+  set_.buffer(RFPT_BINDING_TEMPORAL_AUX, out.temporal_aux);     // written with RFPT_FLAG_TEMPORAL_AUX
   set_.buffer(RFPT_BINDING_TEXTURE_TRANSFORMS, scene.texture_transforms());
   set_.buffer(RFPT_BINDING_LIGHT_INFO, scene.light_info());
   set_.buffer(RFPT_BINDING_PUNCTUAL_LIGHTS, scene.punctual_lights());

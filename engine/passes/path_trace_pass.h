@@ -1,23 +1,14 @@
 #pragma once
-// The path tracing pass: one path per pixel, accumulated into the per-pixel Kahan sums. The same
-// shader code (shaders/common/path_trace_pixel.glsl) runs as a compute shader with ray queries
-// or as the ray generation shader of a ray-tracing pipeline (vk::TraceBackend).
-#include "passes/atrous_pass.h"
-#include "passes/filter_pass.h"
-#include "passes/reproject_pass.h"
+// The path tracing pass: one path per pixel, accumulated into the per-pixel Kahan sums, and, as the
+// method asks by its trace flags, the primary-hit and radiance records it reads (TraceOutputs).
+// The same shader code (shaders/common/path_trace_pixel.glsl) runs as a compute shader with ray
+// queries or as the ray generation shader of a ray-tracing pipeline (vk::TraceBackend).
+#include "passes/trace_outputs.h"
 #include "scene/gpu_scene.h"
 #include "vk/pipeline.h"
 #include "vk/rt_pipeline.h"
 
 namespace rfpt {
-
-// What every method accumulates per pixel: the path tracer's own targets.
-struct AccumTargets {
-  vk::Buffer accum;     // gpu::AccumPixel per pixel
-  vk::Buffer counters;  // gpu::Counters, host-visible
-  vk::Buffer aux;       // gpu::AuxPixel per pixel
-  static AccumTargets make(const vk::Context& ctx, VkDeviceSize pixels);
-};
 
 // The trace pass's pipeline, made apart from the pass so that the Renderer can have lavapipe compile
 // it (~0.3 s of LLVM for path_trace) on a second thread while the GpuScene prepares the geometry
@@ -38,10 +29,8 @@ struct TracePipeline {
 
 class PathTracePass {
  public:
-  // The trace shader binds every method's targets; a method that is not in use hands in its
-  // 1-element ones. pipeline: made by TracePipeline::make() for this scene's texture count.
-  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
-                const TemporalTargets& temporal, TracePipeline pipeline);
+  // pipeline: made by TracePipeline::make() for this scene's texture count.
+  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const TraceOutputs& outputs, TracePipeline pipeline);
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;
   vk::TraceBackend backend() const { return pipeline_.backend; }
   uint32_t features() const { return pipeline_.features; }  // the RFPT_FEATURE_* bits the shader is specialised for

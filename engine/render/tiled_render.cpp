@@ -13,32 +13,7 @@
 
 namespace rfpt {
 
-uint32_t dependency_radius(const RenderSettings& s, uint32_t frames) {
-  if (s.method == Method::RadianceFiltering) {
-    // filter_indirect.comp: the tap loops run over |dy| <= r_all, |dx| <= row_half_width(r2_all)
-    // with r2_all = min((max_window * min(1, t^((alpha-1)/2)))^2, tap_radius2) <= both caps.
-    double w = s.rf.max_window;
-    uint32_t r2 = uint32_t(std::min<double>(w * w, double(tap_radius2_for_budget(s.rf.max_taps))) + 1e-3);
-    uint32_t reach = uint32_t(std::sqrt(double(r2)) + 1e-3);
-    return std::max<uint32_t>(1, reach);  // 1: the 3x3 pooling of the moments
-  }
-  if (s.method == Method::Atrous) {
-    // atrous.comp, per channel of the ping-pong texel: how far the filtered colour (rgb) and its
-    // variance (w) of each stage reach. PREPARE: rgb 0, w 3 (the 7x7 spatial variance while fewer
-    // than 4 frames exist, SPATIAL_VARIANCE_FRAMES; then the pixel's own, 0). STEP
-    // of spacing s: its colour reads colours 2s away and variances 1 away (the 3x3 prefilter of
-    // sigma); its variance reads both 2s away. COMPOSE reads the last colour only.
-    uint32_t rgb = 0, var = frames >= 4 ? 0 : 3;
-    for (uint32_t i = 0; i < s.atrous.iterations; ++i) {
-      uint32_t reach = 2u << i;  // the 5x5 B3 taps at spacing 2^i
-      uint32_t next_rgb = std::max(reach + rgb, 1 + var);
-      var = reach + std::max(rgb, var);
-      rgb = next_rgb;
-    }
-    return rgb;
-  }
-  return 0;
-}
+uint32_t dependency_radius(const RenderSettings& s, uint32_t frames) { return method_info(s).dependency_radius(s, frames); }
 
 uint32_t TilePlan::capacity_width() const {
   uint32_t w = 0;
@@ -52,11 +27,9 @@ uint32_t TilePlan::capacity_height() const {
 }
 
 uint64_t device_bytes_per_pixel(const RenderSettings& s) {
-  uint64_t b = sizeof(gpu::AccumPixel) + sizeof(gpu::AuxPixel);
-  if (s.method == Method::RadianceFiltering)
-    b += sizeof(gpu::GBufferGeometry) + sizeof(gpu::GBufferMaterial) + sizeof(gpu::RadianceSample) + sizeof(glm::vec4) +
-         sizeof(gpu::PixelStats) + sizeof(gpu::FilterAov) + sizeof(gpu::GatherRecord) + (s.rf.filter_direct ? sizeof(gpu::DirectRecord) : 0);
-  if (s.method == Method::Atrous) b += sizeof(gpu::AccumPixel) + 3 * sizeof(glm::vec4);
+  uint64_t b = 0;
+  for (const BufferNeed& n : device_buffers(s))
+    if (n.per_pixel) b += n.bytes_each;
   return b;
 }
 
@@ -270,7 +243,7 @@ FrameImage render_tiled(const vk::Context& ctx, const Scene& scene, const Render
     // Untiled: exactly the single Renderer of before.
     std::unique_ptr<Renderer> r = make_renderer(ctx, scene, settings);
     render_frames(*r, budget.spp, budget.seconds, progress);
-    FrameImage img = r->resolve();  // runs the image filter (a-trous), whose time lands in the stats
+    FrameImage img = r->resolve();  // runs the method's image filter, if any, whose time lands in the stats
     if (stats) *stats = r->stats();
     return img;
   }
@@ -322,7 +295,7 @@ FrameImage render_tiled(const vk::Context& ctx, const Scene& scene, const Render
     });
     if (i == 0) spp = r.stats().frames;
     area_done += uint64_t(t.rw) * t.rh;
-    FrameImage ti = r.resolve();  // runs the image filter (a-trous), whose time lands in the stats
+    FrameImage ti = r.resolve();  // runs the method's image filter, if any, whose time lands in the stats
     add_stats(total, r.stats());
     copy_inner(ti.mean, img.mean, t, W, 3);
     copy_inner(ti.variance, img.variance, t, W, 3);

@@ -15,20 +15,10 @@
 
 namespace rfpt {
 
-// How many pixels away a pixel's final value may read another pixel's data (0 for path tracing):
-// - radiance filtering: its taps reach at most floor(sqrt(min(tap radius^2, max_window^2)))
-//   pixels (the tap budget's whole rings, RFPT_GATHER_APRON = 4 by default), and the 3x3 pooling
-//   of the moments reaches 1; both read what the trace pass wrote this frame, which depends on
-//   the pixel alone, and nothing reads a neighbour's filtered result, so the radius does not grow
-//   over frames: max(1, taps' reach), 4 by default;
-// - a-trous: PREPARE's 7x7 spatial variance reaches 3, iteration i (spacing 2^i) reads colours
-//   and variances 2 * 2^i away for its variance but colours 2 * 2^i and variances only 1 away
-//   (the 3x3 prefilter of sigma) for its colour, and the output is the last colour: 8 for 2
-//   iterations, 64 for the default 5 (a plain sum over iterations, 3 + 62 = 65, is one too many:
-//   the last iteration's variance is never read). From 4 frames on the variance is the pixel's
-//   own and the radius 2 less (6, 62); `frames` 0 means not known yet (a time budget).
-// At the image's border a tile's rendered region ends where the image does, so clamped and
-// skipped taps behave as they do untiled.
+// How many pixels away a pixel's final value may read another pixel's data: the method's own
+// reach (MethodInfo::dependency_radius; 0 for path tracing). `frames`: the spp to be rendered, 0
+// if not known yet (a time budget). At the image's border a tile's rendered region ends where the
+// image does, so clamped and skipped taps behave as they do untiled.
 uint32_t dependency_radius(const RenderSettings& settings, uint32_t frames = 0);
 
 struct Tile {
