@@ -11,7 +11,7 @@
 #include "shared.h"
 #include "common/bsdf.glsl"
 #include "common/accumulate.glsl"
-#include "common/view_projection.glsl"
+#include "common/camera.glsl"
 
 layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FilterConstants pc; };
@@ -159,7 +159,7 @@ float history_slot(int j, vec3 x, out int base) {
   base = 0;
   float w = tc.records[j].forward.w;
   vec2 p;
-  if (!(w > 0.0) || !project_point(tc.records[j], x, pc.width, pc.height, p)) return 0.0;
+  if (!(w > 0.0) || !project_point(tc.records[j], x, uvec2(pc.width, pc.height), p)) return 0.0;
   uvec2 hp = uvec2(p);
   base = j * int(tc.record_stride) + int(gather_index(hp.x, hp.y, pc.width));
   return w;

@@ -11,7 +11,7 @@
 // the sums are additive, so adding the history afterwards is the same as starting from it.
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
-#include "common/view_projection.glsl"
+#include "common/camera.glsl"
 #include "common/sampling.glsl"
 
 layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
@@ -141,14 +141,14 @@ void main() {
   vec3 x = cur.position.xyz;
   // Where this frame saw it from the previous camera: the hit point, or, for the background, the
   // direction through the pixel's centre (at infinity the camera's position does not matter).
-  vec2 ndc = (vec2(pix) + 0.5) / vec2(tc.width, tc.height) * 2.0 - 1.0;
-  vec3 d = hit ? x - tc.previous.position.xyz : tc.current.forward.xyz + ndc.x * tc.current.right.xyz - ndc.y * tc.current.up.xyz;
+  uvec2 film = uvec2(tc.width, tc.height);
+  vec3 d = hit ? x - tc.previous.position.xyz : unproject_direction(tc.current, vec2(pix) + 0.5, film);
   vec2 p;
-  if (!project_direction(tc.previous, d, tc.width, tc.height, p)) return;
+  if (!project_direction(tc.previous, d, film, p)) return;
   // The sample lies somewhere in the pixel (jitter): move the pixel's centre by the sample's motion,
   // so the history is resampled where the pixel's footprint went, not where its sample did.
   vec2 p_now;
-  if (hit && project_direction(tc.current, x - tc.current.position.xyz, tc.width, tc.height, p_now)) p += vec2(pix) + 0.5 - p_now;
+  if (hit && project_point(tc.current, x, film, p_now)) p += vec2(pix) + 0.5 - p_now;
   Neighbourhood nb = neighbourhood(ivec2(pix));
   vec2 q = p - 0.5;
   ivec2 q0 = ivec2(floor(q));

@@ -41,6 +41,7 @@ using uint = uint32_t;
 #define RFPT_BINDING_DIRECT_GATHER 23         // radiance filtering with --rf-direct: the NEE record neighbours gather (DirectRecord)
 #define RFPT_BINDING_ENV_CDF 21             // environment sampling: marginal CDF over rows (H+1 floats), then per row a conditional CDF (W+1 floats)
 #define RFPT_BINDING_SCENE_ADDRESSES 24     // SceneAddresses: where the geometry, material and emitter tables lie
+#define RFPT_BINDING_CAMERA 25              // CameraParameters (a uniform buffer): the camera the frame's rays start from
 
 // The ray-tracing-pipeline backend (path_trace.rgen): payload locations and miss-shader indices
 // (their order in the shader binding table, engine/passes/path_trace_pass.cpp).
@@ -311,12 +312,33 @@ struct FilterConstants {
   uint pad2;
 };
 
-// A pinhole camera as FrameConstants holds it (right and up scaled by the half-angle tangents).
+// A camera's pinhole frame (common/camera.glsl): right and up scaled by the half-angle tangents,
+// so a pixel's direction is forward + ndc.x * right - ndc.y * up. Every camera type keeps one:
+// projection and reprojection see a point from its position (a lens's centre).
 struct ViewCamera {
   vec4 position;  // xyz; w unused
   vec4 right;
   vec4 up;
   vec4 forward;   // xyz; w: for a record ring slot, the weight of its records (0: none to read)
+};
+
+// CameraParameters::type
+#define RFPT_CAMERA_PINHOLE 0u
+
+// The camera of a frame (RFPT_BINDING_CAMERA), made on the host by engine/camera/camera_model.h.
+// The lens and shutter fields are for camera types to come (a thin lens, motion blur); a pinhole
+// has lens_radius 0 and shutter_open == shutter_close, and then draws neither a lens sample nor a
+// time (common/sobol.glsl: the dimensions they are reserved).
+struct CameraParameters {
+  ViewCamera view;        // the pinhole frame (forward.w unused)
+  uint type;              // RFPT_CAMERA_*
+  uint film_width;        // the whole image in pixels: a tile's rays are aimed by their global pixel
+  uint film_height;
+  float lens_radius;      // the aperture's radius, world units
+  float focus_distance;   // along forward, to the plane in focus
+  float shutter_open;     // the shutter interval in frame time
+  float shutter_close;
+  uint pad0;
 };
 
 // Read by the reprojection pass and, under motion, the radiance filter. Host-written per frame.
@@ -366,11 +388,9 @@ struct Counters {
   uint pad1;
 };
 
+// The camera is not here but in CameraParameters (RFPT_BINDING_CAMERA), which has room for lens
+// and shutter parameters that push constants would not.
 struct FrameConstants {
-  vec4 camera_position;  // xyz, w = unused
-  vec4 camera_right;     // scaled by tan(fov/2) * aspect
-  vec4 camera_up;        // scaled by tan(fov/2)
-  vec4 camera_forward;
   uint width;
   uint height;
   uint frame_index;      // samples already accumulated (0 on the first)
@@ -383,7 +403,8 @@ struct FrameConstants {
   // Tiled renders (engine/render/tiled_render.h): width x height above is this dispatch's tile, and
   // every per-pixel buffer is indexed within it; the tile's origin in the whole image and the whole
   // image's size give each pixel its global coordinate, from which its seeds, Sobol scrambles,
-  // jitter, camera ray and footprint come, so a pixel is the same in every tiling. Untiled: origin
+  // jitter, camera ray and footprint come, so a pixel is the same in every tiling (the camera's film
+  // is the whole image too: CameraParameters::film_width, film_height). Untiled: origin
   // 0 and image size = width x height. The origin is packed x | y << 16 (sizes are at most 16384).
   uint tile_origin;
   uint image_width;
@@ -448,7 +469,9 @@ static_assert(sizeof(FilterAov) == 16);
 static_assert(sizeof(FilterConstants) == 64);
 static_assert(sizeof(ViewCamera) == 64);
 static_assert(sizeof(TemporalConstants) == 64 * (RFPT_TEMPORAL_MAX_RECORDS + 1) + 32);
-static_assert(sizeof(FrameConstants) == 112);
+static_assert(sizeof(CameraParameters) == 96);
+static_assert(sizeof(CameraParameters) % 16 == 0, "std140 uniform block");
+static_assert(sizeof(FrameConstants) == 48);
 static_assert(sizeof(FrameConstants) <= 128, "push constant limit");
 static_assert(sizeof(BsdfTestConstants) <= 128, "push constant limit");
 static_assert(sizeof(BsdfTestRecord) == 48);

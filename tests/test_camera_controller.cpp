@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "camera/camera_model.h"
 #include "display/camera_controller.h"
 #include "display/camera_path.h"
 #include "display/overlay.h"
@@ -33,9 +34,9 @@ CameraController make_controller() {
 
 // Pixel coordinates (x right, y down) of a world point, through the renderer's own camera model.
 glm::vec2 project(const Camera& cam, glm::vec3 p, uint32_t w, uint32_t h) {
-  gpu::FrameConstants fc = make_frame_constants(cam, w, h);
-  glm::vec3 d = p - glm::vec3(fc.camera_position);
-  glm::vec3 r(fc.camera_right), u(fc.camera_up), f(fc.camera_forward);
+  gpu::ViewCamera v = view_camera(cam, w, h);
+  glm::vec3 d = p - glm::vec3(v.position);
+  glm::vec3 r(v.right), u(v.up), f(v.forward);
   float z = glm::dot(d, f);
   float sx = glm::dot(d, r) / glm::dot(r, r) / z;  // in [-1, 1] across the image
   float sy = glm::dot(d, u) / glm::dot(u, u) / z;

@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "camera/camera_model.h"
 #include "io/image_io.h"
 #include "io/metrics.h"
 #include "passes/filter_pass.h"
@@ -350,14 +351,14 @@ namespace {
 // The textured floor of assets/checker.gltf: which checker square a camera ray hits, from the
 // scene's own camera and the floor primitive's vertices (an affine map from world x, z to uv).
 struct CheckerFloor {
-  gpu::FrameConstants fc;
+  gpu::CameraParameters cam;
   glm::dvec3 p0;
   glm::dmat2 to_uv;
   glm::dvec2 uv0;
   double y;
   int squares = 16;
   CheckerFloor(const Scene& scene, uint32_t w, uint32_t h) {
-    fc = make_frame_constants(scene.camera, w, h);
+    cam = camera_parameters(scene.camera, w, h);
     for (auto& inst : scene.instances)
       for (auto& p : scene.meshes[inst.mesh].primitives) {
         if (scene.materials[p.material].base_color_tex == RFPT_NO_TEXTURE) continue;
@@ -378,9 +379,9 @@ struct CheckerFloor {
   }
   // Square id hit through image point (px, py), or -1 off the floor.
   int square(double px, double py) const {
-    glm::dvec2 ndc(px / fc.width * 2.0 - 1.0, py / fc.height * 2.0 - 1.0);
-    glm::dvec3 d = glm::dvec3(fc.camera_forward) + ndc.x * glm::dvec3(fc.camera_right) - ndc.y * glm::dvec3(fc.camera_up);
-    glm::dvec3 o(fc.camera_position);
+    glm::dvec2 ndc(px / cam.film_width * 2.0 - 1.0, py / cam.film_height * 2.0 - 1.0);
+    glm::dvec3 d = glm::dvec3(cam.view.forward) + ndc.x * glm::dvec3(cam.view.right) - ndc.y * glm::dvec3(cam.view.up);
+    glm::dvec3 o(cam.view.position);
     if (d.y >= 0.0) return -1;
     double t = (y - o.y) / d.y;
     glm::dvec3 p = o + t * d;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "camera/camera_model.h"
 #include "gltf_test_writer.h"
 #include "test_support.h"
 
@@ -143,8 +144,8 @@ Camera pan_camera(float x) {
 // Pixel (x, y) of a w x h image of camera c: where direction d (from the camera) lands; false
 // behind the camera or outside the image.
 bool project(const Camera& c, uint32_t w, uint32_t h, glm::vec3 d, int* px, int* py) {
-  gpu::FrameConstants fc = make_frame_constants(c, w, h);
-  glm::vec3 R(fc.camera_right), U(fc.camera_up), F(fc.camera_forward);
+  gpu::ViewCamera v = view_camera(c, w, h);
+  glm::vec3 R(v.right), U(v.up), F(v.forward);
   float z = glm::dot(d, F);
   if (!(z > 0.0f)) return false;
   float nx = glm::dot(d, R) / (glm::dot(R, R) * z), ny = -glm::dot(d, U) / (glm::dot(U, U) * z);
@@ -155,9 +156,9 @@ bool project(const Camera& c, uint32_t w, uint32_t h, glm::vec3 d, int* px, int*
 }
 
 glm::vec3 pixel_direction(const Camera& c, uint32_t w, uint32_t h, int x, int y) {
-  gpu::FrameConstants fc = make_frame_constants(c, w, h);
+  gpu::ViewCamera v = view_camera(c, w, h);
   float nx = (x + 0.5f) / w * 2.0f - 1.0f, ny = (y + 0.5f) / h * 2.0f - 1.0f;
-  return glm::normalize(glm::vec3(fc.camera_forward) + nx * glm::vec3(fc.camera_right) - ny * glm::vec3(fc.camera_up));
+  return glm::normalize(glm::vec3(v.forward) + nx * glm::vec3(v.right) - ny * glm::vec3(v.up));
 }
 
 // What a pixel's first hits were (from the albedo and normal AOVs): all wall, all box, or a mixture

@@ -29,6 +29,7 @@ std::vector<vk::BindingDesc> trace_bindings(uint32_t texture_count) {
           {RFPT_BINDING_ENV_TEXELS, SB},
           {RFPT_BINDING_ENV_CDF, SB},
           {RFPT_BINDING_TEMPORAL_AUX, SB},
+          {RFPT_BINDING_CAMERA, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER},
           {RFPT_BINDING_TEXTURES, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, texture_count}};
 }
 
@@ -65,7 +66,7 @@ TracePipeline TracePipeline::make(const vk::Context& ctx, const char* shader, ui
 }
 
 PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
-                             const TemporalTargets& temporal, TracePipeline pipeline)
+                             const TemporalTargets& temporal, const vk::Buffer& camera, TracePipeline pipeline)
     : pipeline_(std::move(pipeline)) {
   if (pipeline_.texture_count != scene.texture_descriptors().size())
     throw std::logic_error("PathTracePass: the pipeline's texture array does not match the scene's");
@@ -93,6 +94,7 @@ PathTracePass::PathTracePass(const vk::Context& ctx, const GpuScene& scene, cons
   set_.buffer(RFPT_BINDING_ENV_TEXELS, scene.env_texels());
   set_.buffer(RFPT_BINDING_ENV_CDF, scene.env_cdf());
   set_.images(RFPT_BINDING_TEXTURES, scene.texture_descriptors());
+  set_.uniform_buffer(RFPT_BINDING_CAMERA, camera);
 }
 
 void PathTracePass::record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const {

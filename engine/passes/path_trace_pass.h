@@ -39,9 +39,10 @@ struct TracePipeline {
 class PathTracePass {
  public:
   // The trace shader binds every method's targets; a method that is not in use hands in its
-  // 1-element ones. pipeline: made by TracePipeline::make() for this scene's texture count.
+  // 1-element ones. camera: the gpu::CameraParameters uniform buffer, which the caller writes
+  // between submits. pipeline: made by TracePipeline::make() for this scene's texture count.
   PathTracePass(const vk::Context& ctx, const GpuScene& scene, const AccumTargets& accum, const RfTargets& rf, const AtrousTargets& atrous,
-                const TemporalTargets& temporal, TracePipeline pipeline);
+                const TemporalTargets& temporal, const vk::Buffer& camera, TracePipeline pipeline);
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;
   vk::TraceBackend backend() const { return pipeline_.backend; }
   uint32_t features() const { return pipeline_.features; }  // the RFPT_FEATURE_* bits the shader is specialised for

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <future>
 
+#include "camera/camera_model.h"
+
 namespace rfpt {
 
 uint32_t tap_count_within(uint32_t r2) {
@@ -21,27 +23,6 @@ uint32_t tap_radius2_for_budget(uint32_t max_taps) {
   for (uint32_t c = 1; c <= RFPT_GATHER_APRON * RFPT_GATHER_APRON; ++c)
     if (tap_count_within(c) <= max_taps) r2 = c;
   return r2;
-}
-
-gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint32_t height) {
-  gpu::FrameConstants fc{};
-  glm::vec3 f = glm::normalize(cam.forward);
-  glm::vec3 r = glm::cross(f, cam.up);
-  if (glm::length(r) < 1e-6f) r = glm::cross(f, std::fabs(f.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0));
-  r = glm::normalize(r);
-  glm::vec3 u = glm::cross(r, f);
-  float th = std::tan(0.5f * cam.yfov);
-  float aspect = float(width) / float(height);
-  fc.camera_position = glm::vec4(cam.position, 0.0f);
-  fc.camera_right = glm::vec4(r * th * aspect, 0.0f);
-  fc.camera_up = glm::vec4(u * th, 0.0f);
-  fc.camera_forward = glm::vec4(f, 0.0f);
-  fc.width = width;
-  fc.height = height;
-  fc.tile_origin = 0;
-  fc.image_width = width;
-  fc.image_height = height;
-  return fc;
 }
 
 std::string image_size_error(const vk::Context& ctx, const RenderSettings& s) {
@@ -125,7 +106,9 @@ Renderer::Renderer(const vk::Context& ctx, std::shared_ptr<const GpuScene> scene
   TracePipeline trace = pipeline && pipeline->features == features && pipeline->texture_count == textures && pipeline->backend == backend_
                             ? std::move(*pipeline)
                             : TracePipeline::make(ctx, hooks.trace_shader, textures, features, backend_);
-  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, accum_targets_, rf_targets_, atrous_targets_, temporal_targets_, std::move(trace));
+  camera_buffer_ = vk::Buffer(ctx, sizeof(gpu::CameraParameters), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, accum_targets_, rf_targets_, atrous_targets_, temporal_targets_, camera_buffer_,
+                                                std::move(trace));
   const AccumTargets& a = accum_targets_;
   const RfTargets& r = rf_targets_;
   const AtrousTargets& at = atrous_targets_;
@@ -188,9 +171,10 @@ void Renderer::reset() {
 }
 
 gpu::FrameConstants Renderer::frame_constants() const {
-  // The camera spans the whole image; the dispatch covers this tile.
-  gpu::FrameConstants fc = make_frame_constants(camera_, settings_.image_width ? settings_.image_width : settings_.width,
-                                                settings_.image_height ? settings_.image_height : settings_.height);
+  // The camera (write_camera_parameters) spans the whole image; the dispatch covers this tile.
+  gpu::FrameConstants fc{};
+  fc.image_width = settings_.image_width ? settings_.image_width : settings_.width;
+  fc.image_height = settings_.image_height ? settings_.image_height : settings_.height;
   fc.width = settings_.width;
   fc.height = settings_.height;
   fc.tile_origin = settings_.tile_x | (settings_.tile_y << 16);
@@ -208,7 +192,7 @@ gpu::FrameConstants Renderer::frame_constants() const {
 
 gpu::FilterConstants Renderer::filter_constants(const gpu::FrameConstants& fc) const {
   gpu::FilterConstants pc{};
-  pc.camera_position = fc.camera_position;
+  pc.camera_position = glm::vec4(camera_.position, 0.0f);
   pc.width = settings_.width;
   pc.height = settings_.height;
   pc.mode = settings_.rf.mode;
@@ -264,12 +248,13 @@ void Renderer::record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, 
   }
 }
 
-namespace {
-gpu::ViewCamera view_camera(const Camera& cam, uint32_t width, uint32_t height) {
-  gpu::FrameConstants fc = make_frame_constants(cam, width, height);
-  return gpu::ViewCamera{fc.camera_position, fc.camera_right, fc.camera_up, fc.camera_forward};
+void Renderer::write_camera_parameters() {
+  // Every frame of a batch is traced with the same camera, and the previous batch's submit has
+  // completed (submit_and_wait), so one buffer written before each submit serves them all.
+  uint32_t iw = settings_.image_width ? settings_.image_width : settings_.width;
+  uint32_t ih = settings_.image_height ? settings_.image_height : settings_.height;
+  *static_cast<gpu::CameraParameters*>(camera_buffer_.mapped()) = camera_parameters(camera_, iw, ih);
 }
-}  // namespace
 
 void Renderer::write_temporal_constants() {
   auto* tc = static_cast<gpu::TemporalConstants*>(temporal_targets_.constants.mapped());
@@ -318,6 +303,7 @@ std::map<std::string, std::vector<double>> Renderer::time_passes(uint32_t reps) 
   gpu::FrameConstants fc = frame_constants();
   fc.frame_index = stats_.frames - 1;
   gpu::FilterConstants pc = filter_constants(fc);
+  write_camera_parameters();
   std::map<std::string, std::vector<double>> ms;
   for (uint32_t i = 0; i < reps; ++i) {
     VkCommandBuffer cmd = cmd_.begin();
@@ -343,6 +329,7 @@ void Renderer::render(uint32_t frames) {
 void Renderer::render_batch(uint32_t frames) {
   if (frames == 0) return;
   if (settings_.temporal.enabled) write_temporal_constants();
+  write_camera_parameters();
   VkCommandBuffer cmd = cmd_.begin();
   timer_.reset(cmd);
   if (needs_clear_) {

@@ -112,9 +112,6 @@ std::string image_size_error(const vk::Context& ctx, const RenderSettings& setti
 // true if it had to.
 bool fit_image_to_device(const vk::Context& ctx, RenderSettings& settings);
 
-// The camera of a width x height image; untiled (tile origin 0, image size = width x height).
-gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint32_t height);
-
 class Renderer {
  public:
   // Renders `scene`, which the caller builds and may share between Renderers (the viewer keeps it
@@ -162,6 +159,7 @@ class Renderer {
   void record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, const gpu::FilterConstants& pc, bool reproject);
   void render_batch(uint32_t frames);
   void write_temporal_constants();
+  void write_camera_parameters();
   void record_history_copy(VkCommandBuffer cmd);
 
   const vk::Context& ctx_;
@@ -176,6 +174,7 @@ class Renderer {
   RfTargets rf_targets_;
   AtrousTargets atrous_targets_;
   TemporalTargets temporal_targets_;
+  vk::Buffer camera_buffer_;  // gpu::CameraParameters, host-visible: the camera_ of the batch being rendered
   std::unique_ptr<PathTracePass> path_trace_;
   std::unique_ptr<FilterPass> filter_;
   std::unique_ptr<AtrousPass> atrous_;

@@ -125,6 +125,13 @@ void DescriptorSet::buffer(uint32_t binding, const Buffer& b) {
   vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
 }
 
+void DescriptorSet::uniform_buffer(uint32_t binding, const Buffer& b) {
+  VkDescriptorBufferInfo info{b.get(), 0, VK_WHOLE_SIZE};
+  VkWriteDescriptorSet w = write(binding, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER);
+  w.pBufferInfo = &info;
+  vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
+}
+
 void DescriptorSet::images(uint32_t binding, const std::vector<VkDescriptorImageInfo>& infos) {
   VkWriteDescriptorSet w = write(binding, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, (uint32_t)infos.size());
   w.pImageInfo = infos.data();

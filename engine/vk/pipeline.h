@@ -50,7 +50,8 @@ class DescriptorSet {
   DescriptorSet(const Context& ctx, VkDescriptorSetLayout set_layout, const std::vector<BindingDesc>& bindings);
   DescriptorSet(const Context& ctx, const ComputePipeline& pipeline) : DescriptorSet(ctx, pipeline.set_layout(), pipeline.bindings()) {}
   VkDescriptorSet get() const { return set_; }
-  void buffer(uint32_t binding, const Buffer& b);
+  void buffer(uint32_t binding, const Buffer& b);  // a storage buffer
+  void uniform_buffer(uint32_t binding, const Buffer& b);
   void images(uint32_t binding, const std::vector<VkDescriptorImageInfo>& infos);
   void storage_image(uint32_t binding, VkImageView view);
   // type: VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER or VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER.

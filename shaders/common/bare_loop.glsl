@@ -18,9 +18,11 @@
 #include "common/offset_ray.glsl"
 #include "common/trace_query.glsl"
 #include "common/tile.glsl"
+#include "common/camera.glsl"
 
 layout(local_size_x = RFPT_WORKGROUP_X, local_size_y = RFPT_WORKGROUP_Y) in;
 layout(push_constant) uniform Push { FrameConstants fc; };
+layout(std140, set = 0, binding = RFPT_BINDING_CAMERA) uniform CameraBuffer { CameraParameters camera; };
 layout(std430, set = 0, binding = RFPT_BINDING_ACCUM) buffer AccumBuffer { AccumPixel accum[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 
@@ -30,8 +32,9 @@ void main() {
   uint index = pix.y * fc.width + pix.x;
   uvec2 gpix = global_pixel(fc, pix);
   uint rng = rng_seed(global_pixel_index(fc, gpix), fc.frame_index, fc.seed);
-  vec3 dir = camera_ray(fc, gpix, rng_next2(rng));
-  vec3 origin = fc.camera_position.xyz;
+  CameraRay ray = generate_ray(camera, gpix, rng_next2(rng), vec2(0.0), 0.0);  // a pinhole's: the baseline reads no lens or time
+  vec3 dir = ray.direction;
+  vec3 origin = ray.origin;
   uint rays = 0u;
   float hits = 0.0;
   for (uint depth = 0u; depth < 4u; ++depth) {

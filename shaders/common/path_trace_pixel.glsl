@@ -11,8 +11,10 @@
 #include "common/accumulate.glsl"
 #include "common/sobol.glsl"
 #include "common/tile.glsl"
+#include "common/camera.glsl"
 
 layout(push_constant) uniform Push { FrameConstants fc; };
+layout(std140, set = 0, binding = RFPT_BINDING_CAMERA) uniform CameraBuffer { CameraParameters camera; };
 layout(std430, set = 0, binding = RFPT_BINDING_ACCUM) buffer AccumBuffer { AccumPixel accum[]; };
 layout(std430, set = 0, binding = RFPT_BINDING_COUNTERS) buffer CounterBuffer { Counters counters; };
 layout(std430, set = 0, binding = RFPT_BINDING_GBUFFER) writeonly buffer GBufferGeometryBuffer { GBufferGeometry gbuffer_geometry[]; };
@@ -32,7 +34,7 @@ void accumulate_aux(uint index, PathResult r) {
   if (r.hit) {
     albedo.rgb += r.primary.base_color;
     aux[index].normal += vec4(r.primary.ns, 1.0);
-    aux[index].position += vec4(r.primary.p, distance(r.primary.p, fc.camera_position.xyz));
+    aux[index].position += vec4(r.primary.p, distance(r.primary.p, camera.view.position.xyz));
     if ((fc.flags & RFPT_FLAG_TEMPORAL_AUX) != 0u) {
       vec3 le = surface_emission(r.primary);
       temporal_aux[index].emission += vec4(le, luminance(le) * luminance(le));
@@ -64,11 +66,7 @@ void write_radiance_sample(uint index, vec3 dir, PathResult r) {
   } else {
     SurfaceHit h = r.primary;
     vec4 spec = h.specular;
-    // Pixel footprint: the pixel's solid angle times distance^2, over the cosine at the surface.
-    float cos_cam = dot(dir, fc.camera_forward.xyz);
-    float omega = 4.0 * length(fc.camera_right.xyz) * length(fc.camera_up.xyz) / (float(fc.image_width) * float(fc.image_height)) * cos_cam * cos_cam * cos_cam;
-    vec3 d = h.p - fc.camera_position.xyz;
-    float area = omega * dot(d, d) / max(abs(dot(dir, h.ng)), 1e-3);
+    float area = pixel_footprint_area(camera, dir, h.p, h.ng);
     BsdfParams bp = surface_bsdf(h);
     // Rough transmissive surfaces are filtered like the rest: their samples on the far side pass
     // the hemisphere test of transmissive receivers only (filter_indirect.comp).
@@ -140,20 +138,28 @@ void trace_pixel_path(uvec2 pix, out PathResult r, out vec3 dir, out uint index,
   gindex = global_pixel_index(fc, gpix);  // what the pixel draws: the same in every tiling
   uint rng = rng_seed(gindex, fc.frame_index, fc.seed);
 
-  // The per-pixel dimensions (pixel jitter, the primary hit's light sample) are stratified across
-  // frames unless a test needs independent samples for its variance estimates.
-  vec2 jitter, u_light;
+  // The per-pixel dimensions (pixel jitter, the primary hit's light sample, the camera's lens and
+  // time where it reads them) are stratified across frames unless a test needs independent samples
+  // for its variance estimates. Their order: common/sobol.glsl.
+  vec2 jitter, u_light, u_lens = vec2(0.0);
+  float u_time = 0.0;
+  bool lens = camera_reads_lens_sample(camera), shutter = camera_reads_time(camera);
   if ((fc.flags & RFPT_FLAG_INDEPENDENT_SAMPLES) != 0u) {
     jitter = rng_next2(rng);
     u_light = rng_next2(rng);
+    if (lens) u_lens = rng_next2(rng);
+    if (shutter) u_time = rng_next(rng);
   } else {
     uint pixel_seed = pcg_hash(gindex ^ pcg_hash(fc.seed ^ 0x68bc21ebu));
     jitter = sobol_owen_2d(fc.frame_index, pixel_seed);
-    u_light = sobol_owen_2d(fc.frame_index, pcg_hash(pixel_seed ^ 0x02e5be93u));
+    u_light = sobol_owen_2d(fc.frame_index, pcg_hash(pixel_seed ^ RFPT_SOBOL_SALT_LIGHT));
+    if (lens) u_lens = sobol_owen_2d(fc.frame_index, pcg_hash(pixel_seed ^ RFPT_SOBOL_SALT_LENS));
+    if (shutter) u_time = sobol_owen_2d(fc.frame_index, pcg_hash(pixel_seed ^ RFPT_SOBOL_SALT_TIME)).x;
   }
-  dir = camera_ray(fc, gpix, jitter);
+  CameraRay ray = generate_ray(camera, gpix, jitter, u_lens, u_time);
+  dir = ray.direction;
 
-  r = trace_path(fc.camera_position.xyz, dir, fc.emitter_count, fc.max_depth, fc.rr_start_depth, u_light,
+  r = trace_path(ray.origin, ray.direction, fc.emitter_count, fc.max_depth, fc.rr_start_depth, u_light,
                  (fc.flags & RFPT_FLAG_RF_DIRECT) != 0u, rng);
 }
 

@@ -6,6 +6,18 @@
 // so every prefix of a pixel's frames is stratified (in 2D, to every power of two), which makes
 // anti-aliasing and soft-shadow noise fall faster than 1/N. Each dimension pair shuffles the
 // index with its own seed, so the pairs do not correlate with each other.
+//
+// A pixel's dimension pairs (path_trace_pixel.glsl), each scrambled by its own seed made from the
+// pixel's seed: 0 the film sample (pixel jitter), seed pixel_seed; 1 the primary hit's light
+// sample, pcg_hash(pixel_seed ^ RFPT_SOBOL_SALT_LIGHT); then, reserved after those so that a
+// pinhole's renders keep their sequence, 2 the lens sample (RFPT_SOBOL_SALT_LENS) and 3 the time
+// in the shutter interval (x of the pair scrambled by RFPT_SOBOL_SALT_TIME). A camera draws 2 and 3
+// only where it reads them (camera_reads_lens_sample, camera_reads_time in common/camera.glsl); a
+// pinhole reads neither. With independent samples the same draws come from the path's RNG in that
+// order (film, light, lens, time), ahead of everything the path draws.
+#define RFPT_SOBOL_SALT_LIGHT 0x02e5be93u
+#define RFPT_SOBOL_SALT_LENS 0x7a1c4b2du
+#define RFPT_SOBOL_SALT_TIME 0x3f9e61c5u
 uint laine_karras_permutation(uint x, uint seed) {
   x += seed;
   x ^= x * 0x6c50b47cu;
