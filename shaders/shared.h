@@ -439,6 +439,19 @@ struct BsdfTestRecord {
   vec4 f_eval;           // rgb eval() at wi (with cosine), w = 1 if the sample is valid
 };
 
+// test_camera.comp: camera.glsl for one pixel and film sample (CameraTestCase), against the C++
+// camera model.
+struct CameraTestCase {
+  vec4 pixel_film;       // xy global pixel (whole numbers), zw film sample in [0, 1)
+  vec4 point;            // xyz a world point to project, w = a distance along the ray for the footprint
+};
+struct CameraTestRecord {
+  vec4 origin;           // xyz generate_ray's origin, w = pixel_footprint_area at distance point.w facing the ray
+  vec4 direction;        // xyz generate_ray's direction
+  vec4 projected;        // xy project_point(point), z = 1 if it lies in the image
+  vec4 unprojected;      // xyz unproject_direction(pixel + film sample), unnormalised
+};
+
 struct AccumTestConstants {
   uint sample_count;     // values fed to the running mean per invocation
   uint seed;
@@ -471,6 +484,8 @@ static_assert(sizeof(ViewCamera) == 64);
 static_assert(sizeof(TemporalConstants) == 64 * (RFPT_TEMPORAL_MAX_RECORDS + 1) + 32);
 static_assert(sizeof(CameraParameters) == 96);
 static_assert(sizeof(CameraParameters) % 16 == 0, "std140 uniform block");
+static_assert(sizeof(CameraParameters) <= 128, "test_camera.comp pushes it");
+static_assert(sizeof(CameraTestCase) == 32 && sizeof(CameraTestRecord) == 64);
 static_assert(sizeof(FrameConstants) == 48);
 static_assert(sizeof(FrameConstants) <= 128, "push constant limit");
 static_assert(sizeof(BsdfTestConstants) <= 128, "push constant limit");
