@@ -43,6 +43,7 @@ struct MethodSetup {
 // One frame as the method's passes see it.
 struct MethodFrame {
   const gpu::FrameConstants& constants;  // frame_index: the frames accumulated before this one
+  const Camera& camera;                  // what the frame is traced from
   uint32_t width, height;                // the dispatch (this tile)
   bool temporal_active;                  // the camera moved since the reset, with temporal reuse on
   uint32_t frames_since_move;            // including none of this frame

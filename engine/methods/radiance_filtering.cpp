@@ -4,10 +4,10 @@
 #include <cmath>
 #include <cstring>
 
+#include "camera/camera_model.h"
 #include "methods/method.h"
 #include "methods/method_options.h"
 #include "passes/filter_pass.h"
-#include "render/camera_constants.h"
 #include "render/frame_image.h"
 #include "render/render_settings.h"
 #include "util/errors.h"
@@ -106,7 +106,7 @@ class RadianceFiltering final : public RenderMethod {
 
   gpu::FilterConstants constants(const MethodFrame& f) const {
     gpu::FilterConstants pc{};
-    pc.camera_position = f.constants.camera_position;
+    pc.camera_position = glm::vec4(f.camera.position, 0.0f);
     pc.width = f.width;
     pc.height = f.height;
     pc.mode = settings_.mode;

@@ -29,8 +29,9 @@ struct TracePipeline {
 
 class PathTracePass {
  public:
+  // camera: the gpu::CameraParameters uniform buffer, which the caller writes between submits.
   // pipeline: made by TracePipeline::make() for this scene's texture count.
-  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const TraceOutputs& outputs, TracePipeline pipeline);
+  PathTracePass(const vk::Context& ctx, const GpuScene& scene, const TraceOutputs& outputs, const vk::Buffer& camera, TracePipeline pipeline);
   void record(VkCommandBuffer cmd, const gpu::FrameConstants& fc) const;
   vk::TraceBackend backend() const { return pipeline_.backend; }
   uint32_t features() const { return pipeline_.features; }  // the RFPT_FEATURE_* bits the shader is specialised for

@@ -6,28 +6,9 @@
 #include <cstring>
 #include <future>
 
-namespace rfpt {
+#include "camera/camera_model.h"
 
-gpu::FrameConstants make_frame_constants(const Camera& cam, uint32_t width, uint32_t height) {
-  gpu::FrameConstants fc{};
-  glm::vec3 f = glm::normalize(cam.forward);
-  glm::vec3 r = glm::cross(f, cam.up);
-  if (glm::length(r) < 1e-6f) r = glm::cross(f, std::fabs(f.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0));
-  r = glm::normalize(r);
-  glm::vec3 u = glm::cross(r, f);
-  float th = std::tan(0.5f * cam.yfov);
-  float aspect = float(width) / float(height);
-  fc.camera_position = glm::vec4(cam.position, 0.0f);
-  fc.camera_right = glm::vec4(r * th * aspect, 0.0f);
-  fc.camera_up = glm::vec4(u * th, 0.0f);
-  fc.camera_forward = glm::vec4(f, 0.0f);
-  fc.width = width;
-  fc.height = height;
-  fc.tile_origin = 0;
-  fc.image_width = width;
-  fc.image_height = height;
-  return fc;
-}
+namespace rfpt {
 
 std::vector<BufferNeed> device_buffers(const RenderSettings& s) {
   std::vector<BufferNeed> needs;
@@ -57,11 +38,6 @@ std::string image_size_error(const vk::Context& ctx, const RenderSettings& s) {
     return msg;
   }
   return {};
-}
-
-gpu::ViewCamera view_camera(const Camera& cam, uint32_t width, uint32_t height) {
-  gpu::FrameConstants fc = make_frame_constants(cam, width, height);
-  return gpu::ViewCamera{fc.camera_position, fc.camera_right, fc.camera_up, fc.camera_forward};
 }
 
 bool fit_image_to_device(const vk::Context& ctx, RenderSettings& s) {
@@ -100,7 +76,8 @@ Renderer::Renderer(const vk::Context& ctx, std::shared_ptr<const GpuScene> scene
   trace_flags_ = method_info_.trace_flags(settings) | (ts.enabled ? RFPT_FLAG_TEMPORAL_AUX : 0u);
   trace_ = TraceOutputs::make(ctx, settings.width, settings.height, trace_flags_);
   temporal_targets_ = TemporalTargets::make(ctx, VkDeviceSize(settings.width) * settings.height, ts.enabled, trace_flags_);
-  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, trace_, std::move(trace));
+  camera_buffer_ = vk::Buffer(ctx, sizeof(gpu::CameraParameters), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+  path_trace_ = std::make_unique<PathTracePass>(ctx, *scene_, trace_, camera_buffer_, std::move(trace));
   if (ts.enabled) reproject_ = std::make_unique<ReprojectPass>(ctx, trace_, temporal_targets_);
   method_ = method_info_.create(MethodSetup{ctx, settings, trace_, temporal_targets_.constants});
   cmd_ = vk::CommandBuffer(ctx);
@@ -146,8 +123,10 @@ void Renderer::reset() {
 }
 
 gpu::FrameConstants Renderer::frame_constants() const {
-  // The camera spans the whole image; the dispatch covers this tile.
-  gpu::FrameConstants fc = make_frame_constants(camera_, image_width(), image_height());
+  // The camera (write_camera_parameters) spans the whole image; the dispatch covers this tile.
+  gpu::FrameConstants fc{};
+  fc.image_width = image_width();
+  fc.image_height = image_height();
   fc.width = settings_.width;
   fc.height = settings_.height;
   fc.tile_origin = settings_.tile_x | (settings_.tile_y << 16);
@@ -177,7 +156,13 @@ void Renderer::record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, 
     barrier();
     timer_.end(cmd, "reproject");
   }
-  method_->record_frame(cmd, MethodFrame{fc, settings_.width, settings_.height, temporal_active_, frames_since_move, timer_, shaders});
+  method_->record_frame(cmd, MethodFrame{fc, camera_, settings_.width, settings_.height, temporal_active_, frames_since_move, timer_, shaders});
+}
+
+void Renderer::write_camera_parameters() {
+  // Every frame of a batch is traced with the same camera, and the previous batch's submit has
+  // completed (submit_and_wait), so one buffer written before each submit serves them all.
+  *static_cast<gpu::CameraParameters*>(camera_buffer_.mapped()) = camera_parameters(camera_, image_width(), image_height());
 }
 
 void Renderer::write_temporal_constants() {
@@ -198,6 +183,7 @@ std::map<std::string, std::vector<double>> Renderer::time_passes(uint32_t reps) 
   if (needs_clear_) render(1);
   gpu::FrameConstants fc = frame_constants();
   fc.frame_index = stats_.frames - 1;
+  write_camera_parameters();
   std::map<std::string, std::vector<double>> ms;
   for (uint32_t i = 0; i < reps; ++i) {
     VkCommandBuffer cmd = cmd_.begin();
@@ -223,6 +209,7 @@ void Renderer::render(uint32_t frames) {
 void Renderer::render_batch(uint32_t frames) {
   if (frames == 0) return;
   if (settings_.temporal.enabled) write_temporal_constants();
+  write_camera_parameters();
   VkCommandBuffer cmd = cmd_.begin();
   timer_.reset(cmd);
   if (needs_clear_) {

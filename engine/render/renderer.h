@@ -11,7 +11,7 @@
 #include "passes/path_trace_pass.h"
 #include "passes/reproject_pass.h"
 #include "passes/trace_outputs.h"
-#include "render/camera_constants.h"
+#include "camera/camera_model.h"
 #include "render/frame_image.h"
 #include "render/render_settings.h"
 #include "scene/gpu_scene.h"
@@ -93,6 +93,7 @@ class Renderer {
   void record_frame(VkCommandBuffer cmd, const gpu::FrameConstants& fc, uint32_t frames_since_move, bool reproject);
   void render_batch(uint32_t frames);
   void write_temporal_constants();
+  void write_camera_parameters();
 
   const vk::Context& ctx_;
   RenderSettings settings_;
@@ -105,6 +106,7 @@ class Renderer {
   uint32_t trace_flags_;  // RFPT_FLAG_* of the method and temporal reuse
   TraceOutputs trace_;
   TemporalTargets temporal_targets_;
+  vk::Buffer camera_buffer_;  // gpu::CameraParameters, host-visible: the camera_ of the batch being rendered
   std::unique_ptr<PathTracePass> path_trace_;
   std::unique_ptr<ReprojectPass> reproject_;
   std::unique_ptr<RenderMethod> method_;
