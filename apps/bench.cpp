@@ -21,7 +21,8 @@
 // --shaders times PT with each named trace shader (any .comp built into the binary, e.g. a local
 // variant of path_trace.comp under test) in the same interleaved rounds, one row per shader.
 // DIR defaults to $RFPT_BENCH_SCENES. --configs lists lever sets (RFPT_BVH_PREP syntax, see
-// engine/scene/bvh_prep.h: on, off, or e.g. "nosplit,nocompact"; benchmark-only items: "flatall"
+// engine/scene/bvh_prep.h: on, off, or e.g. "nosplit,nocompact"; without --configs, the one set
+// RFPT_BVH_PREP gives, else "on"; --prep likewise for one scene; benchmark-only items: "flatall"
 // bakes every instance, "flatN" meshes whose copies have <= N triangles, "boxR" / "edgeF" /
 // "growG" set split_min_box_ratio / split_edge_fraction / split_max_growth) measured in interleaved rounds, so a change of the host's load hits all alike; the
 // summary gives each configuration's minimum and median over the rounds. Within a round the
@@ -40,6 +41,7 @@
 
 #include "apps/args.h"
 #include "apps/backend_option.h"
+#include "apps/scene_options.h"
 #include "render/renderer.h"
 #include "scene/bvh_prep.h"
 #include "scene/scene.h"
@@ -259,7 +261,8 @@ static int run_suite(const vk::Context& ctx, const Args& args, vk::TraceBackend 
   }
   std::vector<std::string> configs;
   {
-    std::stringstream ss(args.get("configs", "on"));
+    const char* env = std::getenv("RFPT_BVH_PREP");
+    std::stringstream ss(args.get("configs", env ? env : "on"));
     std::string c;
     while (std::getline(ss, c, ';')) configs.push_back(c);
   }
@@ -394,7 +397,9 @@ int main(int argc, char** argv) {
     s.backend = backend;
     if (args.has("size")) parse_size(args.get("size"), &s.width, &s.height);
     uint32_t spp = (uint32_t)args.count("spp", 64, 1, 1u << 20);
-    Scene scene = load_scene(args.get("scene", "builtin:cornell"));
+    LoadOptions load;
+    load.bvh = bvh_prep_from_environment();
+    Scene scene = load_scene(args.get("scene", "builtin:cornell"), load);
     if (args.has("prep")) scene.bvh = parse_config(args.get("prep"));
     std::printf("device: %s (%s), %s backend, scene %s, %zu triangles\n", ctx.device_name().c_str(), ctx.driver_name().c_str(),
                 vk::backend_name(backend), args.get("scene", "builtin:cornell").c_str(), scene.triangle_count());

@@ -18,6 +18,7 @@
 
 #include "apps/args.h"
 #include "apps/backend_option.h"
+#include "apps/scene_options.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "vk/context.h"
@@ -36,7 +37,9 @@ int main(int argc, char** argv) {
     uint32_t reps = (uint32_t)args.count("reps", 15, 1, 1000);
     s.rf.max_taps = (uint32_t)args.count("rf-taps", s.rf.max_taps, 1, RFPT_RF_MAX_TAPS);
     std::string scene_name = args.get("scene", "builtin:cornell");
-    Scene scene = load_scene(scene_name);
+    LoadOptions load;
+    load.bvh = bvh_prep_from_environment();
+    Scene scene = load_scene(scene_name, load);
     bool both = args.get("backend") == "both";
     vk::ContextOptions co;
     co.backend = both ? vk::TraceBackend::Auto : parse_backend(args);

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "apps/args.h"
+#include "apps/scene_options.h"
 #include "io/image_io.h"
 #include "io/metrics.h"
 #include "render/renderer.h"
@@ -72,7 +73,9 @@ int main(int argc, char** argv) {
     std::string scene_name = args.get("scene", "builtin:cornell");
     uint32_t max_spp = (uint32_t)args.count("max-spp", 256, 1, 1 << 16);
     uint32_t ref_spp = (uint32_t)args.count("ref-spp", 1024, 16, 1 << 20);
-    Scene scene = load_scene(scene_name);
+    LoadOptions load;
+    load.bvh = bvh_prep_from_environment();
+    Scene scene = load_scene(scene_name, load);
     vk::Context ctx(vk::ContextOptions{});
     std::printf("device: %s; scene %s; reference: PT %u spp\n", ctx.device_name().c_str(), scene_name.c_str(), ref_spp);
     std::stringstream sizes(args.get("sizes", "256,512"));

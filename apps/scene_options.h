@@ -1,12 +1,22 @@
 #pragma once
 // The options that say what is loaded and how it is lit, shared by `rfpt render` and `rfpt view`.
+#include <cstdlib>
 #include <set>
 #include <string>
 
 #include "args.h"
+#include "scene/bvh_prep.h"
 #include "scene/scene.h"
 
 namespace rfpt {
+
+// RFPT_BVH_PREP in the environment ("off", "on", or levers as in "nosplit,nocompact", see
+// engine/scene/bvh_prep.h) replaces the default BVH preparation levers of every scene the tools
+// load; unset, the defaults. Throws InputError for an unknown lever.
+inline BvhPrepOptions bvh_prep_from_environment() {
+  const char* env = std::getenv("RFPT_BVH_PREP");
+  return env ? parse_bvh_prep(env) : BvhPrepOptions{};
+}
 
 inline const std::set<std::string>& scene_value_options() {
   static const std::set<std::string> names = {"camera", "scale", "env", "env-strength", "env-rotate", "env-color", "env-visible"};
@@ -25,6 +35,7 @@ inline const std::set<std::string>& scene_value_options() {
 
 inline LoadOptions scene_load_options(const Args& args) {
   LoadOptions lo;
+  lo.bvh = bvh_prep_from_environment();
   lo.camera_name = args.get("camera");
   lo.scale = (float)args.number("scale", 1.0);
   EnvironmentOptions& e = lo.environment;

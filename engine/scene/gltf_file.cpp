@@ -124,6 +124,7 @@ Scene build_scene(const tinygltf::Model& model, bool ok, const std::string& err,
   if (!ok || !err.empty()) throw InputError(source + ": " + first_line(err.empty() ? "tinygltf could not parse the file" : err));
   gltf::Loader loader(model, source, options);
   loader.scene.source = source;
+  loader.scene.bvh = options.bvh;
   if (!warn.empty()) loader.scene.warnings.push_back(source + ": " + first_line(warn));
   loader.run();
   apply_environment(loader.scene, options.environment);

@@ -4,7 +4,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 
 namespace rfpt {
@@ -116,16 +115,11 @@ EmitterTable build_emitter_table(const Scene& scene, const SceneGeometry& geo) {
   return t;
 }
 
-static BvhPrepOptions effective_options(const Scene& scene) {
-  const char* env = std::getenv("RFPT_BVH_PREP");
-  return env ? parse_bvh_prep(env) : scene.bvh;
-}
-
 GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.camera) {
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
   const VkBufferUsageFlags as_input = storage | VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR |
                                       VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
-  BvhPrepOptions prep = effective_options(scene);
+  const BvhPrepOptions& prep = scene.bvh;
   build_stats_.options = prep;
   // The prepared geometry is what the BLASes, the geometry table and the emitter table are built
   // from, so primitive IDs and emitter offsets agree.

@@ -24,6 +24,7 @@ struct AccelBuildStats {
 
 class GpuScene {
  public:
+  // Builds everything with the levers of scene.bvh (bvh_prep.h).
   GpuScene(const vk::Context& ctx, const Scene& scene);
 
   // gpu::SceneAddresses: the device addresses of the vertex, index, geometry, material and

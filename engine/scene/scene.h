@@ -70,7 +70,8 @@ struct Environment {
 
 // Host-side geometry preparation for the BVH builder and acceleration-structure compaction
 // (engine/scene/bvh_prep.h; defaults chosen by measurement, notes/measurements.md "Scene-complexity
-// suite"). GpuScene applies them; RFPT_BVH_PREP in the environment overrides them (bvh_prep.h).
+// suite"). GpuScene applies them; the command-line tools take them from RFPT_BVH_PREP in the
+// environment (apps/scene_options.h) through LoadOptions::bvh.
 struct BvhPrepOptions {
   bool flatten = false;               // bake instances of small meshes into one world-space mesh (off: it lost on every suite scene)
   uint32_t flatten_max_triangles = 1u << 16;  // a mesh is baked if all its copies together have at most this many triangles (a mesh used once always is)
@@ -134,6 +135,7 @@ struct LoadOptions {
   std::string camera_name;  // "" = the first camera node
   float scale = 1.0f;       // uniform scale of the whole scene (camera position included)
   EnvironmentOptions environment;
+  BvhPrepOptions bvh;       // the loaded scene's Scene::bvh
 };
 
 // Loads a .gltf/.glb path or builtin:NAME. Throws InputError naming the file and the cause.
