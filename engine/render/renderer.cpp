@@ -334,6 +334,10 @@ std::map<std::string, std::vector<double>> Renderer::time_passes(uint32_t reps) 
 }
 
 void Renderer::render(uint32_t frames) {
+  if (scene_->version() != scene_version_) {  // the scene moved (GpuScene::update): the image restarts
+    scene_version_ = scene_->version();
+    reset();
+  }
   // With temporal reuse the host writes each frame's TemporalConstants (ring ages, cameras), so
   // every frame is its own submit.
   uint32_t batch = settings_.temporal.enabled ? 1 : std::max(frames, 1u);

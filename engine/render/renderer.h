@@ -195,6 +195,7 @@ class Renderer {
   RenderStats stats_;
   bool needs_clear_ = true;
   uint32_t filtered_frames_ = ~0u;  // frames the image filter's output reflects
+  uint64_t scene_version_ = 0;      // the GpuScene::version() the image was rendered at
 };
 
 // Builds the GpuScene of `scene` and a Renderer over it, the trace pipeline compiling on a second

@@ -13,7 +13,9 @@
 namespace rfpt {
 
 SceneGeometry scene_geometry(const Scene& scene) {
-  return SceneGeometry{scene.vertices, scene.indices, scene.meshes, scene.instances};
+  SceneGeometry g{scene.vertices, scene.indices, scene.meshes, scene.instances, {}, {}};
+  for (uint32_t i = 0; i < scene.instances.size(); ++i) g.instance_source.push_back(i);
+  return g;
 }
 
 static size_t count_triangles(const SceneGeometry& g) {
@@ -53,10 +55,15 @@ static void separate_primitives(SceneGeometry& g, size_t* separated) {
     *separated += 1;
   }
   std::vector<Instance> instances;
-  for (const Instance& inst : g.instances)
-    for (uint32_t nm : mesh_of[inst.mesh]) instances.push_back(Instance{nm, inst.transform});
+  std::vector<uint32_t> source;
+  for (size_t i = 0; i < g.instances.size(); ++i)
+    for (uint32_t nm : mesh_of[g.instances[i].mesh]) {
+      instances.push_back(Instance{nm, g.instances[i].transform});
+      source.push_back(g.instance_source[i]);
+    }
   g.meshes.swap(meshes);
   g.instances.swap(instances);
+  g.instance_source.swap(source);
 }
 
 // ---- flattening ---------------------------------------------------------------------------------
@@ -78,6 +85,7 @@ static SceneGeometry flatten(const SceneGeometry& in, const BvhPrepOptions& o, s
   if (n_baked < 2) return in;  // nothing to merge
 
   SceneGeometry out;
+  out.plan = in.plan;
   // Meshes kept as instances are copied as they are (their vertex/index ranges re-based).
   std::vector<int> kept_index(in.meshes.size(), -1);
   for (const Instance& inst : in.instances) {
@@ -98,12 +106,16 @@ static SceneGeometry flatten(const SceneGeometry& in, const BvhPrepOptions& o, s
   std::vector<uint32_t> group_material;
   std::vector<std::vector<gpu::Vertex>> gv;
   std::vector<std::vector<uint32_t>> gi;
-  for (const Instance& inst : in.instances) {
+  for (size_t ii = 0; ii < in.instances.size(); ++ii) {
+    const Instance& inst = in.instances[ii];
     if (!baked(inst.mesh)) {
       out.instances.push_back({(uint32_t)kept_index[inst.mesh], inst.transform});
+      out.instance_source.push_back(in.instance_source[ii]);
       continue;
     }
     ++*flattened;
+    out.plan.baked.push_back(in.instance_source[ii]);
+    out.plan.baked_transforms.push_back(inst.transform);
     glm::mat3 lin(inst.transform);
     glm::mat3 nrm = glm::transpose(glm::inverse(lin));
     bool mirror = glm::determinant(lin) < 0.0f;
@@ -152,6 +164,7 @@ static SceneGeometry flatten(const SceneGeometry& in, const BvhPrepOptions& o, s
     merged.primitives.push_back(p);
   }
   out.instances.push_back({(uint32_t)out.meshes.size(), glm::mat4(1.0f)});
+  out.instance_source.push_back(kBakedInstance);
   out.meshes.push_back(std::move(merged));
   return out;
 }
@@ -316,6 +329,8 @@ static void split(SceneGeometry& g, float limit_world, float min_box_ratio, size
   }
   SceneGeometry out;
   out.instances = g.instances;
+  out.instance_source = g.instance_source;
+  out.plan = std::move(g.plan);
   size_t k = 0;
   for (size_t mi = 0; mi < g.meshes.size(); ++mi) {
     Mesh m = g.meshes[mi];
@@ -470,46 +485,70 @@ static void order_triangles(const Scene& scene, SceneGeometry& g, bool median, i
     }
 }
 
-// TLAS instances in the order of their world-space boxes (the TLAS builder sees them in this
-// order; the geometry and emitter tables follow the instance order, so they stay consistent).
-static void order_instances(const Scene& scene, SceneGeometry& g, bool median, int directions) {
-  size_t n = g.instances.size();
-  if (n < 3) return;
-  std::vector<bool> lit(g.meshes.size(), false);
+// What ordering the TLAS instances needs of the prepared meshes: their object-space boxes and
+// which of them emit.
+static void plan_instances(const Scene& scene, SceneGeometry& g, const BvhPrepOptions& o) {
+  InstancePlan& plan = g.plan;
+  plan.instances = g.instances;
+  plan.source = g.instance_source;
+  plan.ordered = o.median || o.morton;
+  plan.median = o.median;
+  plan.directions = o.diagonals ? 13 : 3;
+  plan.mesh_emissive.assign(g.meshes.size(), 0);
+  plan.mesh_lo.assign(g.meshes.size(), glm::vec3(1e30f));
+  plan.mesh_hi.assign(g.meshes.size(), glm::vec3(-1e30f));
+  if (!plan.ordered) return;
   for (size_t m = 0; m < g.meshes.size(); ++m)
-    for (const Primitive& p : g.meshes[m].primitives) lit[m] = lit[m] || emissive(scene, p);
-  std::vector<glm::vec3> lo_m(g.meshes.size(), glm::vec3(1e30f)), hi_m(g.meshes.size(), glm::vec3(-1e30f));
-  for (size_t m = 0; m < g.meshes.size(); ++m)
-    for (const Primitive& p : g.meshes[m].primitives)
+    for (const Primitive& p : g.meshes[m].primitives) {
+      plan.mesh_emissive[m] = plan.mesh_emissive[m] || emissive(scene, p);
       for (uint32_t k = 0; k < p.vertex_count; ++k) {
         glm::vec3 x(g.vertices[p.vertex_offset + k].position_u);
-        lo_m[m] = glm::min(lo_m[m], x);
-        hi_m[m] = glm::max(hi_m[m], x);
+        plan.mesh_lo[m] = glm::min(plan.mesh_lo[m], x);
+        plan.mesh_hi[m] = glm::max(plan.mesh_hi[m], x);
       }
-  Boxes boxes{std::vector<glm::vec3>(n), std::vector<glm::vec3>(n), std::vector<glm::vec3>(n)};
-  for (size_t i = 0; i < n; ++i) {
-    const Instance& inst = g.instances[i];
-    glm::vec3 a = lo_m[inst.mesh], b = hi_m[inst.mesh];
-    glm::vec3 c = a.x <= b.x ? glm::vec3(inst.transform * glm::vec4(0.5f * (a + b), 1.0f)) : glm::vec3(inst.transform[3]);
-    boxes.centre[i] = boxes.lo[i] = boxes.hi[i] = c;
-    if (a.x <= b.x)
-      for (int k = 0; k < 8; ++k) {
-        glm::vec3 w(inst.transform * glm::vec4((k & 1) ? b.x : a.x, (k & 2) ? b.y : a.y, (k & 4) ? b.z : a.z, 1.0f));
-        boxes.lo[i] = glm::min(boxes.lo[i], w);
-        boxes.hi[i] = glm::max(boxes.hi[i], w);
-      }
+    }
+}
+
+// TLAS instances in the order of their world-space boxes (the TLAS builder sees them in this
+// order; the geometry and emitter tables follow the instance order, so they stay consistent).
+std::vector<Instance> place_instances(const InstancePlan& plan, const Scene& scene, std::vector<uint32_t>* source_out) {
+  const size_t n = plan.instances.size();
+  std::vector<Instance> placed = plan.instances;
+  for (size_t i = 0; i < n; ++i)
+    if (plan.source[i] != kBakedInstance) placed[i].transform = scene.instances.at(plan.source[i]).transform;
+  std::vector<uint32_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = uint32_t(i);
+  if (plan.ordered && n >= 3) {
+    Boxes boxes{std::vector<glm::vec3>(n), std::vector<glm::vec3>(n), std::vector<glm::vec3>(n)};
+    for (size_t i = 0; i < n; ++i) {
+      const Instance& inst = placed[i];
+      glm::vec3 a = plan.mesh_lo[inst.mesh], b = plan.mesh_hi[inst.mesh];
+      glm::vec3 c = a.x <= b.x ? glm::vec3(inst.transform * glm::vec4(0.5f * (a + b), 1.0f)) : glm::vec3(inst.transform[3]);
+      boxes.centre[i] = boxes.lo[i] = boxes.hi[i] = c;
+      if (a.x <= b.x)
+        for (int k = 0; k < 8; ++k) {
+          glm::vec3 w(inst.transform * glm::vec4((k & 1) ? b.x : a.x, (k & 2) ? b.y : a.y, (k & 4) ? b.z : a.z, 1.0f));
+          boxes.lo[i] = glm::min(boxes.lo[i], w);
+          boxes.hi[i] = glm::max(boxes.hi[i], w);
+        }
+    }
+    order = spatial_permutation(std::move(boxes), plan.median, plan.directions);
+    // The slots the sort gave to emissive instances take them in their original order.
+    std::vector<uint32_t> lit_in_order;
+    for (uint32_t i = 0; i < n; ++i)
+      if (plan.mesh_emissive[placed[i].mesh]) lit_in_order.push_back(i);
+    size_t next = 0;
+    for (uint32_t& i : order)
+      if (plan.mesh_emissive[placed[i].mesh]) i = lit_in_order[next++];
   }
   std::vector<Instance> sorted;
   sorted.reserve(n);
-  for (uint32_t i : spatial_permutation(std::move(boxes), median, directions)) sorted.push_back(g.instances[i]);
-  // The slots the sort gave to emissive instances take them in their original order.
-  std::vector<Instance> lit_in_order;
-  for (const Instance& inst : g.instances)
-    if (lit[inst.mesh]) lit_in_order.push_back(inst);
-  size_t next = 0;
-  for (Instance& inst : sorted)
-    if (lit[inst.mesh]) inst = lit_in_order[next++];
-  g.instances.swap(sorted);
+  if (source_out) source_out->clear();
+  for (uint32_t i : order) {
+    sorted.push_back(placed[i]);
+    if (source_out) source_out->push_back(plan.source[i]);
+  }
+  return sorted;
 }
 
 SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhPrepStats* stats) {
@@ -528,11 +567,9 @@ SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhP
     if (std::isfinite(diag) && diag > 0.0f) split(g, o.split_edge_fraction * diag, o.split_min_box_ratio, budget, &st);
   }
   if (o.separate) separate_primitives(g, &st.meshes_separated);
-  if (o.median || o.morton) {
-    const int directions = o.diagonals ? 13 : 3;
-    order_triangles(scene, g, o.median, directions);
-    order_instances(scene, g, o.median, directions);
-  }
+  if (o.median || o.morton) order_triangles(scene, g, o.median, o.diagonals ? 13 : 3);
+  plan_instances(scene, g, o);
+  g.instances = place_instances(g.plan, scene, &g.instance_source);
   st.triangles_out = count_triangles(g);
   st.instances_out = g.instances.size();
   st.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -30,11 +30,30 @@
 
 namespace rfpt {
 
+// InstancePlan::source of the instances of the flattened mesh, which stand for no one Scene instance.
+constexpr uint32_t kBakedInstance = 0xffffffffu;
+
+// How prepare_geometry made and ordered the TLAS instances, kept without the vertices so that
+// GpuScene::update can place them for new transforms exactly as a fresh preparation would.
+struct InstancePlan {
+  std::vector<Instance> instances;  // the prepared instances before the spatial order
+  std::vector<uint32_t> source;     // per entry: the Scene::instances entry it stands for, or kBakedInstance
+  std::vector<uint32_t> baked;      // the Scene::instances the flatten lever baked into world space
+  std::vector<glm::mat4> baked_transforms;  // ... and the transforms they were baked with
+  std::vector<glm::vec3> mesh_lo, mesh_hi;  // object-space bounds of each prepared mesh (lo.x > hi.x: no vertices)
+  std::vector<uint8_t> mesh_emissive;       // a prepared mesh has an emissive primitive: its instances keep their relative order
+  bool ordered = false;                     // median or morton
+  bool median = true;
+  int directions = 3;
+};
+
 struct SceneGeometry {
   std::vector<gpu::Vertex> vertices;
   std::vector<uint32_t> indices;
   std::vector<Mesh> meshes;
   std::vector<Instance> instances;
+  std::vector<uint32_t> instance_source;  // per instance: as InstancePlan::source
+  InstancePlan plan;                      // filled by prepare_geometry
 };
 
 struct BvhPrepStats {
@@ -51,6 +70,11 @@ SceneGeometry scene_geometry(const Scene& scene);
 
 // Applies the levers of `o` (scene.h's BvhPrepOptions) to a copy of the scene's geometry.
 SceneGeometry prepare_geometry(const Scene& scene, const BvhPrepOptions& o, BvhPrepStats* stats = nullptr);
+
+// The TLAS instances of a preparation for the current transforms of scene's instances (the plan's
+// baked ones stay as baked), in the order prepare_geometry gives them for those transforms;
+// *source receives each one's InstancePlan::source. prepare_geometry ends with it.
+std::vector<Instance> place_instances(const InstancePlan& plan, const Scene& scene, std::vector<uint32_t>* source);
 
 // "noflatten,nosplit,median,nomorton,compact" style list of the levers, for logs.
 std::string describe(const BvhPrepOptions& o);

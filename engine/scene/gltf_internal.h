@@ -18,7 +18,8 @@
 namespace rfpt::gltf {
 
 // Called once per visited node (every instance of it in the hierarchy), parents before children,
-// with the node's world matrix (LoadOptions::scale included). Register hooks in Loader::run()
+// with the node's world matrix at load (LoadOptions::scale included); what a hook attaches to the
+// node for a moving scene must be placed again by Scene::update_world(). Register hooks in Loader::run()
 // before the hierarchy is visited, e.g. node_hooks.push_back(light_hook(*this)) from a
 // gltf_lights.cpp that also reads model.extensions.
 using NodeHook = std::function<void(int node_index, const tinygltf::Node& node, const glm::mat4& world)>;
@@ -56,7 +57,8 @@ struct Loader {
   std::vector<uint32_t> read_indices(int accessor, const std::string& what) const;
   void load_primitive(const tinygltf::Primitive& p, const std::string& mesh_name, size_t prim_index, Mesh& mesh);
   uint32_t load_mesh(int index);
-  void visit(int node_index, const glm::mat4& parent, int depth);
+  // Links the node into scene.nodes under `parent` (-1: a root), loads what it carries, recurses.
+  void visit(int node_index, int parent, const glm::mat4& parent_world, int depth);
   std::map<int, uint32_t> mesh_map;  // glTF mesh -> Scene mesh
   bool camera_found = false;
   // glTF nodes form disjoint trees: a node reached twice is a cycle or a shared child, and shared

@@ -1,5 +1,6 @@
 #pragma once
-// KHR_lights_punctual: the light a node carries, placed by the node's world matrix.
+// KHR_lights_punctual: the light a node carries, kept as its definition (Scene::light_sources) and
+// placed by the node's world matrix (Scene::punctual_lights).
 #include <string>
 
 #include <glm/glm.hpp>
@@ -13,7 +14,8 @@ struct Node;
 
 namespace rfpt {
 
-// Appends the node's KHR_lights_punctual light (if any) to scene.punctual_lights. Throws
+// Appends the node's KHR_lights_punctual light (if any) to scene.light_sources and, placed by
+// `world`, to scene.punctual_lights, and records it in scene.nodes[node_index].light. Throws
 // InputError ("SOURCE: node N light L: cause") for an out-of-range index, an unknown type, or a
 // negative or non-finite colour, intensity, range or cone angle. scene_scale: LoadOptions::scale.
 void load_node_light(const tinygltf::Model& model, const tinygltf::Node& node, int node_index, const glm::mat4& world,

@@ -77,17 +77,17 @@ void derive_tangents(std::vector<gpu::Vertex>& verts, const std::vector<uint32_t
   }
 }
 
-glm::mat4 local_matrix(const tinygltf::Node& n) {
+NodeTransform local_transform(const tinygltf::Node& n) {
+  NodeTransform t;
   if (n.matrix.size() == 16) {
-    glm::mat4 m;
-    for (int i = 0; i < 16; ++i) glm::value_ptr(m)[i] = (float)n.matrix[i];  // column-major, like glTF
-    return m;
+    t.has_matrix = true;
+    for (int i = 0; i < 16; ++i) glm::value_ptr(t.matrix)[i] = (float)n.matrix[i];  // column-major, like glTF
+    return t;
   }
-  glm::mat4 m(1.0f);
-  if (n.translation.size() == 3) m = glm::translate(m, glm::vec3(n.translation[0], n.translation[1], n.translation[2]));
-  if (n.rotation.size() == 4) m = m * glm::mat4_cast(glm::quat((float)n.rotation[3], (float)n.rotation[0], (float)n.rotation[1], (float)n.rotation[2]));
-  if (n.scale.size() == 3) m = glm::scale(m, glm::vec3(n.scale[0], n.scale[1], n.scale[2]));
-  return m;
+  if (n.translation.size() == 3) t.translation = glm::vec3(n.translation[0], n.translation[1], n.translation[2]);
+  if (n.rotation.size() == 4) t.rotation = glm::quat((float)n.rotation[3], (float)n.rotation[0], (float)n.rotation[1], (float)n.rotation[2]);
+  if (n.scale.size() == 3) t.scale = glm::vec3(n.scale[0], n.scale[1], n.scale[2]);
+  return t;
 }
 
 }  // namespace
@@ -314,7 +314,7 @@ uint32_t Loader::load_mesh(int index) {
   return id;
 }
 
-void Loader::visit(int node_index, const glm::mat4& parent, int depth) {
+void Loader::visit(int node_index, int parent, const glm::mat4& parent_world, int depth) {
   if (node_index < 0 || node_index >= (int)model.nodes.size()) fail("node " + std::to_string(node_index) + " out of range");
   if (depth > 256) fail("node hierarchy deeper than 256 levels (a cycle?)");
   if (reached.size() != model.nodes.size()) reached.assign(model.nodes.size(), false);
@@ -322,16 +322,23 @@ void Loader::visit(int node_index, const glm::mat4& parent, int depth) {
     fail("node " + std::to_string(node_index) + " is reached twice: the node hierarchy must be a set of trees (a cycle, or a node with two parents)");
   reached[node_index] = true;
   const auto& n = model.nodes[node_index];
-  glm::mat4 world = parent * local_matrix(n);
+  Node& node = scene.nodes[node_index];
+  node.parent = parent;
+  if (parent >= 0) scene.nodes[parent].children.push_back((uint32_t)node_index);
+  // The world matrix as Scene::update_world() computes it, for the hooks and the checks here.
+  glm::mat4 world = parent_world * node.local.to_matrix();
   for (const NodeHook& hook : node_hooks) hook(node_index, n, world);
   if (n.mesh >= 0) {
     if (n.mesh >= (int)model.meshes.size()) fail("node " + std::to_string(node_index) + " mesh " + std::to_string(n.mesh) + " out of range");
     Instance inst;
     inst.mesh = load_mesh(n.mesh);
     inst.transform = world;
+    inst.node = node_index;
+    node.mesh = (int)inst.mesh;
     if (!scene.meshes[inst.mesh].primitives.empty()) scene.instances.push_back(inst);
   }
   if (n.camera >= 0 && n.camera < (int)model.cameras.size()) {
+    node.camera = n.camera;
     const auto& cam = model.cameras[n.camera];
     bool wanted = options.camera_name.empty() ? !camera_found : (cam.name == options.camera_name || n.name == options.camera_name);
     if (wanted && cam.type == "perspective") {
@@ -344,9 +351,10 @@ void Loader::visit(int node_index, const glm::mat4& parent, int depth) {
       if (!(c.yfov > 0.0f && c.yfov < 3.14159f) || !std::isfinite(glm::dot(c.position + c.forward + c.up, glm::vec3(1.0f))))
         fail("camera " + (c.name.empty() ? "" : "'" + c.name + "' ") + "(node " + std::to_string(node_index) + ") has a yfov outside (0, pi) or a degenerate or non-finite transform");
       camera_found = true;
+      scene.camera_node = node_index;
     }
   }
-  for (int c : n.children) visit(c, world, depth + 1);
+  for (int c : n.children) visit(c, node_index, world, depth + 1);
 }
 
 void Loader::run() {
@@ -355,6 +363,12 @@ void Loader::run() {
   node_hooks.push_back([this](int index, const tinygltf::Node& n, const glm::mat4& world) {
     load_node_light(model, n, index, world, source, options.scale, scene);  // KHR_lights_punctual (gltf_lights.cpp)
   });
+  // Every node at its file index; the visit below links those the chosen scene reaches.
+  scene.nodes.resize(model.nodes.size());
+  for (size_t i = 0; i < model.nodes.size(); ++i) {
+    scene.nodes[i].name = model.nodes[i].name;
+    scene.nodes[i].local = local_transform(model.nodes[i]);
+  }
   std::vector<int> roots;
   int scene_index = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (scene_index < (int)model.scenes.size()) {
@@ -367,22 +381,19 @@ void Loader::run() {
     for (size_t i = 0; i < model.nodes.size(); ++i)
       if (!is_child[i]) roots.push_back((int)i);
   }
+  scene.root_scale = options.scale;
   glm::mat4 root = glm::scale(glm::mat4(1.0f), glm::vec3(options.scale));
-  for (int r : roots) visit(r, root, 0);
+  for (int r : roots) {
+    visit(r, -1, root, 0);
+    scene.roots.push_back((uint32_t)r);
+  }
   if (!options.camera_name.empty() && !camera_found) fail("no perspective camera named '" + options.camera_name + "'");
   if (scene.instances.empty()) fail("the scene has no triangles");
 
-  for (auto& inst : scene.instances)
-    for (auto& p : scene.meshes[inst.mesh].primitives)
-      for (uint32_t i = 0; i < p.vertex_count; ++i) {
-        glm::vec3 w = glm::vec3(inst.transform * glm::vec4(glm::vec3(scene.vertices[p.vertex_offset + i].position_u), 1.0f));
-        if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z))
-          fail("mesh '" + scene.meshes[inst.mesh].name + "' has a non-finite world-space position");
-        scene.bounds_min = glm::min(scene.bounds_min, w);
-        scene.bounds_max = glm::max(scene.bounds_max, w);
-      }
+  // World matrices, instances, lights, bounds and camera, from the node locals as any later
+  // update computes them.
   scene.camera_from_file = camera_found;
-  if (!camera_found) scene.camera = frame_bounds(scene.bounds_min, scene.bounds_max, 0.7853982f);
+  scene.update_world();
 
   load_images();
 }

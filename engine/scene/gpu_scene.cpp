@@ -4,7 +4,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace rfpt {
 
@@ -54,43 +57,62 @@ static bool has_flat_normals(const SceneGeometry& geo, const Primitive& p) {
   return true;
 }
 
+EmitterSource emitter_source(const Scene& scene, const SceneGeometry& geo) {
+  EmitterSource src;
+  src.meshes.resize(geo.meshes.size());
+  std::vector<bool> used(geo.meshes.size(), false);
+  for (const Instance& inst : geo.instances) used[inst.mesh] = true;
+  for (size_t mi = 0; mi < geo.meshes.size(); ++mi) {
+    if (!used[mi]) continue;
+    for (const Primitive& p : geo.meshes[mi].primitives) {
+      EmitterSource::Primitive sp;
+      sp.info = {p.first_index, p.vertex_offset, p.material | (has_flat_normals(geo, p) ? RFPT_GEOMETRY_FLAT_NORMALS : 0u), RFPT_NO_EMITTER};
+      const gpu::Material& m = scene.materials[p.material];
+      sp.emissive = luminance(glm::vec3(m.emission)) > 0.0f;
+      if (sp.emissive) {
+        sp.luminance = luminance(glm::vec3(m.emission) * mean_texture_value(scene, m.emissive_tex));
+        sp.sides = m.double_sided ? 2.0 : 1.0;
+        for (uint32_t i = 0; i < p.index_count; ++i) {
+          const gpu::Vertex& v = geo.vertices[p.vertex_offset + geo.indices[p.first_index + i]];
+          sp.positions.push_back(glm::vec3(v.position_u));
+          sp.uvs.push_back(glm::vec2(v.position_u.w, v.normal_v.w));
+        }
+      }
+      src.meshes[mi].push_back(std::move(sp));
+    }
+  }
+  return src;
+}
+
 EmitterTable build_emitter_table(const Scene& scene, const SceneGeometry& geo) {
+  return build_emitter_table(emitter_source(scene, geo), geo.instances);
+}
+
+EmitterTable build_emitter_table(const EmitterSource& src, const std::vector<Instance>& instances) {
   EmitterTable t;
   std::vector<double> power;
-  std::vector<std::vector<int8_t>> flat(geo.meshes.size());  // per mesh primitive, -1: not known yet
-  for (const Instance& inst : geo.instances) {
+  for (const Instance& inst : instances) {
     t.instance_geometry_base.push_back((uint32_t)t.geometries.size());
     float det = glm::determinant(glm::mat3(inst.transform));
-    std::vector<int8_t>& mesh_flat = flat[inst.mesh];
-    mesh_flat.resize(geo.meshes[inst.mesh].primitives.size(), -1);
-    for (size_t pi = 0; pi < geo.meshes[inst.mesh].primitives.size(); ++pi) {
-      const Primitive& p = geo.meshes[inst.mesh].primitives[pi];
-      if (mesh_flat[pi] < 0) mesh_flat[pi] = has_flat_normals(geo, p) ? 1 : 0;
-      gpu::GeometryInfo g{p.first_index, p.vertex_offset, p.material | (mesh_flat[pi] ? RFPT_GEOMETRY_FLAT_NORMALS : 0u), RFPT_NO_EMITTER};
-      const gpu::Material& m = scene.materials[p.material];
-      glm::vec3 e = glm::vec3(m.emission) * mean_texture_value(scene, m.emissive_tex);
-      if (luminance(glm::vec3(m.emission)) > 0.0f) {
+    for (const EmitterSource::Primitive& p : src.meshes.at(inst.mesh)) {
+      gpu::GeometryInfo g = p.info;
+      if (p.emissive) {
         g.emitter_offset = (uint32_t)t.triangles.size();
-        for (uint32_t i = 0; i < p.index_count; i += 3) {
+        uint32_t mat_bits = p.info.material & RFPT_GEOMETRY_MATERIAL_MASK;
+        float mat_f;
+        std::memcpy(&mat_f, &mat_bits, 4);
+        for (size_t i = 0; i + 2 < p.positions.size(); i += 3) {
           gpu::EmissiveTriangle tri{};
           glm::vec3 w[3];
-          glm::vec2 uv[3];
-          for (int k = 0; k < 3; ++k) {
-            const gpu::Vertex& v = geo.vertices[p.vertex_offset + geo.indices[p.first_index + i + k]];
-            w[k] = glm::vec3(inst.transform * glm::vec4(glm::vec3(v.position_u), 1.0f));
-            uv[k] = glm::vec2(v.position_u.w, v.normal_v.w);
-          }
+          for (int k = 0; k < 3; ++k) w[k] = glm::vec3(inst.transform * glm::vec4(p.positions[i + k], 1.0f));
           double area = 0.5 * glm::length(glm::cross(glm::dvec3(w[1] - w[0]), glm::dvec3(w[2] - w[0])));
           if (!std::isfinite(area)) area = 0.0;
           tri.p0 = glm::vec4(w[0], (float)area);
           tri.p1 = glm::vec4(w[1], 0.0f);
           tri.p2 = glm::vec4(w[2], 0.0f);
-          tri.uv01 = glm::vec4(uv[0], uv[1]);
-          uint32_t mat_bits = p.material;
-          float mat_f;
-          std::memcpy(&mat_f, &mat_bits, 4);
-          tri.uv2 = glm::vec4(uv[2], mat_f, det < 0.0f ? -1.0f : 1.0f);
-          power.push_back(area * luminance(e) * (m.double_sided ? 2.0 : 1.0));
+          tri.uv01 = glm::vec4(p.uvs[i], p.uvs[i + 1]);
+          tri.uv2 = glm::vec4(p.uvs[i + 2], mat_f, det < 0.0f ? -1.0f : 1.0f);
+          power.push_back(area * p.luminance * p.sides);
           t.triangles.push_back(tri);
         }
       }
@@ -115,7 +137,34 @@ EmitterTable build_emitter_table(const Scene& scene, const SceneGeometry& geo) {
   return t;
 }
 
-GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.camera) {
+// The scene's RFPT_FEATURE_* bits less those of lights that turned out to have no power.
+static uint32_t device_features(const Scene& scene, uint32_t emitter_count, const LightTable& lights) {
+  uint32_t f = scene.features();
+  if (emitter_count == 0) f &= ~RFPT_FEATURE_EMISSIVE;
+  if (lights.info.punctual_count == 0) f &= ~RFPT_FEATURE_PUNCTUAL;
+  return f;
+}
+
+static std::vector<VkAccelerationStructureInstanceKHR> tlas_instances(const std::vector<Instance>& instances, const EmitterTable& table,
+                                                                      const std::vector<vk::AccelerationStructure>& blas) {
+  std::vector<VkAccelerationStructureInstanceKHR> out;
+  for (size_t i = 0; i < instances.size(); ++i) {
+    const Instance& inst = instances[i];
+    VkAccelerationStructureInstanceKHR vi{};
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) vi.transform.matrix[r][c] = inst.transform[c][r];
+    vi.instanceCustomIndex = table.instance_geometry_base[i];
+    vi.mask = 0xff;
+    vi.instanceShaderBindingTableRecordOffset = 0;
+    // Culling is decided in the shader (emission is one-sided, shading is two-sided).
+    vi.flags = VK_GEOMETRY_INSTANCE_TRIANGLE_FACING_CULL_DISABLE_BIT_KHR;
+    vi.accelerationStructureReference = blas[inst.mesh].address();
+    out.push_back(vi);
+  }
+  return out;
+}
+
+GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.camera), ctx_(&ctx) {
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
   const VkBufferUsageFlags as_input = storage | VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR |
                                       VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
@@ -133,7 +182,8 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.c
   const VkBufferUsageFlags addressed = storage | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
   materials_ = vk::upload_vector(ctx, scene.materials, addressed);
 
-  EmitterTable table = build_emitter_table(scene, geo);
+  emitter_source_ = emitter_source(scene, geo);
+  EmitterTable table = build_emitter_table(emitter_source_, geo.instances);
   geometries_ = vk::upload_vector(ctx, table.geometries, addressed);
   emitters_ = vk::upload_vector(ctx, table.triangles, addressed);
   auto split = [](VkDeviceAddress a) { return glm::uvec2(uint32_t(a), uint32_t(a >> 32)); };
@@ -150,9 +200,8 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.c
   punctual_ = vk::upload_vector(ctx, lights.punctual, storage);
   env_texels_ = vk::upload_vector(ctx, lights.env_texels, storage);
   env_cdf_ = vk::upload_vector(ctx, lights.env_cdf, storage);
-  features_ = scene.features();
-  if (emitter_count_ == 0) features_ &= ~RFPT_FEATURE_EMISSIVE;
-  if (lights.info.punctual_count == 0) features_ &= ~RFPT_FEATURE_PUNCTUAL;
+  features_ = device_features(scene, emitter_count_, lights);
+  punctual_count_ = scene.punctual_lights.size();
 
   std::vector<gpu::TextureTransform> transforms;
   for (const TextureBinding& b : scene.textures) transforms.push_back({glm::vec4(b.row0, 0.0f), glm::vec4(b.row1, 0.0f)});
@@ -179,20 +228,7 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.c
   }
   build_stats_.blas_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_blas).count();
   auto t_tlas = std::chrono::steady_clock::now();
-  std::vector<VkAccelerationStructureInstanceKHR> instances;
-  for (size_t i = 0; i < geo.instances.size(); ++i) {
-    const Instance& inst = geo.instances[i];
-    VkAccelerationStructureInstanceKHR vi{};
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) vi.transform.matrix[r][c] = inst.transform[c][r];
-    vi.instanceCustomIndex = table.instance_geometry_base[i];
-    vi.mask = 0xff;
-    vi.instanceShaderBindingTableRecordOffset = 0;
-    // Culling is decided in the shader (emission is one-sided, shading is two-sided).
-    vi.flags = VK_GEOMETRY_INSTANCE_TRIANGLE_FACING_CULL_DISABLE_BIT_KHR;
-    vi.accelerationStructureReference = blas_[inst.mesh].address();
-    instances.push_back(vi);
-  }
+  std::vector<VkAccelerationStructureInstanceKHR> instances = tlas_instances(geo.instances, table, blas_);
   vk::AccelerationStructure::BuildInfo ti;
   tlas_ = vk::AccelerationStructure::build_tlas(ctx, instances, prep.compact, &ti);
   build_stats_.tlas_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_tlas).count();
@@ -201,6 +237,8 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.c
   build_stats_.instances = instances.size();
   build_stats_.triangles = build_stats_.prep.triangles_out;
   build_stats_.geometry_bytes = geo.vertices.size() * sizeof(gpu::Vertex) + geo.indices.size() * sizeof(uint32_t);
+  plan_ = std::move(geo.plan);
+  for (const Instance& inst : scene.instances) instance_meshes_.push_back(inst.mesh);
 
   for (int i = 0; i < 8; ++i) samplers_.push_back(vk::make_sampler(ctx, i & 1, i & 2, i & 4));
   for (const TextureBinding& b : scene.textures) {
@@ -215,6 +253,86 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.c
     textures_.emplace_back(ctx, 1, 1, white, false);
     texture_infos_.push_back({samplers_[3].get(), textures_.back().view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
   }
+}
+
+namespace {
+// Copies into device-local buffers through one staging buffer, in one submit.
+struct BufferWrite {
+  const vk::Buffer* dst;
+  const void* data;
+  VkDeviceSize bytes;
+};
+void write_buffers(const vk::Context& ctx, const std::vector<BufferWrite>& writes) {
+  VkDeviceSize total = 0;
+  for (const BufferWrite& w : writes) {
+    if (w.bytes > w.dst->size()) throw std::logic_error("GpuScene::update: " + std::to_string(w.bytes) + " bytes for a buffer of " + std::to_string(w.dst->size()));
+    total += w.bytes;
+  }
+  if (total == 0) return;
+  vk::Buffer staging(ctx, total, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+  VkDeviceSize offset = 0;
+  for (const BufferWrite& w : writes) {
+    std::memcpy(static_cast<uint8_t*>(staging.mapped()) + offset, w.data, w.bytes);
+    offset += w.bytes;
+  }
+  vk::submit_now(ctx, [&](VkCommandBuffer cmd) {
+    VkDeviceSize from = 0;
+    for (const BufferWrite& w : writes) {
+      if (w.bytes == 0) continue;
+      VkBufferCopy region{from, 0, w.bytes};
+      vkCmdCopyBuffer(cmd, staging.get(), w.dst->get(), 1, &region);
+      from += w.bytes;
+    }
+    vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
+                       VK_ACCESS_MEMORY_READ_BIT);
+  });
+}
+}  // namespace
+
+void GpuScene::update(const Scene& scene) {
+  // Everything is computed and checked before anything is written: a refused update changes nothing.
+  const std::string what = "GpuScene::update (" + scene.source + "): ";
+  if (scene.instances.size() != instance_meshes_.size())
+    throw std::logic_error(what + std::to_string(scene.instances.size()) + " instances, but the GpuScene was built from " +
+                           std::to_string(instance_meshes_.size()));
+  for (size_t i = 0; i < instance_meshes_.size(); ++i)
+    if (scene.instances[i].mesh != instance_meshes_[i])
+      throw std::logic_error(what + "instance " + std::to_string(i) + " shows mesh " + std::to_string(scene.instances[i].mesh) + ", built with mesh " +
+                             std::to_string(instance_meshes_[i]));
+  if (scene.punctual_lights.size() != punctual_count_)
+    throw std::logic_error(what + std::to_string(scene.punctual_lights.size()) + " punctual lights, but the GpuScene was built with " +
+                           std::to_string(punctual_count_));
+  for (size_t k = 0; k < plan_.baked.size(); ++k) {
+    const Instance& inst = scene.instances[plan_.baked[k]];
+    if (inst.transform == plan_.baked_transforms[k]) continue;
+    std::string node = inst.node >= 0 && size_t(inst.node) < scene.nodes.size() ? "node '" + scene.nodes[inst.node].name + "', " : "";
+    throw std::logic_error(what + "instance " + std::to_string(plan_.baked[k]) + " (" + node + "mesh '" + scene.meshes[inst.mesh].name +
+                           "') moved, but the flatten lever baked it into world space: build a new GpuScene to move it");
+  }
+
+  std::vector<Instance> instances = place_instances(plan_, scene, nullptr);
+  EmitterTable table = build_emitter_table(emitter_source_, instances);
+  const uint32_t emitter_count = table.total_power > 0.0 ? (uint32_t)table.triangles.size() : 0u;
+  LightTable lights = build_light_table(scene, emitter_count, table.total_power);
+  const uint32_t features = device_features(scene, emitter_count, lights);
+  if (features != features_) {
+    char bits[64];
+    std::snprintf(bits, sizeof bits, "0x%x, and the moved scene needs 0x%x", features_, features);
+    throw std::logic_error(what + "the shaders were specialised for features " + bits + " (a light's power went to or from zero): build a new GpuScene");
+  }
+  std::vector<VkAccelerationStructureInstanceKHR> records = tlas_instances(instances, table, blas_);
+
+  const vk::Context& ctx = *ctx_;
+  ctx.wait_idle();  // a frame in flight reads the tables and the TLAS
+  write_buffers(ctx, {{&geometries_, table.geometries.data(), table.geometries.size() * sizeof(gpu::GeometryInfo)},
+                      {&emitters_, table.triangles.data(), table.triangles.size() * sizeof(gpu::EmissiveTriangle)},
+                      {&light_info_, &lights.info, sizeof(gpu::LightInfo)},
+                      {&punctual_, lights.punctual.data(), lights.punctual.size() * sizeof(gpu::PunctualLight)}});
+  tlas_.rebuild_tlas(ctx, records);
+  emitter_count_ = emitter_count;
+  total_power_ = table.total_power;
+  camera_ = scene.camera;
+  ++version_;
 }
 
 }  // namespace rfpt

@@ -1,6 +1,7 @@
 #pragma once
 // The scene on the device: geometry, materials, textures, the emitter table for next-event
-// estimation, one BLAS per mesh and a TLAS over the instances.
+// estimation, one BLAS per mesh and a TLAS over the instances. A scene that moves (its node
+// locals changed and Scene::update_world() called) is brought up to date by update().
 #include <vector>
 
 #include "scene/bvh_prep.h"
@@ -22,10 +23,43 @@ struct AccelBuildStats {
   uint64_t geometry_bytes = 0;  // vertex and index buffers
 };
 
+// What the geometry and emitter tables take from the prepared geometry, kept by GpuScene so that
+// update() builds them for new transforms without the vertices: per prepared mesh and primitive,
+// its geometry-table entry and, if it emits, its triangles in object space.
+struct EmitterSource {
+  struct Primitive {
+    gpu::GeometryInfo info{};  // emitter_offset is set per instance
+    bool emissive = false;
+    float luminance = 0.0f;    // of the emission times its texture's mean
+    double sides = 1.0;        // 2 for a double-sided material
+    std::vector<glm::vec3> positions;  // three per triangle, object space
+    std::vector<glm::vec2> uvs;
+  };
+  std::vector<std::vector<Primitive>> meshes;  // empty for a mesh no instance uses
+};
+
 class GpuScene {
  public:
   // Builds everything with the levers of scene.bvh (bvh_prep.h).
   GpuScene(const vk::Context& ctx, const Scene& scene);
+
+  // Brings the device up to date with `scene`, the scene this was built from after it moved:
+  // new instance transforms (the TLAS is rebuilt in place, instances in the order a fresh
+  // preparation would give them, see AccelerationStructure::rebuild_tlas), the geometry and
+  // emitter tables, the light table (punctual lights where their nodes are now, the selection
+  // distribution from the new powers) and camera(). No BLAS is rebuilt; every handle and device
+  // address stays, so Renderers keep their descriptor sets; version() changes, and a Renderer
+  // restarts its accumulation at its next render(). Materials, textures, the environment and the
+  // geometry are those built with. Waits for the device to go idle first.
+  // Throws std::logic_error, changing nothing, if the scene is not one this was built from (instance
+  // count, their meshes, punctual light count), if an instance that the flatten lever baked into
+  // world space has moved (naming it: build a new GpuScene to move it), or if the motion turns the
+  // scene's emissive or punctual lights off or on (the shaders are specialised for them).
+  // With the split lever, the edges stay split as they were for the old transforms (the surface
+  // is the same; a fresh build would split other edges).
+  void update(const Scene& scene);
+  // Changes with every update(): a Renderer compares it with the one its image was rendered at.
+  uint64_t version() const { return version_; }
 
   // gpu::SceneAddresses: the device addresses of the vertex, index, geometry, material and
   // emitter tables, which the shaders read only through these (shared.h says why).
@@ -59,6 +93,14 @@ class GpuScene {
   uint32_t emitter_count_ = 0;
   double total_power_ = 0.0;
   AccelBuildStats build_stats_;
+  // What update() needs: the context, how the instances were made and ordered, the emitter
+  // source, each Scene instance's mesh and the punctual light count built with.
+  const vk::Context* ctx_ = nullptr;
+  InstancePlan plan_;
+  EmitterSource emitter_source_;
+  std::vector<uint32_t> instance_meshes_;
+  size_t punctual_count_ = 0;
+  uint64_t version_ = 0;
 };
 
 // The emitter table on the CPU (also used by tests): world-space emissive triangles with their
@@ -72,5 +114,8 @@ struct EmitterTable {
 EmitterTable build_emitter_table(const Scene& scene);
 // The same over prepared geometry (bvh_prep.h): what GpuScene uploads.
 EmitterTable build_emitter_table(const Scene& scene, const SceneGeometry& geometry);
+// The two halves of it: what stays while the scene moves, and the tables for the instances' transforms.
+EmitterSource emitter_source(const Scene& scene, const SceneGeometry& geometry);
+EmitterTable build_emitter_table(const EmitterSource& source, const std::vector<Instance>& instances);
 
 }  // namespace rfpt

@@ -1,5 +1,12 @@
 #include "scene/scene.h"
 
+#include <cmath>
+#include <stdexcept>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "util/errors.h"
+
 namespace rfpt {
 
 size_t Scene::triangle_count() const {
@@ -30,6 +37,98 @@ uint32_t Scene::features() const {
   if (!punctual_lights.empty()) f |= RFPT_FEATURE_PUNCTUAL;
   if (environment.present) f |= RFPT_FEATURE_ENVIRONMENT;
   return f;
+}
+
+glm::mat4 NodeTransform::to_matrix() const {
+  if (has_matrix) return matrix;
+  // Identity parts multiply exactly, so a node without some of T, R, S gets the matrix it would
+  // without their factors.
+  glm::mat4 m = glm::translate(glm::mat4(1.0f), translation);
+  m = m * glm::mat4_cast(rotation);
+  return glm::scale(m, scale);
+}
+
+static bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+gpu::PunctualLight LightSource::place(const glm::mat4& world, float scene_scale, const std::string& source) const {
+  const std::string what = source + ": " + label;
+  // Lights point along the node's local -Z; the direction ignores scale and shear.
+  glm::vec3 dir = glm::vec3(world * glm::vec4(0.0f, 0.0f, -1.0f, 0.0f));
+  float len = glm::length(dir);
+  if (!(len > 0.0f) || !std::isfinite(len)) throw InputError(what + ": the node's transform has no direction (zero scale?)");
+  dir /= len;
+  glm::vec3 pos = glm::vec3(world[3]);
+  if (!finite(pos)) throw InputError(what + ": non-finite position");
+  gpu::PunctualLight g{};
+  g.position_range = glm::vec4(pos, type == RFPT_LIGHT_DIRECTIONAL ? 0.0f : range);
+  g.direction_type = glm::vec4(dir, (float)type);
+  g.intensity = glm::vec4(intensity, 0.0f);
+  g.cone = glm::vec4(cone, 0.0f, 0.0f);
+  // --scale S scales every length: a point or spot light keeps its irradiance only with I * S^2.
+  if (type != RFPT_LIGHT_DIRECTIONAL) {
+    g.intensity *= glm::vec4(scene_scale * scene_scale);
+    g.position_range.w *= scene_scale;
+  }
+  return g;
+}
+
+void Scene::update_world() {
+  if (!nodes.empty()) {
+    // Depth first from the roots with an explicit stack: parents before their children.
+    const glm::mat4 root = glm::scale(glm::mat4(1.0f), glm::vec3(root_scale));
+    std::vector<bool> reached(nodes.size(), false);
+    std::vector<std::pair<uint32_t, const glm::mat4*>> todo;
+    for (auto r = roots.rbegin(); r != roots.rend(); ++r) todo.push_back({*r, &root});
+    while (!todo.empty()) {
+      auto [index, parent] = todo.back();
+      todo.pop_back();
+      if (index >= nodes.size() || reached[index])
+        throw std::logic_error("Scene::update_world: node " + std::to_string(index) + " is out of range or reached twice");
+      reached[index] = true;
+      Node& n = nodes[index];
+      n.world = *parent * n.local.to_matrix();
+      for (auto c = n.children.rbegin(); c != n.children.rend(); ++c) todo.push_back({*c, &n.world});
+    }
+  }
+  auto node_world = [&](int node, const char* what) -> const glm::mat4& {
+    if (node < 0 || size_t(node) >= nodes.size())
+      throw std::logic_error(std::string("Scene::update_world: ") + what + " names node " + std::to_string(node) + " of " +
+                             std::to_string(nodes.size()));
+    return nodes[node].world;
+  };
+  for (Instance& inst : instances)
+    if (inst.node >= 0) inst.transform = node_world(inst.node, "an instance");
+  if (!light_sources.empty()) {
+    if (light_sources.size() != punctual_lights.size())
+      throw std::logic_error("Scene::update_world: " + std::to_string(light_sources.size()) + " light sources for " +
+                             std::to_string(punctual_lights.size()) + " punctual lights");
+    for (size_t i = 0; i < light_sources.size(); ++i)
+      if (light_sources[i].node >= 0) punctual_lights[i] = light_sources[i].place(node_world(light_sources[i].node, "a light"), root_scale, source);
+  }
+
+  bounds_min = glm::vec3(1e30f);
+  bounds_max = glm::vec3(-1e30f);
+  for (const Instance& inst : instances)
+    for (const Primitive& p : meshes[inst.mesh].primitives)
+      for (uint32_t i = 0; i < p.vertex_count; ++i) {
+        glm::vec3 w = glm::vec3(inst.transform * glm::vec4(glm::vec3(vertices[p.vertex_offset + i].position_u), 1.0f));
+        if (!finite(w)) throw InputError(source + ": mesh '" + meshes[inst.mesh].name + "' has a non-finite world-space position");
+        bounds_min = glm::min(bounds_min, w);
+        bounds_max = glm::max(bounds_max, w);
+      }
+
+  if (camera_node >= 0) {
+    const glm::mat4& world = node_world(camera_node, "the camera");
+    camera.position = glm::vec3(world[3]);
+    camera.forward = glm::normalize(-glm::vec3(world[2]));
+    camera.up = glm::normalize(glm::vec3(world[1]));
+    const Camera& c = camera;
+    if (!(c.yfov > 0.0f && c.yfov < 3.14159f) || !std::isfinite(glm::dot(c.position + c.forward + c.up, glm::vec3(1.0f))))
+      throw InputError(source + ": camera " + (c.name.empty() ? "" : "'" + c.name + "' ") + "(node " + std::to_string(camera_node) +
+                       ") has a yfov outside (0, pi) or a degenerate or non-finite transform");
+  } else if (!nodes.empty()) {
+    camera = frame_bounds(bounds_min, bounds_max, 0.7853982f);
+  }
 }
 
 }  // namespace rfpt

@@ -1,10 +1,12 @@
 #pragma once
 // CPU-side scene: flattened vertex/index arrays, meshes of primitives, instances, materials and
-// decoded texture images, ready for upload. Loaders validate everything before it gets here.
+// decoded texture images, ready for upload, and the node hierarchy they were placed by, so the
+// scene can move (Scene::update_world). Loaders validate everything before it gets here.
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 #include "shaders/shared.h"
 
@@ -47,6 +49,49 @@ struct Mesh {
 struct Instance {
   uint32_t mesh = 0;
   glm::mat4 transform{1.0f};  // object to world
+  int node = -1;              // the Scene::nodes entry that places it; -1: none, the transform is the scene's own
+};
+
+// A node's transform relative to its parent. glTF gives either translation, rotation and scale,
+// kept apart because an animation channel writes each on its own, or a matrix (which glTF does
+// not let animations target): with has_matrix, `matrix` is the whole transform and T, R, S are
+// unused.
+struct NodeTransform {
+  glm::vec3 translation{0.0f};
+  glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};  // w, x, y, z
+  glm::vec3 scale{1.0f};
+  bool has_matrix = false;
+  glm::mat4 matrix{1.0f};
+  glm::mat4 to_matrix() const;  // T * R * S, or the matrix
+};
+
+// A node of the file's hierarchy. Scene::nodes holds every node of the file at the file's index
+// (what glTF animation channels name); one that the chosen scene does not reach has no parent,
+// children or attachments, and update_world() leaves it alone.
+struct Node {
+  std::string name;
+  int parent = -1;  // index in Scene::nodes; -1: a root
+  std::vector<uint32_t> children;
+  NodeTransform local;
+  glm::mat4 world{1.0f};  // written by Scene::update_world(): the roots' parent transform times the locals down to here
+  int mesh = -1;          // Scene::meshes; -1: none
+  int camera = -1;        // the file's camera index; -1: none (Scene::camera_node says which one was chosen)
+  int light = -1;         // Scene::light_sources; -1: none
+};
+
+// A punctual light (KHR_lights_punctual) as its file defines it, apart from the node that places
+// it: Scene::update_world() turns it into the world-space Scene::punctual_lights entry.
+struct LightSource {
+  int node = -1;
+  uint32_t type = RFPT_LIGHT_POINT;  // RFPT_LIGHT_*
+  glm::vec3 intensity{0.0f};         // colour times intensity
+  float range = 0.0f;                // 0: unlimited
+  glm::vec2 cone{-1.0f, -1.0f};      // spot: cos(outer), cos(inner) cone angle
+  std::string label;                 // "node 3 light 0 'sun'", for messages
+  // The light placed by its node's world matrix; scene_scale (Scene::root_scale) scales point and
+  // spot intensities by its square and ranges by it. Throws InputError ("SOURCE: LABEL: cause") for
+  // a transform without a direction or a non-finite position.
+  gpu::PunctualLight place(const glm::mat4& world, float scene_scale, const std::string& source) const;
 };
 
 struct Camera {
@@ -116,6 +161,23 @@ struct Scene {
   std::vector<std::string> warnings;
   BvhPrepOptions bvh;
 
+  // The hierarchy the loader placed everything by; empty for a scene built in memory, whose
+  // instances, lights and camera are world-space as given.
+  std::vector<Node> nodes;
+  std::vector<uint32_t> roots;             // the chosen glTF scene's root nodes
+  float root_scale = 1.0f;                 // LoadOptions::scale: the roots' parent transform is a uniform scale by it
+  std::vector<LightSource> light_sources;  // where not empty, one per punctual_lights entry, in the same order
+  int camera_node = -1;                    // the node of the chosen camera; -1: none (the camera frames the bounds)
+
+  // Recomputes every reached node's world matrix from the node locals, then from them the
+  // transforms of the instances that have a node, the punctual lights, the bounds (over all
+  // instances) and the camera (from camera_node; framing the new bounds where a loaded file had
+  // no camera). The loader ends with it, so a scene whose locals were changed and updated equals
+  // one loaded from a file with those locals. Throws InputError, like the loader, for a transform
+  // that leaves a camera or light without a direction or a position non-finite, and
+  // std::logic_error for a hierarchy that is not a set of trees.
+  void update_world();
+
   size_t triangle_count() const;
   // RFPT_FEATURE_* bits this scene needs in its shaders.
   uint32_t features() const;
@@ -133,7 +195,7 @@ struct EnvironmentOptions {
 
 struct LoadOptions {
   std::string camera_name;  // "" = the first camera node
-  float scale = 1.0f;       // uniform scale of the whole scene (camera position included)
+  float scale = 1.0f;       // uniform scale of the whole scene (camera position included): Scene::root_scale
   EnvironmentOptions environment;
   BvhPrepOptions bvh;       // the loaded scene's Scene::bvh
 };

@@ -1,11 +1,15 @@
 #include "vk/accel.h"
 
+#include <algorithm>
 #include <atomic>
+#include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace rfpt::vk {
 
 namespace {
-std::atomic<uint64_t> build_count{0};
+std::atomic<uint64_t> build_count{0}, blas_build_count{0}, tlas_rebuild_count{0};
 }  // namespace
 
 static VkDeviceSize align_up(VkDeviceSize v, VkDeviceSize a) { return (v + a - 1) / a * a; }
@@ -111,12 +115,16 @@ AccelerationStructure AccelerationStructure::build(const Context& ctx, VkAcceler
       as = std::move(small);
     }
   }
+  as.compacted_build_ = compact;
   if (build_info) *build_info = bi;
   build_count.fetch_add(1, std::memory_order_relaxed);
+  if (type == VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR) blas_build_count.fetch_add(1, std::memory_order_relaxed);
   return as;
 }
 
 uint64_t AccelerationStructure::builds_so_far() { return build_count.load(std::memory_order_relaxed); }
+uint64_t AccelerationStructure::blas_builds_so_far() { return blas_build_count.load(std::memory_order_relaxed); }
+uint64_t AccelerationStructure::tlas_rebuilds_so_far() { return tlas_rebuild_count.load(std::memory_order_relaxed); }
 
 AccelerationStructure AccelerationStructure::build_blas(const Context& ctx, const std::vector<TriangleGeometry>& geometries, bool compact,
                                                         BuildInfo* info) {
@@ -141,18 +149,106 @@ AccelerationStructure AccelerationStructure::build_blas(const Context& ctx, cons
   return build(ctx, VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR, geoms, counts, compact, info);
 }
 
-AccelerationStructure AccelerationStructure::build_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances,
-                                                        bool compact, BuildInfo* info) {
-  Buffer inst = upload_vector(ctx, instances,
-                              VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT);
+VkAccelerationStructureGeometryKHR AccelerationStructure::instance_geometry(VkDeviceAddress instances) {
   VkAccelerationStructureGeometryKHR geom{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_KHR};
   geom.geometryType = VK_GEOMETRY_TYPE_INSTANCES_KHR;
   geom.geometry.instances.sType = VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_INSTANCES_DATA_KHR;
   geom.geometry.instances.arrayOfPointers = VK_FALSE;
-  geom.geometry.instances.data.deviceAddress = inst.address();
-  AccelerationStructure as = build(ctx, VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR, {geom}, {(uint32_t)instances.size()}, compact, info);
+  geom.geometry.instances.data.deviceAddress = instances;
+  return geom;
+}
+
+AccelerationStructure AccelerationStructure::build_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances,
+                                                        bool compact, BuildInfo* info) {
+  Buffer inst = upload_vector(ctx, instances,
+                              VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT);
+  AccelerationStructure as = build(ctx, VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR, {instance_geometry(inst.address())},
+                                   {(uint32_t)instances.size()}, compact, info);
   as.instance_buffer_ = std::move(inst);
+  as.instance_count_ = (uint32_t)instances.size();
   return as;
+}
+
+void AccelerationStructure::rebuild_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances) {
+  if (!instance_buffer_ || !handle_) throw std::logic_error("AccelerationStructure::rebuild_tlas: not a TLAS");
+  if (instances.size() != instance_count_)
+    throw std::logic_error("AccelerationStructure::rebuild_tlas: " + std::to_string(instances.size()) + " instances for a TLAS of " +
+                           std::to_string(instance_count_));
+  const Dispatch& ext = ctx.ext();
+  VkDevice dev = ctx.device();
+  const VkDeviceSize bytes = VkDeviceSize(instances.size()) * sizeof(VkAccelerationStructureInstanceKHR);
+  Buffer staging(ctx, std::max<VkDeviceSize>(bytes, 1), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+  if (bytes) std::memcpy(staging.mapped(), instances.data(), bytes);
+
+  VkAccelerationStructureGeometryKHR geom = instance_geometry(instance_buffer_.address());
+  VkAccelerationStructureBuildGeometryInfoKHR info{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_GEOMETRY_INFO_KHR};
+  info.type = VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR;
+  info.flags = VK_BUILD_ACCELERATION_STRUCTURE_PREFER_FAST_TRACE_BIT_KHR;
+  if (compacted_build_) info.flags |= VK_BUILD_ACCELERATION_STRUCTURE_ALLOW_COMPACTION_BIT_KHR;
+  info.mode = VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR;
+  info.geometryCount = 1;
+  info.pGeometries = &geom;
+  const uint32_t count = instance_count_;
+  VkAccelerationStructureBuildSizesInfoKHR sizes{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_SIZES_INFO_KHR};
+  ext.getASBuildSizes(dev, VK_ACCELERATION_STRUCTURE_BUILD_TYPE_DEVICE_KHR, &info, &count, &sizes);
+
+  // A build needs the whole build size: a TLAS compacted below it is built aside, then compacted into place.
+  const bool in_place = storage_.size() >= sizes.accelerationStructureSize;
+  AccelerationStructure aside;
+  CompactionDispatch cd;
+  Unique<VkQueryPool> pool;
+  if (!in_place) {
+    cd = compaction_dispatch(ctx);
+    if (!cd.write_properties || !cd.copy) throw std::logic_error("AccelerationStructure::rebuild_tlas: a compacted TLAS without compaction entry points");
+    aside = create(ctx, VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR, sizes.accelerationStructureSize);
+    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qi.queryType = VK_QUERY_TYPE_ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR;
+    qi.queryCount = 1;
+    VkQueryPool qp;
+    check(vkCreateQueryPool(dev, &qi, nullptr, &qp), "vkCreateQueryPool");
+    pool = Unique<VkQueryPool>(qp, [dev](VkQueryPool x) { vkDestroyQueryPool(dev, x, nullptr); });
+  }
+  VkAccelerationStructureKHR dst = in_place ? handle_.get() : aside.handle_.get();
+  VkDeviceSize align = ctx.min_as_scratch_alignment();
+  Buffer scratch(ctx, sizes.buildScratchSize + align, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT, false);
+  info.dstAccelerationStructure = dst;
+  info.scratchData.deviceAddress = align_up(scratch.address(), align);
+  VkAccelerationStructureBuildRangeInfoKHR range{count, 0, 0, 0};
+  const VkAccelerationStructureBuildRangeInfoKHR* range_ptr = &range;
+  submit_now(ctx, [&](VkCommandBuffer cmd) {
+    if (bytes) {
+      VkBufferCopy region{0, 0, bytes};
+      vkCmdCopyBuffer(cmd, staging.get(), instance_buffer_.get(), 1, &region);
+    }
+    buffer_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT | ctx.shader_stages(), VK_ACCESS_TRANSFER_WRITE_BIT,
+                   VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,
+                   VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR | VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR);
+    if (!in_place) vkCmdResetQueryPool(cmd, pool.get(), 0, 1);
+    ext.cmdBuildAS(cmd, 1, &info, &range_ptr);
+    buffer_barrier(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR,
+                   VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | ctx.shader_stages(), VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
+    if (!in_place) cd.write_properties(cmd, 1, &dst, VK_QUERY_TYPE_ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR, pool.get(), 0);
+  });
+  if (!in_place) {
+    VkDeviceSize compacted = 0;
+    check(vkGetQueryPoolResults(dev, pool.get(), 0, 1, sizeof(compacted), &compacted, sizeof(compacted),
+                                VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
+          "vkGetQueryPoolResults");
+    if (compacted == 0 || compacted > storage_.size())
+      throw std::logic_error("AccelerationStructure::rebuild_tlas: the rebuilt TLAS compacts to " + std::to_string(compacted) +
+                             " bytes, more than the " + std::to_string(storage_.size()) + " the TLAS was compacted to");
+    VkCopyAccelerationStructureInfoKHR copy{VK_STRUCTURE_TYPE_COPY_ACCELERATION_STRUCTURE_INFO_KHR};
+    copy.src = dst;
+    copy.dst = handle_.get();
+    copy.mode = VK_COPY_ACCELERATION_STRUCTURE_MODE_COMPACT_KHR;
+    submit_now(ctx, [&](VkCommandBuffer cmd) {
+      cd.copy(cmd, &copy);
+      buffer_barrier(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR,
+                     VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | ctx.shader_stages(), VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
+    });
+  }
+  build_count.fetch_add(1, std::memory_order_relaxed);
+  tlas_rebuild_count.fetch_add(1, std::memory_order_relaxed);
 }
 
 }  // namespace rfpt::vk

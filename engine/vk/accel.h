@@ -32,20 +32,33 @@ class AccelerationStructure {
                                           BuildInfo* info = nullptr);
   static AccelerationStructure build_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances,
                                           bool compact = false, BuildInfo* info = nullptr);
+  // Builds this TLAS again, in place, from `instances` (as many as it holds; new transforms,
+  // custom indices or BLASes): its handle, address and storage stay, so the descriptor sets that
+  // bind it stay valid, and the tree is the one a fresh build of these instances makes (a rebuild,
+  // not a refit). A compacted TLAS smaller than a build needs is built aside and copied in
+  // compacted; std::logic_error if even that does not fit, or if this is not a TLAS. The caller
+  // makes sure the device no longer reads the TLAS.
+  void rebuild_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances);
   VkDeviceSize size() const { return storage_.size(); }
-  // Structures built so far in this process, BLASes and TLASes together: what a viewer or batch
-  // renderer that means to reuse its scene can count to show that it did.
+  // Acceleration-structure builds so far in this process, BLASes and TLASes together, in-place
+  // rebuilds included: what a viewer or batch renderer that means to reuse its scene can count to
+  // show that it did.
   static uint64_t builds_so_far();
+  static uint64_t blas_builds_so_far();
+  static uint64_t tlas_rebuilds_so_far();  // rebuild_tlas() calls: a moving scene's TLAS, every structure kept
 
  private:
   static AccelerationStructure build(const Context& ctx, VkAccelerationStructureTypeKHR type,
                                      const std::vector<VkAccelerationStructureGeometryKHR>& geoms,
                                      const std::vector<uint32_t>& primitive_counts, bool compact, BuildInfo* info);
+  static VkAccelerationStructureGeometryKHR instance_geometry(VkDeviceAddress instances);
   static AccelerationStructure create(const Context& ctx, VkAccelerationStructureTypeKHR type, VkDeviceSize size);
   Buffer storage_;
   Unique<VkAccelerationStructureKHR> handle_;
   VkDeviceAddress address_ = 0;
   Buffer instance_buffer_;  // TLAS only: the instance array stays alive with the TLAS
+  uint32_t instance_count_ = 0;
+  bool compacted_build_ = false;  // built with ALLOW_COMPACTION
 };
 
 }  // namespace rfpt::vk
