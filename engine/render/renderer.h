@@ -117,6 +117,7 @@ class Renderer {
   vk::CommandBuffer cmd_;
   RenderStats stats_;
   bool needs_clear_ = true;
+  uint64_t scene_version_ = 0;      // the GpuScene::version() the image was rendered at
 };
 
 // Builds the GpuScene of `scene` and a Renderer over it, the trace pipeline compiling on a second
