@@ -189,6 +189,378 @@ vec3 shade_direct(Shading s, DirectTap d) { return bsdf_eval(s.bsdf, s.wo_l, to_
 uvec4 direct_record(int ri) { return texelFetch(direct_records, ri); }
 uvec4 direct_history_record(int ri) { return texelFetch(direct_history, ri); }
 
+// Frames this pixel's estimate holds, this one included: after camera motion each pixel's own
+// (reprojected) count, so a disoccluded pixel filters as on the first frame.
+float frames_held(AccumPixel acc, bool temporal) { return temporal ? acc.sum.w + 1.0 : float(pc.frame + 1u); }
+
+// The pixel's own NEE sample (--rf-direct) for its own BSDF, and whether its direct light takes
+// part in the filter at all.
+struct OwnDirect {
+  vec3 light;        // 0 unless the trace pass shared it (a passthrough pixel kept it per pixel)
+  // Its direct moments count whenever --rf-direct is on: a pixel whose roughness varies within it
+  // shares in some frames and not in others, and the bias test needs all of its direct light.
+  bool moments;
+  bool gathers;      // shared this frame: a smooth pixel's direct light stayed per pixel, and it gathers none either
+};
+OwnDirect own_direct(ivec2 pix, GBufferTexel g, Shading s, uint kind, bool filter_direct) {
+  OwnDirect od;
+  od.light = vec3(0.0);
+  od.moments = filter_direct && kind == RFPT_GBUFFER_FILTER;
+  od.gathers = od.moments;
+  if (od.gathers) {
+    DirectTap d = direct_tap(g.normal.xyz, direct_record(int(gather_index(uint(pix.x), uint(pix.y), pc.width))));
+    od.gathers = d.is_shared;
+    od.light = shade_direct(s, d);
+  }
+  return od;
+}
+
+PixelStats pixel_stats(uint index, bool direct_moments) {
+  PixelStats st;
+  st.moments = moments_of(index);
+  st.direct_moments = direct_moments ? direct_moments_of(index) : vec4(0.0);
+  return st;
+}
+
+// Spatially stabilised moments while few frames exist: pool the 3x3 neighbourhood. Only filtered
+// hits have moments (the trace pass keeps them so), hence no test of the neighbours' kind.
+void pool_moments(ivec2 pix, bool direct_moments, inout vec4 m, inout vec4 md) {
+  if (m.w < 16.0) {
+    m = md = vec4(0.0);
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        ivec2 q = clamp(pix + ivec2(dx, dy), ivec2(0), ivec2(pc.width - 1u, pc.height - 1u));
+        m += moments_of(uint(q.y) * pc.width + uint(q.x));
+        if (direct_moments) md += direct_moments_of(uint(q.y) * pc.width + uint(q.x));
+      }
+  }
+}
+
+float sample_variance(float sum, float sum_sq, float n) {
+  float mean = sum / n;
+  return max(sum_sq / n - mean * mean, 0.0) * (n > 1.0 ? n / (n - 1.0) : 1.0);
+}
+// Samples needed so that the accumulated pixel reaches relative standard error tau:
+// Var/(k t) <= tau^2 mu^2  =>  k >= Var / (tau^2 mu^2 t).
+float samples_needed(float variance, float mean_total, float t) {
+  return max(1.0, variance / (pc.threshold * pc.threshold * mean_total * mean_total * t));
+}
+// A Gaussian of std sigma over one sample per footprint gathers about 4 pi sigma^2 / A samples.
+float sigma_for_samples(float k, float area) { return sqrt(k * area / (4.0 * PI)); }
+
+// The Gaussian kernels of the indirect light and (--rf-direct) of the direct light, world units.
+struct Kernel {
+  float sigma;
+  float sigma_direct;  // 0 when the direct light is not filtered
+  float footprint;     // the side of the pixel footprint
+};
+
+// The kernels the variance allows, from the (pooled) moments m and md. The direct light gets a
+// kernel of its own from its own variance: where NEE is noise-free (a point light's lit or
+// shadowed floor) it gathers nothing and its shadows stay as sharp as path tracing's.
+Kernel adaptive_kernel(GBufferTexel g, vec4 m, vec4 md, float t, bool filter_direct, out float variance) {
+  float n = max(m.w, 1.0);
+  variance = sample_variance(m.x, m.y, n);
+  // The frames whose direct light was shared (a rough surface): md.w <= m.w where roughness
+  // textures vary within the pixel.
+  float nd = max(md.w, 1.0);
+  float variance_direct = sample_variance(md.x, md.y, nd);
+  float mean_total = max(m.x / n + md.x / n + m.z / n, 1e-6);
+  float k = samples_needed(variance, mean_total, t);
+  float k_direct = samples_needed(variance_direct, mean_total, t);
+  float area = max(g.position.w, 1e-30);
+  Kernel kr;
+  kr.footprint = sqrt(area);
+  kr.sigma = sigma_for_samples(k, area);
+  kr.sigma_direct = filter_direct ? sigma_for_samples(k_direct, area) : 0.0;
+  // SPPM-style monotone bound: sigma_t^2 <= sigma_0^2 t^(alpha - 1) keeps it shrinking.
+  float sigma0 = 0.5 * pc.max_window * kr.footprint;
+  float sigma_bound = sigma0 * pow(t, 0.5 * (pc.alpha - 1.0));
+  kr.sigma = min(kr.sigma, sigma_bound);
+  kr.sigma_direct = min(kr.sigma_direct, sigma_bound);
+  return kr;
+}
+
+// Bias test: where the accumulated filtered indirect light has drifted from the pixel's own
+// unfiltered mean by more than BIAS_Z standard errors of that mean, the kernel averages light this
+// pixel does not get (contact shadows, occluders closer than the kernel): shrink it in proportion.
+// Only pixels whose every frame was a filtered hit have comparable sums (the moments already hold
+// this frame, the accumulator does not yet). With --rf-direct the filtered part holds the direct
+// light too (its variance added as if independent of the indirect light's), and a drift shrinks
+// both kernels.
+void shrink_biased_kernel(inout Kernel kr, PixelStats st, AccumPixel acc) {
+  float nf = st.moments.w, na = acc.sum.w;
+  // (Reprojected counts are fractional: equal to within float rounding.)
+  if ((pc.flags & RFPT_RF_FLAG_NO_BIAS_TEST) == 0u && na >= 16.0 && abs(na + 1.0 - nf) <= 1e-4 * nf) {
+    float unfiltered_y = st.moments.x / nf, unfiltered_d = st.direct_moments.x / nf;
+    float var_mean = (max(st.moments.y / nf - unfiltered_y * unfiltered_y, 0.0) +
+                      max(st.direct_moments.y / nf - unfiltered_d * unfiltered_d, 0.0)) / (nf - 1.0);
+    float filtered = luminance((acc.sum.xyz - acc.comp.xyz) / na) - st.moments.z / nf;
+    float z = abs(filtered - unfiltered_y - unfiltered_d) * inversesqrt(max(var_mean, 1e-20));
+    if (z > BIAS_Z) {
+      kr.sigma *= BIAS_Z / z;
+      kr.sigma_direct *= BIAS_Z / z;
+    }
+  }
+}
+
+// How far the taps reach: the support of the wider kernel, capped by the window and the tap budget
+// (whole rings of pixels, so the disk stays isotropic). A budget smaller than the support only
+// truncates the Gaussian (flatter weights): every tap is a distinct pixel, so none is wasted on a
+// sparse lattice's larger bias.
+struct Support {
+  bool direct_gathers;  // the direct light's kernel reaches beyond the pixel's own sample
+  float radius;         // world units
+  float radius_px;
+  float reach2;         // squared pixels, what the taps test
+};
+Support kernel_support(Kernel kr, bool filter_direct) {
+  Support sp;
+  // Below a pixel footprint a kernel gathers only the pixel's own sample (plain path tracing).
+  sp.direct_gathers = filter_direct && 2.0 * kr.sigma_direct >= kr.footprint;
+  sp.radius = 2.0 * max(kr.sigma, sp.direct_gathers ? kr.sigma_direct : 0.0);
+  sp.radius_px = sp.radius / kr.footprint;
+  sp.reach2 = min(min(sp.radius_px * sp.radius_px, pc.max_window * pc.max_window), float(pc.tap_radius2)) + 1e-3;
+  return sp;
+}
+bool kernel_gathers(Kernel kr, Support sp) { return sp.radius >= kr.footprint && sp.reach2 >= 1.0; }
+
+TapContext tap_context(GBufferTexel g, Shading s, Kernel kr, Support sp) {
+  TapContext c;
+  float inv2s2 = 1.0 / (2.0 * kr.sigma * kr.sigma);
+  bool surface_tests = (pc.flags & RFPT_RF_FLAG_NO_SURFACE_TESTS) == 0u;
+  c.x = g.position.xyz;
+  c.ng = g.normal.xyz;
+  c.gauss2 = -inv2s2 * 1.4426950408889634;  // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
+  c.gauss2_direct = sp.direct_gathers ? -1.4426950408889634 / (2.0 * kr.sigma_direct * kr.sigma_direct) : 0.0;
+  c.filter_direct = sp.direct_gathers;
+  c.plane_limit = surface_tests ? PLANE_EPS * sp.radius : 1e30;
+  c.normal_limit = surface_tests ? NORMAL_COS * 511.0 : -1e30;
+  c.both_sides = bsdf_has_transmission(s.bsdf);
+  return c;  // half_row: set per row by the loops
+}
+
+// Where the taps of this frame lie. The loops run to a bound every pixel shares, from push
+// constants alone (the SPPM bound caps every reach at max_window * t^((alpha-1)/2)), and each
+// pixel masks the taps beyond its own reach: a SIMD device runs every lane to the longest loop
+// anyway, and offsets from loop counters need no per-lane table (lavapipe gathers a constant array
+// indexed per lane word by word). No early exits either: the tests fold into one mask and each tap
+// is straight-line code.
+struct TapGrid {
+  int r2_all, r_all;  // the shared bound: squared, and in rows
+  float reach2;       // this pixel's own, squared (Support::reach2)
+  // The records carry an apron of RFPT_GATHER_APRON empty records around the image: a tap needs
+  // no bounds test, the empty record fails the normal test.
+  int stride;
+  int base;           // this pixel's gather index
+};
+TapGrid tap_grid(ivec2 pix, Support sp, float t) {
+  TapGrid grid;
+  float bound = pc.max_window * min(1.0, pow(t, 0.5 * (pc.alpha - 1.0)));
+  grid.r2_all = int(min(bound * bound, float(pc.tap_radius2)) + 1e-3);
+  grid.r_all = int(sqrt(float(grid.r2_all)) + 1e-3);
+  grid.reach2 = sp.reach2;
+  grid.stride = int(pc.width) + 2 * RFPT_GATHER_APRON;
+  grid.base = int(gather_index(uint(pix.x), uint(pix.y), pc.width));
+  return grid;
+}
+
+// Running sums of a copy-mode gather: the weighted samples and weights of the indirect light and,
+// over its own kernel (--rf-direct), of the direct light; cnt counts the records that passed.
+struct Sums {
+  vec3 sum;
+  float wsum;
+  float cnt;
+  vec3 dsum;
+  float dwsum;
+};
+
+// One tap for a Lambertian receiver, with weights w (indirect) and wd (direct): f cos =
+// albedo / pi * (n_s . w_j), and the albedo / pi is applied once after the loops, so this carries
+// no BSDF evaluation. history: the direct record lies in the ring of earlier frames.
+void add_lambert_tap(inout Sums a, Shading s, TapContext c, Tap tap, float w, float wd, int ri, bool history) {
+  a.cnt += tap.ok ? 1.0 : 0.0;
+  a.wsum += tap.ok ? w : 0.0;
+  float cos_j = max(dot(s.n, tap.wj), 0.0) * tap.inv_len;
+  // A select, not a product with 0: a rejected record's L/p may be huge.
+  a.sum += tap.ok ? (w * cos_j) * tap.lp : vec3(0.0);
+  if (direct_compiled() && c.filter_direct) {
+    DirectTap d = direct_tap(c.ng, history ? direct_history_record(ri) : direct_record(ri));
+    a.dwsum += tap.ok && d.is_shared ? wd : 0.0;
+    a.dsum += tap.ok ? (wd * max(dot(s.n, d.w), 0.0) * d.inv_len) * d.lp : vec3(0.0);
+  }
+}
+// One tap for any other receiver: its BSDF evaluated at the record's direction.
+void add_bsdf_tap(inout Sums a, Shading s, TapContext c, Tap tap, float w, float wd, int ri, bool history) {
+  a.cnt += tap.ok ? 1.0 : 0.0;
+  a.wsum += tap.ok ? w : 0.0;
+  vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
+  a.sum += tap.ok ? w * f * tap.lp : vec3(0.0);
+  if (direct_compiled() && c.filter_direct) {
+    DirectTap d = direct_tap(c.ng, history ? direct_history_record(ri) : direct_record(ri));
+    vec3 y = shade_direct(s, d);
+    a.dwsum += tap.ok && d.is_shared ? wd : 0.0;
+    a.dsum += tap.ok ? wd * y : vec3(0.0);
+  }
+}
+// lambert and history are constants at every call: each loop compiles to one kind of receiver and
+// one buffer (a SIMD device skips a branch only when no lane takes it).
+void add_tap(inout Sums a, bool lambert, Shading s, TapContext c, Tap tap, float w, float wd, int ri, bool history) {
+  if (lambert) add_lambert_tap(a, s, c, tap, w, wd, ri, history);
+  else add_bsdf_tap(a, s, c, tap, w, wd, ri, history);
+}
+
+// The taps of this frame: every pixel within the reach but the pixel itself (the offset (0, 0)),
+// whose own sample the sums start with.
+void gather_frame(inout Sums a, bool lambert, Shading s, TapContext c, TapGrid grid) {
+  for (int dy = -grid.r_all; dy <= grid.r_all; ++dy) {
+    int half_row = row_half_width(grid.r2_all, dy);
+    c.half_row = row_reach(grid.reach2, dy);
+    for (int dx = -half_row; dx <= half_row; dx += dy == 0 && dx == -1 ? 2 : 1) {
+      int ri = grid.base + dy * grid.stride + dx;
+      Tap tap = read_tap(c, ri, dx, dy);
+      add_tap(a, lambert, s, c, tap, tap.w, tap.wd, ri, false);
+    }
+  }
+}
+// History records (copy mode, RFPT_RF_FLAG_TEMPORAL): the pixels within history_r2 of where each
+// earlier frame saw this point, weighted by that frame's age.
+void gather_history(inout Sums a, bool lambert, Shading s, TapContext c, TapGrid grid) {
+  int hr = int(sqrt(float(tc.history_r2)) + 1e-3);
+  for (int j = 0; j < int(RFPT_TEMPORAL_MAX_RECORDS) - 1; ++j) {
+    int hbase;
+    float wr = history_slot(j, c.x, hbase);
+    if (!(wr > 0.0)) continue;
+    for (int dy = -hr; dy <= hr; ++dy) {
+      int half_row = row_half_width(int(tc.history_r2), dy);
+      c.half_row = row_reach(grid.reach2, dy);
+      for (int dx = -half_row; dx <= half_row; ++dx) {
+        int ri = hbase + dy * grid.stride + dx;
+        Tap tap = read_history_tap(c, ri, dx);
+        add_tap(a, lambert, s, c, tap, wr * tap.w, wr * tap.wd, ri, true);
+      }
+    }
+  }
+}
+
+// Copy mode: each record's f cos / p L, weighted by the Gaussian. The pixel's own sample enters
+// with weight 1 from its float32 RadianceSample (y_self is its f cos / p L); it always passes the
+// tests: a traced direction lies above the geometric surface (the trace pass ends paths below it),
+// or a transmissive pixel's below it, which its own test accepts.
+vec3 gather_copy(Shading s, TapContext c, TapGrid grid, vec3 y_self, vec3 direct_self, bool temporal, out float gathered) {
+  bool lambert = bsdf_is_lambertian(s.bsdf) && s.wo_l.z > 0.0;
+  Sums a;
+  a.wsum = 1.0;
+  a.cnt = 1.0;
+  a.dwsum = 1.0;
+  // One loop per kind of receiver: a SIMD device skips a branch only when no lane takes it, so the
+  // Lambertian loop (all of most groups) carries no BSDF evaluation.
+  if (lambert) {
+    a.sum = vec3(0.0);
+    a.dsum = vec3(0.0);
+    gather_frame(a, true, s, c, grid);
+    if (temporal) gather_history(a, true, s, c, grid);
+    vec3 albedo_pi = s.bsdf.base_color * INV_PI;
+    a.sum = y_self + a.sum * albedo_pi;
+    a.dsum = direct_self + a.dsum * albedo_pi;
+  } else {
+    a.sum = y_self;
+    a.dsum = direct_self;
+    gather_frame(a, false, s, c, grid);
+    if (temporal) gather_history(a, false, s, c, grid);
+  }
+  gathered = a.cnt;
+  return (a.wsum > 0.0 ? a.sum / a.wsum : y_self) + a.dsum / a.dwsum;
+}
+
+// MIS mode: the records of this frame (the pixel's own sample first) combined by the balance
+// heuristic over the gathered pdfs, sum_j c_j f L / sum_k c_k p_k(w_j); the normalisation of the
+// c cancels. It keeps what it gathered to evaluate every neighbour's pdf at every direction.
+vec3 gather_mis(Shading s, TapContext c, TapGrid grid, uint index, out float gathered) {
+  uint tap_index[MIS_MAX_TAPS];
+  float tap_weight[MIS_MAX_TAPS];
+  tap_index[0] = index;
+  tap_weight[0] = 1.0;
+  int taps = 1;
+  float cnt = 1.0;
+  for (int dy = -grid.r_all; dy <= grid.r_all; ++dy) {
+    int half_row = row_half_width(grid.r2_all, dy);
+    c.half_row = row_reach(grid.reach2, dy);
+    for (int dx = -half_row; dx <= half_row; dx += dy == 0 && dx == -1 ? 2 : 1) {
+      Tap tap = read_tap(c, grid.base + dy * grid.stride + dx, dx, dy);
+      cnt += tap.ok ? 1.0 : 0.0;
+      if (tap.ok && taps < MIS_MAX_TAPS) {
+        tap_index[taps] = index + uint(dy * int(pc.width) + dx);
+        tap_weight[taps] = tap.w;
+        ++taps;
+      }
+    }
+  }
+  gathered = cnt;
+  vec3 sum = vec3(0.0);
+  for (int j = 0; j < taps; ++j) {
+    vec4 dir_pdf = texelFetch(samples, 2 * int(tap_index[j]));
+    if (!(dir_pdf.w > 0.0)) continue;
+    vec3 wj = dir_pdf.xyz;
+    float denom = 0.0;
+    for (int k2 = 0; k2 < taps; ++k2) {
+      Shading sk = shading_of(gbuffer_texel(tap_index[k2]));
+      denom += tap_weight[k2] * bsdf_pdf(sk.bsdf, sk.wo_l, to_local(sk, wj));
+    }
+    if (denom > 0.0) sum += tap_weight[j] * bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj)) * texelFetch(samples, 2 * int(tap_index[j]) + 1).rgb / denom;
+  }
+  return sum;
+}
+
+// What the filter reports of a pixel (FilterAov::values).
+struct Report {
+  float radius_px;
+  float gathered;
+  float variance;
+  float radius_world;
+};
+
+// The indirect light (with --rf-direct the direct light too) of a pixel that hit a surface: its own
+// samples, or for a filtered hit the kernel's estimate from its neighbours' and earlier frames'.
+vec3 shade_surface(ivec2 pix, uint index, GBufferTexel g, RadianceSample own, AccumPixel acc, uint kind, bool temporal,
+                   bool filter_direct, float t, inout Report rep) {
+  Shading s = shading_of(g);
+  vec3 y_self = reuse_copy(s, own);
+  OwnDirect od = own_direct(pix, g, s, kind, filter_direct);
+  if (kind != RFPT_GBUFFER_FILTER) return y_self + od.light;
+
+  PixelStats st = pixel_stats(index, od.moments);
+  vec4 m = st.moments, md = st.direct_moments;
+  pool_moments(pix, od.moments, m, md);
+  Kernel kr = adaptive_kernel(g, m, md, t, od.gathers, rep.variance);
+  shrink_biased_kernel(kr, st, acc);
+  Support sp = kernel_support(kr, od.gathers);
+  rep.radius_world = sp.radius;
+  if (!kernel_gathers(kr, sp)) {
+    rep.radius_px = min(sp.radius_px, 1.0);
+    return y_self + od.light;
+  }
+  rep.radius_px = sqrt(sp.reach2 - 1e-3);
+  TapContext c = tap_context(g, s, kr, sp);
+  TapGrid grid = tap_grid(pix, sp, t);
+  if (pc.mode == RFPT_RF_MODE_MIS) return gather_mis(s, c, grid, index, rep.gathered);
+  return gather_copy(s, c, grid, y_self, od.light, temporal, rep.gathered);
+}
+
+// A non-finite sample is counted, never accumulated: one NaN would stay in the pixel for good.
+void write_pixel(uint index, AccumPixel acc, bool valid, vec3 L, Report rep) {
+  if (!valid || !is_finite(L)) {
+    atomicAdd(counters.dropped_samples, 1u);
+  } else {
+    AccumPixel a = acc;
+    accumulate_sample(a, L);
+    accum[index].sum = a.sum;
+    accum[index].comp = a.comp;
+    accum[index].sum_sq = a.sum_sq;
+  }
+  aov[index].values = vec4(rep.radius_px, rep.gathered, rep.variance, rep.radius_world);
+}
+
 void main() {
   ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
   if (pix.x >= int(pc.width) || pix.y >= int(pc.height)) return;
@@ -200,298 +572,11 @@ void main() {
   uint kind = kind_of(g);
   bool temporal = (pc.flags & RFPT_RF_FLAG_TEMPORAL) != 0u;
   bool filter_direct = direct_compiled() && (pc.flags & RFPT_RF_FLAG_DIRECT) != 0u;
-  // Frames this pixel's estimate holds, this one included: after camera motion each pixel's own
-  // (reprojected) count, so a disoccluded pixel filters as on the first frame.
-  float t = temporal ? acc.sum.w + 1.0 : float(pc.frame + 1u);
-
-  vec3 indirect = vec3(0.0);
-  float radius_px = 0.0, gathered = 1.0, variance = 0.0, radius_world = 0.0;
   bool valid = own.radiance.w > 0.5;
 
-  if (kind != RFPT_GBUFFER_BACKGROUND) {
-    Shading s = shading_of(g);
-    vec3 y_self = reuse_copy(s, own);
-    // The pixel's own NEE sample (--rf-direct): its direct light, unless the trace pass kept that
-    // per pixel (passthrough pixels).
-    vec3 direct_self = vec3(0.0);
-    // Its direct moments count whenever --rf-direct is on: a pixel whose roughness varies within it
-    // shares in some frames and not in others, and the bias test needs all of its direct light.
-    bool direct_moments = filter_direct && kind == RFPT_GBUFFER_FILTER;
-    filter_direct = direct_moments;
-    if (filter_direct) {
-      DirectTap d = direct_tap(g.normal.xyz, direct_record(int(gather_index(uint(pix.x), uint(pix.y), pc.width))));
-      filter_direct = d.is_shared;  // a smooth pixel's direct light stayed per pixel: it gathers none either
-      direct_self = shade_direct(s, d);
-    }
-    PixelStats st;
-    st.moments = moments_of(index);
-    st.direct_moments = direct_moments ? direct_moments_of(index) : vec4(0.0);
-    indirect = y_self + direct_self;
-
-    if (kind == RFPT_GBUFFER_FILTER) {
-      // Spatially stabilised moments while few frames exist: pool the 3x3 neighbourhood.
-      vec4 m = st.moments, md = st.direct_moments;
-      // Only filtered hits have moments (the trace pass keeps them so), hence no test of kind.
-      if (m.w < 16.0) {
-        m = md = vec4(0.0);
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            ivec2 q = clamp(pix + ivec2(dx, dy), ivec2(0), ivec2(pc.width - 1u, pc.height - 1u));
-            m += moments_of(uint(q.y) * pc.width + uint(q.x));
-            if (direct_moments) md += direct_moments_of(uint(q.y) * pc.width + uint(q.x));
-          }
-      }
-      float n = max(m.w, 1.0);
-      float mean_y = m.x / n;
-      variance = max(m.y / n - mean_y * mean_y, 0.0) * (n > 1.0 ? n / (n - 1.0) : 1.0);
-      // The frames whose direct light was shared (a rough surface): md.w <= m.w where roughness
-      // textures vary within the pixel.
-      float nd = max(md.w, 1.0);
-      float mean_direct = md.x / nd;
-      float variance_direct = max(md.y / nd - mean_direct * mean_direct, 0.0) * (nd > 1.0 ? nd / (nd - 1.0) : 1.0);
-      float mean_total = max(mean_y + md.x / n + m.z / n, 1e-6);
-      // Samples needed so that the accumulated pixel reaches relative standard error tau:
-      // Var/(k t) <= tau^2 mu^2  =>  k >= Var / (tau^2 mu^2 t). The direct light (--rf-direct)
-      // gets a kernel of its own from its own variance: where NEE is noise-free (a point light's
-      // lit or shadowed floor) it gathers nothing and its shadows stay as sharp as path tracing's.
-      float k = max(1.0, variance / (pc.threshold * pc.threshold * mean_total * mean_total * t));
-      float k_direct = max(1.0, variance_direct / (pc.threshold * pc.threshold * mean_total * mean_total * t));
-      float area = max(g.position.w, 1e-30);
-      float footprint = sqrt(area);
-      // A Gaussian of std sigma over one sample per footprint gathers about 4 pi sigma^2 / A samples.
-      float sigma = sqrt(k * area / (4.0 * PI));
-      float sigma_direct = filter_direct ? sqrt(k_direct * area / (4.0 * PI)) : 0.0;
-      // SPPM-style monotone bound: sigma_t^2 <= sigma_0^2 t^(alpha - 1) keeps it shrinking.
-      float sigma0 = 0.5 * pc.max_window * footprint;
-      float sigma_bound = sigma0 * pow(t, 0.5 * (pc.alpha - 1.0));
-      sigma = min(sigma, sigma_bound);
-      sigma_direct = min(sigma_direct, sigma_bound);
-      // Bias test: where the accumulated filtered indirect light has drifted from the pixel's own
-      // unfiltered mean by more than BIAS_Z standard errors of that mean, the kernel averages
-      // light this pixel does not get (contact shadows, occluders closer than the kernel): shrink
-      // it in proportion. Only pixels whose every frame was a filtered hit have comparable sums
-      // (the moments already hold this frame, the accumulator does not yet).
-      float nf = st.moments.w, na = acc.sum.w;
-      // (Reprojected counts are fractional: equal to within float rounding.)
-      // With --rf-direct the filtered part holds the direct light too (its variance added as if
-      // independent of the indirect light's), and a drift shrinks both kernels.
-      if ((pc.flags & RFPT_RF_FLAG_NO_BIAS_TEST) == 0u && na >= 16.0 && abs(na + 1.0 - nf) <= 1e-4 * nf) {
-        float unfiltered_y = st.moments.x / nf, unfiltered_d = st.direct_moments.x / nf;
-        float var_mean = (max(st.moments.y / nf - unfiltered_y * unfiltered_y, 0.0) +
-                          max(st.direct_moments.y / nf - unfiltered_d * unfiltered_d, 0.0)) / (nf - 1.0);
-        float filtered = luminance((acc.sum.xyz - acc.comp.xyz) / na) - st.moments.z / nf;
-        float z = abs(filtered - unfiltered_y - unfiltered_d) * inversesqrt(max(var_mean, 1e-20));
-        if (z > BIAS_Z) {
-          sigma *= BIAS_Z / z;
-          sigma_direct *= BIAS_Z / z;
-        }
-      }
-      // Below a pixel footprint a kernel gathers only the pixel's own sample (plain path tracing).
-      bool direct_gathers = filter_direct && 2.0 * sigma_direct >= footprint;
-      // The support of the kernels: the taps reach as far as the wider one.
-      float radius = 2.0 * max(sigma, direct_gathers ? sigma_direct : 0.0);
-      radius_world = radius;
-      radius_px = radius / footprint;
-      // Taps: every pixel within the kernel's support, the window cap and the tap budget (whole
-      // rings of pixels, so the disk stays isotropic). A budget smaller than the support only
-      // truncates the Gaussian (flatter weights): every tap is a distinct pixel, so none is wasted
-      // on a sparse lattice's larger bias.
-      float reach2 = min(min(radius_px * radius_px, pc.max_window * pc.max_window), float(pc.tap_radius2)) + 1e-3;
-      if (radius >= footprint && reach2 >= 1.0) {
-        radius_px = sqrt(reach2 - 1e-3);
-        float inv2s2 = 1.0 / (2.0 * sigma * sigma);
-        float gauss2 = -inv2s2 * 1.4426950408889634;  // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
-        float gauss2_direct = direct_gathers ? -1.4426950408889634 / (2.0 * sigma_direct * sigma_direct) : 0.0;
-        bool lambert = bsdf_is_lambertian(s.bsdf) && s.wo_l.z > 0.0;
-        vec3 albedo_pi = s.bsdf.base_color * INV_PI;
-        // The pixel's own sample enters with weight 1 from its float32 RadianceSample (y_self is
-        // its f cos / p L); the loops skip the offset (0, 0). It always passes the tests: a traced
-        // direction lies above the geometric surface (the trace pass ends paths below it), or a
-        // transmissive pixel's below it, which its own test accepts.
-        vec3 sum = y_self;
-        float wsum = 1.0;
-        float cnt = 1.0;
-        // The direct light's sums (--rf-direct), over its own kernel; the pixel's own sample again
-        // with weight 1.
-        vec3 dsum = direct_self;
-        float dwsum = 1.0;
-        // MIS mode keeps what it gathered to evaluate every neighbour's pdf at every direction.
-        uint tap_index[MIS_MAX_TAPS];
-        float tap_weight[MIS_MAX_TAPS];
-        int taps = 0;
-        bool mis = pc.mode == RFPT_RF_MODE_MIS;
-        bool surface_tests = (pc.flags & RFPT_RF_FLAG_NO_SURFACE_TESTS) == 0u;
-        // The loops run to a bound every pixel shares, from push constants alone (the SPPM bound
-        // caps every reach at max_window * t^((alpha-1)/2)), and each pixel masks the taps beyond
-        // its own reach: a SIMD device runs every lane to the longest loop anyway, and offsets
-        // from loop counters need no per-lane table (lavapipe gathers a constant array indexed
-        // per lane word by word). No early exits either: the tests fold into one mask and each tap
-        // is straight-line code.
-        float bound = pc.max_window * min(1.0, pow(t, 0.5 * (pc.alpha - 1.0)));
-        int r2_all = int(min(bound * bound, float(pc.tap_radius2)) + 1e-3);
-        int r_all = int(sqrt(float(r2_all)) + 1e-3);
-        // The records carry an apron of RFPT_GATHER_APRON empty records around the image: a tap
-        // needs no bounds test, the empty record fails the normal test.
-        int stride = int(pc.width) + 2 * RFPT_GATHER_APRON;
-        int base = int(gather_index(uint(pix.x), uint(pix.y), pc.width));
-        TapContext c;
-        c.x = g.position.xyz;
-        c.ng = g.normal.xyz;
-        c.both_sides = bsdf_has_transmission(s.bsdf);
-        c.gauss2 = gauss2;
-        c.gauss2_direct = gauss2_direct;
-        c.filter_direct = direct_gathers;
-        c.plane_limit = surface_tests ? PLANE_EPS * radius : 1e30;
-        c.normal_limit = surface_tests ? NORMAL_COS * 511.0 : -1e30;
-        // History records (copy mode): the pixels within history_r2 of where each earlier frame saw
-        // this point, weighted by that frame's age.
-        int hr = temporal ? int(sqrt(float(tc.history_r2)) + 1e-3) : 0;
-        // One loop per kind of receiver: a SIMD device skips a branch only when no lane takes it,
-        // so the Lambertian loop (all of most groups) carries no BSDF evaluation.
-        if (mis) {
-          sum = vec3(0.0);  // the balance heuristic below takes the pixel's own sample as tap 0
-          tap_index[0] = index;
-          tap_weight[0] = 1.0;
-          taps = 1;
-          for (int dy = -r_all; dy <= r_all; ++dy) {
-            int half_row = row_half_width(r2_all, dy);
-            c.half_row = row_reach(reach2, dy);
-            for (int dx = -half_row; dx <= half_row; dx += dy == 0 && dx == -1 ? 2 : 1) {
-              Tap tap = read_tap(c, base + dy * stride + dx, dx, dy);
-              cnt += tap.ok ? 1.0 : 0.0;
-              if (tap.ok && taps < MIS_MAX_TAPS) {
-                tap_index[taps] = index + uint(dy * int(pc.width) + dx);
-                tap_weight[taps] = tap.w;
-                ++taps;
-              }
-            }
-          }
-        } else if (lambert) {
-          vec3 lambert_sum = vec3(0.0), lambert_dsum = vec3(0.0);
-          for (int dy = -r_all; dy <= r_all; ++dy) {
-            int half_row = row_half_width(r2_all, dy);
-            c.half_row = row_reach(reach2, dy);
-            for (int dx = -half_row; dx <= half_row; dx += dy == 0 && dx == -1 ? 2 : 1) {
-              int ri = base + dy * stride + dx;
-              Tap tap = read_tap(c, ri, dx, dy);
-              cnt += tap.ok ? 1.0 : 0.0;
-              wsum += tap.ok ? tap.w : 0.0;
-              // f cos = albedo / pi * (n_s . w_j); the albedo / pi is applied after the loop.
-              float cos_j = max(dot(s.n, tap.wj), 0.0) * tap.inv_len;
-              // A select, not a product with 0: a rejected record's L/p may be huge.
-              lambert_sum += tap.ok ? (tap.w * cos_j) * tap.lp : vec3(0.0);
-              if (direct_compiled() && direct_gathers) {
-                DirectTap d = direct_tap(c.ng, direct_record(ri));
-                dwsum += tap.ok && d.is_shared ? tap.wd : 0.0;
-                lambert_dsum += tap.ok ? (tap.wd * max(dot(s.n, d.w), 0.0) * d.inv_len) * d.lp : vec3(0.0);
-              }
-            }
-          }
-          for (int j = 0; temporal && j < int(RFPT_TEMPORAL_MAX_RECORDS) - 1; ++j) {
-            int hbase;
-            float wr = history_slot(j, c.x, hbase);
-            if (!(wr > 0.0)) continue;
-            for (int dy = -hr; dy <= hr; ++dy) {
-              int half_row = row_half_width(int(tc.history_r2), dy);
-              c.half_row = row_reach(reach2, dy);
-              for (int dx = -half_row; dx <= half_row; ++dx) {
-                int ri = hbase + dy * stride + dx;
-                Tap tap = read_history_tap(c, ri, dx);
-                float w = wr * tap.w;
-                cnt += tap.ok ? 1.0 : 0.0;
-                wsum += tap.ok ? w : 0.0;
-                float cos_j = max(dot(s.n, tap.wj), 0.0) * tap.inv_len;
-                lambert_sum += tap.ok ? (w * cos_j) * tap.lp : vec3(0.0);
-                if (direct_compiled() && direct_gathers) {
-                  DirectTap d = direct_tap(c.ng, direct_history_record(ri));
-                  float wd = wr * tap.wd;
-                  dwsum += tap.ok && d.is_shared ? wd : 0.0;
-                  lambert_dsum += tap.ok ? (wd * max(dot(s.n, d.w), 0.0) * d.inv_len) * d.lp : vec3(0.0);
-                }
-              }
-            }
-          }
-          sum = y_self + lambert_sum * albedo_pi;
-          dsum = direct_self + lambert_dsum * albedo_pi;
-        } else {
-          for (int dy = -r_all; dy <= r_all; ++dy) {
-            int half_row = row_half_width(r2_all, dy);
-            c.half_row = row_reach(reach2, dy);
-            for (int dx = -half_row; dx <= half_row; dx += dy == 0 && dx == -1 ? 2 : 1) {
-              int ri = base + dy * stride + dx;
-              Tap tap = read_tap(c, ri, dx, dy);
-              cnt += tap.ok ? 1.0 : 0.0;
-              wsum += tap.ok ? tap.w : 0.0;
-              vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
-              sum += tap.ok ? tap.w * f * tap.lp : vec3(0.0);
-              if (direct_compiled() && direct_gathers) {
-                DirectTap d = direct_tap(c.ng, direct_record(ri));
-                vec3 y = shade_direct(s, d);
-                dwsum += tap.ok && d.is_shared ? tap.wd : 0.0;
-                dsum += tap.ok ? tap.wd * y : vec3(0.0);
-              }
-            }
-          }
-          for (int j = 0; temporal && j < int(RFPT_TEMPORAL_MAX_RECORDS) - 1; ++j) {
-            int hbase;
-            float wr = history_slot(j, c.x, hbase);
-            if (!(wr > 0.0)) continue;
-            for (int dy = -hr; dy <= hr; ++dy) {
-              int half_row = row_half_width(int(tc.history_r2), dy);
-              c.half_row = row_reach(reach2, dy);
-              for (int dx = -half_row; dx <= half_row; ++dx) {
-                int ri = hbase + dy * stride + dx;
-                Tap tap = read_history_tap(c, ri, dx);
-                float w = wr * tap.w;
-                cnt += tap.ok ? 1.0 : 0.0;
-                wsum += tap.ok ? w : 0.0;
-                vec3 f = bsdf_eval(s.bsdf, s.wo_l, to_local(s, tap.wj * tap.inv_len));
-                sum += tap.ok ? w * f * tap.lp : vec3(0.0);
-                if (direct_compiled() && direct_gathers) {
-                  DirectTap d = direct_tap(c.ng, direct_history_record(ri));
-                  vec3 y = shade_direct(s, d);
-                  float wd = wr * tap.wd;
-                  dwsum += tap.ok && d.is_shared ? wd : 0.0;
-                  dsum += tap.ok ? wd * y : vec3(0.0);
-                }
-              }
-            }
-          }
-        }
-        if (mis) {
-          // Balance heuristic over the gathered pdfs: sum_j c_j f L / sum_k c_k p_k(w_j); the
-          // normalisation of the c cancels.
-          for (int j = 0; j < taps; ++j) {
-            vec4 dir_pdf = texelFetch(samples, 2 * int(tap_index[j]));
-            if (!(dir_pdf.w > 0.0)) continue;
-            vec3 wj = dir_pdf.xyz;
-            float denom = 0.0;
-            for (int k2 = 0; k2 < taps; ++k2) {
-              Shading sk = shading_of(gbuffer_texel(tap_index[k2]));
-              denom += tap_weight[k2] * bsdf_pdf(sk.bsdf, sk.wo_l, to_local(sk, wj));
-            }
-            if (denom > 0.0) sum += tap_weight[j] * bsdf_eval(s.bsdf, s.wo_l, to_local(s, wj)) * texelFetch(samples, 2 * int(tap_index[j]) + 1).rgb / denom;
-          }
-          indirect = sum;
-        } else {
-          indirect = (wsum > 0.0 ? sum / wsum : y_self) + dsum / dwsum;
-        }
-        gathered = cnt;
-      } else {
-        radius_px = min(radius_px, 1.0);
-      }
-    }
-  }
-
-  vec3 L = dir_light + indirect;
-  if (!valid || !is_finite(L)) {
-    atomicAdd(counters.dropped_samples, 1u);
-  } else {
-    AccumPixel a = acc;
-    accumulate_sample(a, L);
-    accum[index].sum = a.sum;
-    accum[index].comp = a.comp;
-    accum[index].sum_sq = a.sum_sq;
-  }
-  aov[index].values = vec4(radius_px, gathered, variance, radius_world);
+  Report rep = Report(0.0, 1.0, 0.0, 0.0);
+  vec3 indirect = vec3(0.0);
+  if (kind != RFPT_GBUFFER_BACKGROUND)
+    indirect = shade_surface(pix, index, g, own, acc, kind, temporal, filter_direct, frames_held(acc, temporal), rep);
+  write_pixel(index, acc, valid, dir_light + indirect, rep);
 }
