@@ -43,6 +43,42 @@ const float PLANE_EPS = 0.1;  // thin walls: |n . (x_j - x)| must stay below thi
 const float NORMAL_COS = 0.9; // ~25 degrees, as ReSTIR GI
 const float BIAS_Z = 3.0;     // kernel bias test threshold, in standard errors
 
+// Below this many filtered frames (this one included) a pixel's moments are pooled over its 3x3
+// neighbourhood. A sample variance of n frames is itself uncertain by about sqrt(2 / (n - 1)) of
+// its value: 0.82 at 4 frames, 0.37 at 16, which the pool of 9 pixels' frames brings to 0.24 and
+// 0.12. Pooling has a cost too: across an edge or a shadow boundary the pool mixes another
+// surface's light in, and the spread of the pixels' means counts as variance. The tiled-render
+// tests render rf at 4 spp (pooled) and 17 (not pooled, and past BIAS_TEST_MIN_FRAMES).
+const float MOMENT_POOL_FRAMES = 16.0;
+// The bias test runs once the accumulator holds this many frames. Its standard error comes from
+// the pixel's own n frames, so z is about Student-t distributed with n - 1 degrees of freedom: an
+// unbiased kernel exceeds BIAS_Z with probability 0.058 at 4 frames, 0.009 at 16 (0.0027 in the
+// limit), and each false alarm shrinks a kernel that needed no shrinking. Another quantity than
+// MOMENT_POOL_FRAMES (accumulated frames, before this one), of the same value.
+const float BIAS_TEST_MIN_FRAMES = 16.0;
+
+// A record that weighs less in both kernels is rejected, so that a negligible contribution neither
+// counts as gathered nor takes an MIS slot (and its pdf evaluations). Within the pixel reach this
+// happens where a neighbouring pixel's point lies far away (a surface seen at a grazing angle).
+const float MIN_TAP_WEIGHT = 1e-3;
+// The taps reach this many standard deviations of the wider kernel. Cut where its weight has fallen
+// to exp(-2) = 0.14, the Gaussian still holds about three quarters of the effective sample count
+// (4 pi sigma^2 / A) that sigma_for_samples assumes.
+const float SUPPORT_SIGMAS = 2.0;
+const float LOG2_E = 1.4426950408889634;  // exp(x) = exp2(x LOG2_E)
+const float NORMAL10_SCALE = 511.0;       // normal_unpack10 (gather_record.h) returns n scaled by this
+// The surface tests off (RFPT_RF_FLAG_NO_SURFACE_TESTS): bounds no distance or cosine reaches.
+const float NO_LIMIT = 1e30;
+// Reprojected frame counts are fractional sums: equal to within this fraction, well above their
+// float rounding, and below one frame in any count under 10^4.
+const float COUNT_MATCH_TOLERANCE = 1e-4;
+// Floors against a division by zero. A black pixel's relative error is undefined: its mean counts
+// as this dark (with no variance it still needs just one sample). A degenerate hit's footprint has
+// no area. A pixel whose every frame was the same has no variance, and inversesqrt(0) is inf.
+const float MEAN_FLOOR = 1e-6;
+const float AREA_FLOOR = 1e-30;
+const float VAR_MEAN_FLOOR = 1e-20;
+
 GBufferTexel gbuffer_texel(uint i) {
   GBufferTexel g;
   int t = 3 * int(i);
@@ -96,7 +132,7 @@ struct TapContext {
   float gauss2_direct; // the direct light's kernel (--rf-direct), 0 when it gathers nothing
   bool filter_direct;
   float plane_limit;   // |ng . (x_j - x)| bound (thin walls), huge without the surface tests
-  float normal_limit;  // 511 cos bound of the normal test, -huge without the surface tests
+  float normal_limit;  // NORMAL10_SCALE cos bound of the normal test, -huge without the surface tests
   float half_row;      // this row's reach in pixels (row_reach)
   bool both_sides;     // a transmissive receiver: light from below its surface reaches it too
 };
@@ -130,7 +166,7 @@ Tap make_tap(TapContext c, uvec4 pn, uvec4 td, int dx) {
   bool in_reach = float(abs(dx)) <= c.half_row;
   bool real = pn.w != RFPT_GATHER_NONE;
   bool above = dot(wj_raw, c.ng) > 0.0 || c.both_sides;
-  bool weighty = (direct_compiled() ? max(t.w, t.wd) : t.w) >= 1e-3;
+  bool weighty = (direct_compiled() ? max(t.w, t.wd) : t.w) >= MIN_TAP_WEIGHT;
   bool on_plane = abs(dot(c.ng, d)) <= c.plane_limit;
   bool aligned = dot(c.ng, normal_unpack10(pn.w)) >= c.normal_limit;
   t.ok = all(bvec3(in_reach, real, all(bvec4(weighty, above, on_plane, aligned))));
@@ -147,7 +183,7 @@ Tap read_history_tap(TapContext c, int ri, int dx) {
 
 // The taps of row dy within a squared pixel distance r2: |dx| <= row_half_width(r2, dy) for the
 // loop bound all pixels share, |dx| <= row_reach(reach2, dy) for this pixel (negative beyond it).
-int row_half_width(int r2, int dy) { return int(sqrt(float(r2 - dy * dy)) + 1e-3); }
+int row_half_width(int r2, int dy) { return int(sqrt(float(r2 - dy * dy)) + RFPT_RF_ROUNDING_GUARD); }
 float row_reach(float reach2, int dy) {
   float dy2 = float(dy * dy);
   return reach2 >= dy2 ? sqrt(reach2 - dy2) : -1.0;
@@ -225,7 +261,7 @@ PixelStats pixel_stats(uint index, bool direct_moments) {
 // Spatially stabilised moments while few frames exist: pool the 3x3 neighbourhood. Only filtered
 // hits have moments (the trace pass keeps them so), hence no test of the neighbours' kind.
 void pool_moments(ivec2 pix, bool direct_moments, inout vec4 m, inout vec4 md) {
-  if (m.w < 16.0) {
+  if (m.w < MOMENT_POOL_FRAMES) {
     m = md = vec4(0.0);
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
@@ -265,16 +301,17 @@ Kernel adaptive_kernel(GBufferTexel g, vec4 m, vec4 md, float t, bool filter_dir
   // textures vary within the pixel.
   float nd = max(md.w, 1.0);
   float variance_direct = sample_variance(md.x, md.y, nd);
-  float mean_total = max(m.x / n + md.x / n + m.z / n, 1e-6);
+  float mean_total = max(m.x / n + md.x / n + m.z / n, MEAN_FLOOR);
   float k = samples_needed(variance, mean_total, t);
   float k_direct = samples_needed(variance_direct, mean_total, t);
-  float area = max(g.position.w, 1e-30);
+  float area = max(g.position.w, AREA_FLOOR);
   Kernel kr;
   kr.footprint = sqrt(area);
   kr.sigma = sigma_for_samples(k, area);
   kr.sigma_direct = filter_direct ? sigma_for_samples(k_direct, area) : 0.0;
-  // SPPM-style monotone bound: sigma_t^2 <= sigma_0^2 t^(alpha - 1) keeps it shrinking.
-  float sigma0 = 0.5 * pc.max_window * kr.footprint;
+  // SPPM-style monotone bound: sigma_t^2 <= sigma_0^2 t^(alpha - 1) keeps it shrinking. At t = 1
+  // its support spans the window.
+  float sigma0 = (1.0 / SUPPORT_SIGMAS) * pc.max_window * kr.footprint;
   float sigma_bound = sigma0 * pow(t, 0.5 * (pc.alpha - 1.0));
   kr.sigma = min(kr.sigma, sigma_bound);
   kr.sigma_direct = min(kr.sigma_direct, sigma_bound);
@@ -290,13 +327,12 @@ Kernel adaptive_kernel(GBufferTexel g, vec4 m, vec4 md, float t, bool filter_dir
 // both kernels.
 void shrink_biased_kernel(inout Kernel kr, PixelStats st, AccumPixel acc) {
   float nf = st.moments.w, na = acc.sum.w;
-  // (Reprojected counts are fractional: equal to within float rounding.)
-  if ((pc.flags & RFPT_RF_FLAG_NO_BIAS_TEST) == 0u && na >= 16.0 && abs(na + 1.0 - nf) <= 1e-4 * nf) {
+  if ((pc.flags & RFPT_RF_FLAG_NO_BIAS_TEST) == 0u && na >= BIAS_TEST_MIN_FRAMES && abs(na + 1.0 - nf) <= COUNT_MATCH_TOLERANCE * nf) {
     float unfiltered_y = st.moments.x / nf, unfiltered_d = st.direct_moments.x / nf;
     float var_mean = (max(st.moments.y / nf - unfiltered_y * unfiltered_y, 0.0) +
                       max(st.direct_moments.y / nf - unfiltered_d * unfiltered_d, 0.0)) / (nf - 1.0);
     float filtered = luminance((acc.sum.xyz - acc.comp.xyz) / na) - st.moments.z / nf;
-    float z = abs(filtered - unfiltered_y - unfiltered_d) * inversesqrt(max(var_mean, 1e-20));
+    float z = abs(filtered - unfiltered_y - unfiltered_d) * inversesqrt(max(var_mean, VAR_MEAN_FLOOR));
     if (z > BIAS_Z) {
       kr.sigma *= BIAS_Z / z;
       kr.sigma_direct *= BIAS_Z / z;
@@ -317,10 +353,10 @@ struct Support {
 Support kernel_support(Kernel kr, bool filter_direct) {
   Support sp;
   // Below a pixel footprint a kernel gathers only the pixel's own sample (plain path tracing).
-  sp.direct_gathers = filter_direct && 2.0 * kr.sigma_direct >= kr.footprint;
-  sp.radius = 2.0 * max(kr.sigma, sp.direct_gathers ? kr.sigma_direct : 0.0);
+  sp.direct_gathers = filter_direct && SUPPORT_SIGMAS * kr.sigma_direct >= kr.footprint;
+  sp.radius = SUPPORT_SIGMAS * max(kr.sigma, sp.direct_gathers ? kr.sigma_direct : 0.0);
   sp.radius_px = sp.radius / kr.footprint;
-  sp.reach2 = min(min(sp.radius_px * sp.radius_px, pc.max_window * pc.max_window), float(pc.tap_radius2)) + 1e-3;
+  sp.reach2 = min(min(sp.radius_px * sp.radius_px, pc.max_window * pc.max_window), float(pc.tap_radius2)) + RFPT_RF_ROUNDING_GUARD;
   return sp;
 }
 bool kernel_gathers(Kernel kr, Support sp) { return sp.radius >= kr.footprint && sp.reach2 >= 1.0; }
@@ -331,11 +367,11 @@ TapContext tap_context(GBufferTexel g, Shading s, Kernel kr, Support sp) {
   bool surface_tests = (pc.flags & RFPT_RF_FLAG_NO_SURFACE_TESTS) == 0u;
   c.x = g.position.xyz;
   c.ng = g.normal.xyz;
-  c.gauss2 = -inv2s2 * 1.4426950408889634;  // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
-  c.gauss2_direct = sp.direct_gathers ? -1.4426950408889634 / (2.0 * kr.sigma_direct * kr.sigma_direct) : 0.0;
+  c.gauss2 = -inv2s2 * LOG2_E;  // exp(-d^2 / 2 sigma^2) = exp2(d^2 gauss2)
+  c.gauss2_direct = sp.direct_gathers ? -LOG2_E / (2.0 * kr.sigma_direct * kr.sigma_direct) : 0.0;
   c.filter_direct = sp.direct_gathers;
-  c.plane_limit = surface_tests ? PLANE_EPS * sp.radius : 1e30;
-  c.normal_limit = surface_tests ? NORMAL_COS * 511.0 : -1e30;
+  c.plane_limit = surface_tests ? PLANE_EPS * sp.radius : NO_LIMIT;
+  c.normal_limit = surface_tests ? NORMAL_COS * NORMAL10_SCALE : -NO_LIMIT;
   c.both_sides = bsdf_has_transmission(s.bsdf);
   return c;  // half_row: set per row by the loops
 }
@@ -357,8 +393,8 @@ struct TapGrid {
 TapGrid tap_grid(ivec2 pix, Support sp, float t) {
   TapGrid grid;
   float bound = pc.max_window * min(1.0, pow(t, 0.5 * (pc.alpha - 1.0)));
-  grid.r2_all = int(min(bound * bound, float(pc.tap_radius2)) + 1e-3);
-  grid.r_all = int(sqrt(float(grid.r2_all)) + 1e-3);
+  grid.r2_all = int(min(bound * bound, float(pc.tap_radius2)) + RFPT_RF_ROUNDING_GUARD);
+  grid.r_all = int(sqrt(float(grid.r2_all)) + RFPT_RF_ROUNDING_GUARD);
   grid.reach2 = sp.reach2;
   grid.stride = int(pc.width) + 2 * RFPT_GATHER_APRON;
   grid.base = int(gather_index(uint(pix.x), uint(pix.y), pc.width));
@@ -426,7 +462,7 @@ void gather_frame(inout Sums a, bool lambert, Shading s, TapContext c, TapGrid g
 // History records (copy mode, RFPT_RF_FLAG_TEMPORAL): the pixels within history_r2 of where each
 // earlier frame saw this point, weighted by that frame's age.
 void gather_history(inout Sums a, bool lambert, Shading s, TapContext c, TapGrid grid) {
-  int hr = int(sqrt(float(tc.history_r2)) + 1e-3);
+  int hr = int(sqrt(float(tc.history_r2)) + RFPT_RF_ROUNDING_GUARD);
   for (int j = 0; j < int(RFPT_TEMPORAL_MAX_RECORDS) - 1; ++j) {
     int hbase;
     float wr = history_slot(j, c.x, hbase);
@@ -540,7 +576,7 @@ vec3 shade_surface(ivec2 pix, uint index, GBufferTexel g, RadianceSample own, Ac
     rep.radius_px = min(sp.radius_px, 1.0);
     return y_self + od.light;
   }
-  rep.radius_px = sqrt(sp.reach2 - 1e-3);
+  rep.radius_px = sqrt(sp.reach2 - RFPT_RF_ROUNDING_GUARD);
   TapContext c = tap_context(g, s, kr, sp);
   TapGrid grid = tap_grid(pix, sp, t);
   if (pc.mode == RFPT_RF_MODE_MIS) return gather_mis(s, c, grid, index, rep.gathered);

@@ -118,6 +118,12 @@ using uint = uint32_t;
 #define RFPT_RF_MODE_MIS 1u
 #define RFPT_TEMPORAL_MAX_RECORDS 8u   // frames of gather records radiance filtering may keep
 #define RFPT_RF_MAX_TAPS 49u          // the pixels within RFPT_GATHER_APRON = 4 px
+// The filter's tap loops truncate floats that stand for integers (squared pixel distances and their
+// roots): GLSL's sqrt and pow need not be correctly rounded, and sqrt(16) just under 4 would drop
+// a ring of taps. This much is added before truncating, and to the squared reach a tap's distance
+// is compared with, so the ring on the boundary counts; distinct squared distances lie 1 apart.
+// dependency_radius() (engine/render/tiled_render.cpp) repeats the loops' bounds and must add the same.
+#define RFPT_RF_ROUNDING_GUARD 1e-3
 // --rf-direct: only surfaces at least this rough share their direct light. A light sample's MIS
 // weight suits the BSDF that drew it; a glossier receiver's peak can meet a light direction that
 // weight did not damp, and one such record lit a whole kernel (a firefly blob on WaterBottle's
