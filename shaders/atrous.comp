@@ -42,10 +42,6 @@ vec3 normal_of(uint i) {
 // The demodulated indirect light of pixel i, as PREPARE writes it.
 vec3 demod_indirect(uint i) { return (mean_of(accum[i]) - mean_of(direct_accum[i])) * demod(albedo_of(i)); }
 
-// With fewer frames than this the per-pixel variance is unknown (1 frame) or unreliable, and SVGF
-// estimates it spatially instead.
-const float SPATIAL_VARIANCE_FRAMES = 4.0;
-
 // SVGF's spatial variance estimate: the luminance moments of the demodulated indirect light over a
 // 7x7 neighbourhood, weighted by the normal and camera-distance edge stops of the filter (pixels
 // without albedo, which are never demodulated, are left out). Each neighbour's value is a mean of as
@@ -88,8 +84,8 @@ void main() {
     vec3 k = demod(albedo_of(index));
     // The variance of the total stands in for the indirect part's (the direct part is the smoother);
     // while few frames exist it is estimated spatially.
-    float v = a.sum.w < SPATIAL_VARIANCE_FRAMES ? spatial_variance(pix, index)
-                                                : variance_of_mean(a, mean_of(a)) * luminance(k) * luminance(k);
+    bool spatial = a.sum.w < float(RFPT_ATROUS_SPATIAL_VARIANCE_FRAMES);
+    float v = spatial ? spatial_variance(pix, index) : variance_of_mean(a, mean_of(a)) * luminance(k) * luminance(k);
     ping[index] = vec4(indirect * k, v);
     return;
   }

@@ -80,6 +80,10 @@ using uint = uint32_t;
 #define RFPT_ATROUS_PREPARE 0u
 #define RFPT_ATROUS_STEP 1u
 #define RFPT_ATROUS_COMPOSE 2u
+// PREPARE: with fewer frames than this the per-pixel variance is unknown (1 frame) or unreliable,
+// and SVGF estimates it spatially instead (7x7). Tiled renders need the wider apron until then
+// (dependency_radius()).
+#define RFPT_ATROUS_SPATIAL_VARIANCE_FRAMES 4u
 
 // Descriptor set 0 of the radiance filtering pass (filter_indirect.comp).
 #define RFPT_FILTER_BINDING_GBUFFER 0  // GBufferGeometry

@@ -28,7 +28,7 @@ uint32_t dependency_radius(const RenderSettings& s, uint32_t frames) {
     // than 4 frames exist, SPATIAL_VARIANCE_FRAMES; then the pixel's own, 0). STEP
     // of spacing s: its colour reads colours 2s away and variances 1 away (the 3x3 prefilter of
     // sigma); its variance reads both 2s away. COMPOSE reads the last colour only.
-    uint32_t rgb = 0, var = frames >= 4 ? 0 : 3;
+    uint32_t rgb = 0, var = frames >= RFPT_ATROUS_SPATIAL_VARIANCE_FRAMES ? 0 : 3;
     for (uint32_t i = 0; i < s.atrous.iterations; ++i) {
       uint32_t reach = 2u << i;  // the 5x5 B3 taps at spacing 2^i
       uint32_t next_rgb = std::max(reach + rgb, 1 + var);
