@@ -18,29 +18,28 @@ using uint = uint32_t;
 #define RFPT_WORKGROUP_Y 8
 #define RFPT_TEST_WORKGROUP 64
 
-// Descriptor set 0 of the path tracing pass.
+// Descriptor set 0 of the path tracing pass, the same for both trace backends (path_trace.comp and
+// the ray-tracing pipeline's stages).
 #define RFPT_BINDING_TLAS 0
-// 1-5: unused (the vertex, index, geometry, material and emitter tables were storage buffers;
-// they are read through buffer references now: RFPT_BINDING_SCENE_ADDRESSES)
-#define RFPT_BINDING_ACCUM 6
-#define RFPT_BINDING_COUNTERS 7
-#define RFPT_BINDING_TEXTURES 8
-#define RFPT_BINDING_GBUFFER 9     // radiance filtering: written by the trace pass (GBufferGeometry)
-#define RFPT_BINDING_SAMPLES 10
-#define RFPT_BINDING_DIRECT 11
-#define RFPT_BINDING_AUX 12        // first-hit albedo / normal / position sums (AOVs, denoisers, a-trous)
-#define RFPT_BINDING_DIRECT_ACCUM 13  // a-trous: running sum of the direct part alone
-#define RFPT_BINDING_STATS 14         // radiance filtering: per-pixel running moments (PixelStats)
-#define RFPT_BINDING_GATHER 15        // radiance filtering: the compact record neighbours gather (GatherRecord)
-#define RFPT_BINDING_GBUFFER_MATERIAL 16  // radiance filtering: the G-buffer's second half (GBufferMaterial)
-#define RFPT_BINDING_TEXTURE_TRANSFORMS 17  // TextureTransform per texture slot (KHR_texture_transform)
-#define RFPT_BINDING_LIGHT_INFO 18          // LightInfo: light selection and environment parameters
-#define RFPT_BINDING_PUNCTUAL_LIGHTS 19     // PunctualLight[] (KHR_lights_punctual)
-#define RFPT_BINDING_ENV_TEXELS 20          // environment, vec4 per texel (rows from +Y down): rgb radiance, w = probability of the texel
-#define RFPT_BINDING_TEMPORAL_AUX 22          // TemporalAuxPixel (temporal reuse)
-#define RFPT_BINDING_DIRECT_GATHER 23         // radiance filtering with --rf-direct: the NEE record neighbours gather (DirectRecord)
-#define RFPT_BINDING_ENV_CDF 21             // environment sampling: marginal CDF over rows (H+1 floats), then per row a conditional CDF (W+1 floats)
-#define RFPT_BINDING_SCENE_ADDRESSES 24     // SceneAddresses: where the geometry, material and emitter tables lie
+#define RFPT_BINDING_ACCUM 1
+#define RFPT_BINDING_COUNTERS 2
+#define RFPT_BINDING_TEXTURES 3
+#define RFPT_BINDING_GBUFFER 4              // radiance filtering: written by the trace pass (GBufferGeometry)
+#define RFPT_BINDING_SAMPLES 5
+#define RFPT_BINDING_DIRECT 6
+#define RFPT_BINDING_AUX 7                  // first-hit albedo / normal / position sums (AOVs, denoisers, a-trous)
+#define RFPT_BINDING_DIRECT_ACCUM 8         // a-trous: running sum of the direct part alone
+#define RFPT_BINDING_STATS 9                // radiance filtering: per-pixel running moments (PixelStats)
+#define RFPT_BINDING_GATHER 10              // radiance filtering: the compact record neighbours gather (GatherRecord)
+#define RFPT_BINDING_GBUFFER_MATERIAL 11    // radiance filtering: the G-buffer's second half (GBufferMaterial)
+#define RFPT_BINDING_TEXTURE_TRANSFORMS 12  // TextureTransform per texture slot (KHR_texture_transform)
+#define RFPT_BINDING_LIGHT_INFO 13          // LightInfo: light selection and environment parameters
+#define RFPT_BINDING_PUNCTUAL_LIGHTS 14     // PunctualLight[] (KHR_lights_punctual)
+#define RFPT_BINDING_ENV_TEXELS 15          // environment, vec4 per texel (rows from +Y down): rgb radiance, w = probability of the texel
+#define RFPT_BINDING_ENV_CDF 16             // environment sampling: marginal CDF over rows (H+1 floats), then per row a conditional CDF (W+1 floats)
+#define RFPT_BINDING_TEMPORAL_AUX 17        // TemporalAuxPixel (temporal reuse)
+#define RFPT_BINDING_DIRECT_GATHER 18       // radiance filtering with --rf-direct: the NEE record neighbours gather (DirectRecord)
+#define RFPT_BINDING_SCENE_ADDRESSES 19     // SceneAddresses: where the vertex, index, geometry, material and emitter tables lie
 
 // The ray-tracing-pipeline backend (path_trace.rgen): payload locations and miss-shader indices
 // (their order in the shader binding table, engine/passes/path_trace_pass.cpp).
@@ -95,6 +94,10 @@ using uint = uint32_t;
 #define RFPT_FILTER_BINDING_AOV 6
 #define RFPT_FILTER_BINDING_GATHER 7
 #define RFPT_FILTER_BINDING_GBUFFER_MATERIAL 8
+#define RFPT_FILTER_BINDING_RECORD_HISTORY 9   // GatherRecords of earlier frames, one image's worth per ring slot
+#define RFPT_FILTER_BINDING_TEMPORAL 10        // TemporalConstants
+#define RFPT_FILTER_BINDING_DIRECT_GATHER 11   // --rf-direct: DirectRecords of the image and its apron
+#define RFPT_FILTER_BINDING_DIRECT_HISTORY 12  // --rf-direct under motion: earlier frames' DirectRecords, as RECORD_HISTORY
 
 #define RFPT_NO_TEXTURE (-1)
 #define RFPT_NO_EMITTER 0xffffffffu
@@ -141,11 +144,8 @@ using uint = uint32_t;
 // compiled in only for a renderer that uses it (it cost the default filter 30 % as a runtime branch).
 #define RFPT_FILTER_SPEC_DIRECT 1u
 
-// Temporal reuse under camera motion (engine/passes/reproject_pass.h, filter_indirect.comp).
-#define RFPT_FILTER_BINDING_RECORD_HISTORY 9   // GatherRecords of earlier frames, one image's worth per ring slot
-#define RFPT_FILTER_BINDING_TEMPORAL 10        // TemporalConstants
-#define RFPT_FILTER_BINDING_DIRECT_GATHER 11   // --rf-direct: DirectRecords of the image and its apron
-#define RFPT_FILTER_BINDING_DIRECT_HISTORY 12  // --rf-direct under motion: earlier frames' DirectRecords, as RECORD_HISTORY
+// Temporal reuse under camera motion (engine/passes/reproject_pass.h): descriptor set 0 of the
+// reprojection pass (reproject.comp), its push constant and TemporalConstants::flags.
 #define RFPT_REPROJECT_BINDING_ACCUM 0          // this frame's buffers (rw): only this frame's sample so far
 #define RFPT_REPROJECT_BINDING_AUX 1
 #define RFPT_REPROJECT_BINDING_STATS 2
