@@ -18,30 +18,29 @@ using uint = uint32_t;
 #define RFPT_WORKGROUP_Y 8
 #define RFPT_TEST_WORKGROUP 64
 
-// Descriptor set 0 of the path tracing pass.
+// Descriptor set 0 of the path tracing pass, the same for both trace backends (path_trace.comp and
+// the ray-tracing pipeline's stages).
 #define RFPT_BINDING_TLAS 0
-// 1-5: unused (the vertex, index, geometry, material and emitter tables were storage buffers;
-// they are read through buffer references now: RFPT_BINDING_SCENE_ADDRESSES)
-#define RFPT_BINDING_ACCUM 6
-#define RFPT_BINDING_COUNTERS 7
-#define RFPT_BINDING_TEXTURES 8
-#define RFPT_BINDING_GBUFFER 9     // radiance filtering: written by the trace pass (GBufferGeometry)
-#define RFPT_BINDING_SAMPLES 10
-#define RFPT_BINDING_DIRECT 11
-#define RFPT_BINDING_AUX 12        // first-hit albedo / normal / position sums (AOVs, denoisers, a-trous)
-#define RFPT_BINDING_DIRECT_ACCUM 13  // a-trous: running sum of the direct part alone
-#define RFPT_BINDING_STATS 14         // radiance filtering: per-pixel running moments (PixelStats)
-#define RFPT_BINDING_GATHER 15        // radiance filtering: the compact record neighbours gather (GatherRecord)
-#define RFPT_BINDING_GBUFFER_MATERIAL 16  // radiance filtering: the G-buffer's second half (GBufferMaterial)
-#define RFPT_BINDING_TEXTURE_TRANSFORMS 17  // TextureTransform per texture slot (KHR_texture_transform)
-#define RFPT_BINDING_LIGHT_INFO 18          // LightInfo: light selection and environment parameters
-#define RFPT_BINDING_PUNCTUAL_LIGHTS 19     // PunctualLight[] (KHR_lights_punctual)
-#define RFPT_BINDING_ENV_TEXELS 20          // environment, vec4 per texel (rows from +Y down): rgb radiance, w = probability of the texel
-#define RFPT_BINDING_TEMPORAL_AUX 22          // TemporalAuxPixel (temporal reuse)
-#define RFPT_BINDING_DIRECT_GATHER 23         // radiance filtering with --rf-direct: the NEE record neighbours gather (DirectRecord)
-#define RFPT_BINDING_ENV_CDF 21             // environment sampling: marginal CDF over rows (H+1 floats), then per row a conditional CDF (W+1 floats)
-#define RFPT_BINDING_SCENE_ADDRESSES 24     // SceneAddresses: where the geometry, material and emitter tables lie
-#define RFPT_BINDING_CAMERA 25              // CameraParameters (a uniform buffer): the camera the frame's rays start from
+#define RFPT_BINDING_ACCUM 1
+#define RFPT_BINDING_COUNTERS 2
+#define RFPT_BINDING_TEXTURES 3
+#define RFPT_BINDING_GBUFFER 4              // radiance filtering: written by the trace pass (GBufferGeometry)
+#define RFPT_BINDING_SAMPLES 5
+#define RFPT_BINDING_DIRECT 6
+#define RFPT_BINDING_AUX 7                  // first-hit albedo / normal / position sums (AOVs, denoisers, image filters)
+#define RFPT_BINDING_DIRECT_ACCUM 8         // RFPT_FLAG_SPLIT_ACCUM: running sum of the direct part alone
+#define RFPT_BINDING_STATS 9                // radiance filtering: per-pixel running moments (PixelStats)
+#define RFPT_BINDING_GATHER 10              // radiance filtering: the compact record neighbours gather (GatherRecord)
+#define RFPT_BINDING_GBUFFER_MATERIAL 11    // radiance filtering: the G-buffer's second half (GBufferMaterial)
+#define RFPT_BINDING_TEXTURE_TRANSFORMS 12  // TextureTransform per texture slot (KHR_texture_transform)
+#define RFPT_BINDING_LIGHT_INFO 13          // LightInfo: light selection and environment parameters
+#define RFPT_BINDING_PUNCTUAL_LIGHTS 14     // PunctualLight[] (KHR_lights_punctual)
+#define RFPT_BINDING_ENV_TEXELS 15          // environment, vec4 per texel (rows from +Y down): rgb radiance, w = probability of the texel
+#define RFPT_BINDING_ENV_CDF 16             // environment sampling: marginal CDF over rows (H+1 floats), then per row a conditional CDF (W+1 floats)
+#define RFPT_BINDING_TEMPORAL_AUX 17        // TemporalAuxPixel (temporal reuse)
+#define RFPT_BINDING_DIRECT_GATHER 18       // radiance filtering with --rf-direct: the NEE record neighbours gather (DirectRecord)
+#define RFPT_BINDING_SCENE_ADDRESSES 19     // SceneAddresses: where the vertex, index, geometry, material and emitter tables lie
+#define RFPT_BINDING_CAMERA 20              // CameraParameters (a uniform buffer): the camera the frame's rays start from
 
 // The ray-tracing-pipeline backend (path_trace.rgen): payload locations and miss-shader indices
 // (their order in the shader binding table, engine/passes/path_trace_pass.cpp).
@@ -81,6 +80,10 @@ using uint = uint32_t;
 #define RFPT_ATROUS_PREPARE 0u
 #define RFPT_ATROUS_STEP 1u
 #define RFPT_ATROUS_COMPOSE 2u
+// PREPARE: with fewer frames than this the per-pixel variance is unknown (1 frame) or unreliable,
+// and SVGF estimates it spatially instead (7x7). Tiled renders need the wider apron until then
+// (dependency_radius()).
+#define RFPT_ATROUS_SPATIAL_VARIANCE_FRAMES 4u
 
 // Descriptor set 0 of the radiance filtering pass (filter_indirect.comp).
 #define RFPT_FILTER_BINDING_GBUFFER 0  // GBufferGeometry
@@ -92,6 +95,10 @@ using uint = uint32_t;
 #define RFPT_FILTER_BINDING_AOV 6
 #define RFPT_FILTER_BINDING_GATHER 7
 #define RFPT_FILTER_BINDING_GBUFFER_MATERIAL 8
+#define RFPT_FILTER_BINDING_RECORD_HISTORY 9   // GatherRecords of earlier frames, one image's worth per ring slot
+#define RFPT_FILTER_BINDING_TEMPORAL 10        // TemporalConstants
+#define RFPT_FILTER_BINDING_DIRECT_GATHER 11   // --rf-direct: DirectRecords of the image and its apron
+#define RFPT_FILTER_BINDING_DIRECT_HISTORY 12  // --rf-direct under motion: earlier frames' DirectRecords, as RECORD_HISTORY
 
 #define RFPT_NO_TEXTURE (-1)
 #define RFPT_NO_EMITTER 0xffffffffu
@@ -119,6 +126,12 @@ using uint = uint32_t;
 #define RFPT_RF_MODE_MIS 1u
 #define RFPT_TEMPORAL_MAX_RECORDS 8u   // frames of gather records radiance filtering may keep
 #define RFPT_RF_MAX_TAPS 49u          // the pixels within RFPT_GATHER_APRON = 4 px
+// The filter's tap loops truncate floats that stand for integers (squared pixel distances and their
+// roots): GLSL's sqrt and pow need not be correctly rounded, and sqrt(16) just under 4 would drop
+// a ring of taps. This much is added before truncating, and to the squared reach a tap's distance
+// is compared with, so the ring on the boundary counts; distinct squared distances lie 1 apart.
+// dependency_radius() (engine/render/tiled_render.cpp) repeats the loops' bounds and must add the same.
+#define RFPT_RF_ROUNDING_GUARD 1e-3
 // --rf-direct: only surfaces at least this rough share their direct light. A light sample's MIS
 // weight suits the BSDF that drew it; a glossier receiver's peak can meet a light direction that
 // weight did not damp, and one such record lit a whole kernel (a firefly blob on WaterBottle's
@@ -132,11 +145,8 @@ using uint = uint32_t;
 // compiled in only for a renderer that uses it (it cost the default filter 30 % as a runtime branch).
 #define RFPT_FILTER_SPEC_DIRECT 1u
 
-// Temporal reuse under camera motion (engine/passes/reproject_pass.h, filter_indirect.comp).
-#define RFPT_FILTER_BINDING_RECORD_HISTORY 9   // GatherRecords of earlier frames, one image's worth per ring slot
-#define RFPT_FILTER_BINDING_TEMPORAL 10        // TemporalConstants
-#define RFPT_FILTER_BINDING_DIRECT_GATHER 11   // --rf-direct: DirectRecords of the image and its apron
-#define RFPT_FILTER_BINDING_DIRECT_HISTORY 12  // --rf-direct under motion: earlier frames' DirectRecords, as RECORD_HISTORY
+// Temporal reuse under camera motion (engine/passes/reproject_pass.h): descriptor set 0 of the
+// reprojection pass (reproject.comp), its push constant and TemporalConstants::flags.
 #define RFPT_REPROJECT_BINDING_ACCUM 0          // this frame's buffers (rw): only this frame's sample so far
 #define RFPT_REPROJECT_BINDING_AUX 1
 #define RFPT_REPROJECT_BINDING_STATS 2

@@ -139,7 +139,7 @@ MethodInfo make_info() {
     // sigma); its variance reads both 2s away. COMPOSE reads the last colour only. 8 for 2
     // iterations, 64 for the default 5 (a plain sum over iterations, 3 + 62 = 65, is one too
     // many: the last iteration's variance is never read).
-    uint32_t rgb = 0, var = frames >= 4 ? 0 : 3;
+    uint32_t rgb = 0, var = frames >= RFPT_ATROUS_SPATIAL_VARIANCE_FRAMES ? 0 : 3;
     for (uint32_t i = 0; i < s.atrous.iterations; ++i) {
       uint32_t reach = 2u << i;  // the 5x5 B3 taps at spacing 2^i
       uint32_t next_rgb = std::max(reach + rgb, 1 + var);

@@ -211,8 +211,8 @@ MethodInfo make_info() {
     // depends on the pixel alone, and nothing reads a neighbour's filtered result, so the radius
     // does not grow over frames.
     double w = s.rf.max_window;
-    uint32_t r2 = uint32_t(std::min<double>(w * w, double(tap_radius2_for_budget(s.rf.max_taps))) + 1e-3);
-    uint32_t reach = uint32_t(std::sqrt(double(r2)) + 1e-3);
+    uint32_t r2 = uint32_t(std::min<double>(w * w, double(tap_radius2_for_budget(s.rf.max_taps))) + RFPT_RF_ROUNDING_GUARD);
+    uint32_t reach = uint32_t(std::sqrt(double(r2)) + RFPT_RF_ROUNDING_GUARD);
     return std::max<uint32_t>(1, reach);  // 1: the 3x3 pooling of the moments
   };
   m.check = [](const RenderSettings& s) -> std::string {
