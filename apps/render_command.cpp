@@ -14,7 +14,7 @@
 #include "apps/commands.h"
 #include "apps/render_options.h"
 #include "apps/scene_options.h"
-#include "display/camera_path.h"
+#include "camera/camera_path.h"
 #include "scene/light_table.h"
 #include "io/image_io.h"
 #include "render/renderer.h"

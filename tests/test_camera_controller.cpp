@@ -4,8 +4,8 @@
 
 #include <cmath>
 
+#include "camera/camera_path.h"
 #include "display/camera_controller.h"
-#include "display/camera_path.h"
 #include "display/overlay.h"
 #include "render/renderer.h"
 #include "util/errors.h"

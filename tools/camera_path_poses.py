@@ -1,4 +1,4 @@
-"""Which camera each frame of an rfpt camera path has (engine/display/camera_path.h, .cpp).
+"""Which camera each frame of an rfpt camera path has (engine/camera/camera_path.h, .cpp).
 
 The benchmark uses this only to render one reference per distinct pose (held frames share one) and,
 with --reference-via view, to write a one-key path at a frame's pose. The renderer's own

@@ -3,7 +3,7 @@
 
     python3 tools/make_camera_paths.py [--out-dir assets/paths]
 
-The viewer interpolates keyframes linearly (engine/display/camera_path.h), so the orbit gets a key
+The viewer interpolates keyframes linearly (engine/camera/camera_path.h), so the orbit gets a key
 every 4 frames: the chord between keys 4.2 degrees apart stays within 0.07 % of the radius.
 Every path holds its last pose for its final frames so that convergence after the stop shows.
 Deterministic: the same files on every run.

@@ -59,7 +59,7 @@ def log(args, msg):
 def make_parser():
     p = rc.Parser(prog="temporal_bench.py", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("scene", nargs="?", default="builtin:cornell", help="scene (default builtin:cornell)")
-    p.add_argument("--path", required=True, help="camera path file (engine/display/camera_path.h)")
+    p.add_argument("--path", required=True, help="camera path file (engine/camera/camera_path.h)")
     p.add_argument("--out", required=True, help="output folder (created)")
     p.add_argument("--size", default="128x128", help="WxH (default 128x128)")
     p.add_argument("--frames", type=int, default=64, help="frames along the path (default 64)")

@@ -1,10 +1,12 @@
-#include "display/camera_path.h"
+#include "camera/camera_path.h"
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
+// A path's view events name the viewer's views; they are checked at load, so that a bad one fails
+// with its line before anything renders.
 #include "display/display_pass.h"
 #include "util/errors.h"
 

@@ -1,5 +1,7 @@
 #pragma once
-// Scripted viewer runs (rfpt view --camera-path FILE): camera keyframes and events by frame.
+// Scripted viewer runs (rfpt view --camera-path FILE): camera keyframes and events by frame. The
+// keyframes are not the display's: `rfpt render --camera-path FILE --path-frame K` renders frame
+// K's camera, headless.
 //
 //   # comments and blank lines are ignored; FRAME counts displayed frames from 0
 //   FRAME PX PY PZ TX TY TZ [FOV]   camera at P looking at T (world up +Y), FOV in degrees (default:
