@@ -12,6 +12,7 @@
 #include "apps/backend_option.h"
 #include "apps/command_guard.h"
 #include "apps/commands.h"
+#include "apps/host_memory_limit.h"
 #include "apps/render_options.h"
 #include "apps/scene_options.h"
 #include "camera/camera_path.h"
@@ -209,7 +210,9 @@ int run(int argc, char** argv) {
     // The Renderer's per-pixel buffers: host memory too on a CPU device (lavapipe).
     if (ctx.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU)
       bytes += device_bytes_per_pixel(settings) * plan.capacity_width() * plan.capacity_height();
-    if (std::string e = host_memory_error(bytes, "--size " + std::to_string(settings.width) + "x" + std::to_string(settings.height)); !e.empty())
+    if (std::string e = host_memory_error(bytes, "--size " + std::to_string(settings.width) + "x" + std::to_string(settings.height),
+                                          host_memory_limit_from_environment());
+        !e.empty())
       throw InputError(e);
   }
   if (!quiet && plan.tiled())

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <new>
+#include <stdexcept>
 
 namespace rfpt {
 
@@ -87,20 +88,25 @@ std::string region_error(const vk::Context& ctx, const RenderSettings& s, uint32
   return {};
 }
 
-TilePlan make_plan(uint32_t W, uint32_t H, uint32_t tw, uint32_t th, uint32_t apron) {
+// Tiles of inner size tw x th over the region r of a W x H image.
+TilePlan make_plan(uint32_t W, uint32_t H, const ImageRegion& r, uint32_t tw, uint32_t th, uint32_t apron) {
   TilePlan p;
   p.image_width = W;
   p.image_height = H;
+  p.region_x = r.x;
+  p.region_y = r.y;
+  p.region_width = r.width;
+  p.region_height = r.height;
   p.tile_width = tw;
   p.tile_height = th;
   p.apron = apron;
-  for (uint32_t y = 0; y < H; y += th)
-    for (uint32_t x = 0; x < W; x += tw) {
+  for (uint32_t y = r.y; y < r.y + r.height; y += th)
+    for (uint32_t x = r.x; x < r.x + r.width; x += tw) {
       Tile t;
       t.x = x;
       t.y = y;
-      t.w = std::min(tw, W - x);
-      t.h = std::min(th, H - y);
+      t.w = std::min(tw, r.x + r.width - x);
+      t.h = std::min(th, r.y + r.height - y);
       t.rx = x > apron ? x - apron : 0;
       t.ry = y > apron ? y - apron : 0;
       t.rw = std::min(W, x + t.w + apron) - t.rx;
@@ -114,41 +120,50 @@ std::string size_text(uint32_t w, uint32_t h) { return std::to_string(w) + "x" +
 
 }  // namespace
 
-TilePlan plan_tiles_with_apron(const vk::Context& ctx, const RenderSettings& s, uint32_t tw, uint32_t th, uint32_t apron) {
+TilePlan plan_tiles_with_apron(const vk::Context& ctx, const RenderSettings& s, uint32_t tw, uint32_t th, uint32_t apron,
+                               const ImageRegion& region) {
   const uint32_t W = s.width, H = s.height;
+  const ImageRegion r = region.unset() ? ImageRegion{0, 0, W, H} : region;
+  if (r.width == 0 || r.height == 0 || r.x >= W || r.y >= H || r.width > W - r.x || r.height > H - r.y)
+    throw InputError("region " + std::to_string(r.x) + "," + std::to_string(r.y) + "," + std::to_string(r.width) + "," + std::to_string(r.height) +
+                     " does not lie within the " + size_text(W, H) + " image");
+  // Tile sizes and counts are those of the region; a rendered region may reach across the
+  // region's edges, by the apron, up to the image's.
+  const uint32_t RW = r.width, RH = r.height;
   const uint64_t budget = device_memory_budget(ctx);
   if (tw || th) {
-    tw = std::min(std::max(tw, 1u), W);
-    th = std::min(std::max(th, 1u), H);
-    TilePlan p = make_plan(W, H, tw, th, apron);
+    tw = std::min(std::max(tw, 1u), RW);
+    th = std::min(std::max(th, 1u), RH);
+    TilePlan p = make_plan(W, H, r, tw, th, apron);
     if (std::string e = region_error(ctx, s, p.capacity_width(), p.capacity_height(), budget); !e.empty())
       throw InputError("--tile " + size_text(tw, th) + " (rendered with its apron of " + std::to_string(apron) + " px as " +
                        size_text(p.capacity_width(), p.capacity_height()) + " pixels at once) does not fit: " + e);
     return p;
   }
-  if (region_error(ctx, s, W, H, budget).empty()) return make_plan(W, H, W, H, apron);
+  if (TilePlan one = make_plan(W, H, r, RW, RH, apron); region_error(ctx, s, one.capacity_width(), one.capacity_height(), budget).empty())
+    return one;
   // The fewest tiles whose rendered regions fit, then the least rendered area. For each row count,
   // the widest inner width that fits (fitting is monotone in either side), then balanced widths.
   TilePlan best;
   uint64_t best_count = ~0ull, best_area = ~0ull;
-  for (uint32_t ny = 1; ny <= H; ++ny) {
-    uint32_t th_n = (H + ny - 1) / ny;
-    if (ny > 1 && (H + ny - 2) / (ny - 1) == th_n) continue;  // the same tile height as ny - 1 rows
+  for (uint32_t ny = 1; ny <= RH; ++ny) {
+    uint32_t th_n = (RH + ny - 1) / ny;
+    if (ny > 1 && (RH + ny - 2) / (ny - 1) == th_n) continue;  // the same tile height as ny - 1 rows
     uint32_t rh = std::min(H, th_n + 2 * apron);
-    uint32_t lo = 0, hi = W;  // the widest inner width tw in [1, W] with min(W, tw + 2 apron) x rh fitting
+    uint32_t lo = 0, hi = RW;  // the widest inner width tw in [1, RW] with min(W, tw + 2 apron) x rh fitting
     while (lo < hi) {
       uint32_t mid = lo + (hi - lo + 1) / 2;
       if (region_error(ctx, s, std::min(W, mid + 2 * apron), rh, budget).empty()) lo = mid;
       else hi = mid - 1;
     }
     if (lo == 0) continue;
-    uint32_t nx = (W + lo - 1) / lo;
+    uint32_t nx = (RW + lo - 1) / lo;
     uint64_t count = uint64_t(nx) * ny;
     if (count > best_count) {
       if (ny > best_count) break;  // more rows than the best plan has tiles
       continue;
     }
-    TilePlan p = make_plan(W, H, (W + nx - 1) / nx, th_n, apron);
+    TilePlan p = make_plan(W, H, r, (RW + nx - 1) / nx, th_n, apron);
     uint64_t area = 0;
     for (const Tile& t : p.tiles) area += uint64_t(t.rw) * t.rh;
     if (count < best_count || area < best_area) {
@@ -165,8 +180,8 @@ TilePlan plan_tiles_with_apron(const vk::Context& ctx, const RenderSettings& s, 
   return best;
 }
 
-TilePlan plan_tiles(const vk::Context& ctx, const RenderSettings& s, uint32_t tw, uint32_t th, uint32_t frames) {
-  return plan_tiles_with_apron(ctx, s, tw, th, dependency_radius(s, frames));
+TilePlan plan_tiles(const vk::Context& ctx, const RenderSettings& s, uint32_t tw, uint32_t th, uint32_t frames, const ImageRegion& region) {
+  return plan_tiles_with_apron(ctx, s, tw, th, dependency_radius(s, frames), region);
 }
 
 uint64_t host_image_bytes(uint32_t width, uint32_t height, const ImageLayers& l, bool rf) {
@@ -175,7 +190,7 @@ uint64_t host_image_bytes(uint32_t width, uint32_t height, const ImageLayers& l,
   return uint64_t(width) * height * floats * sizeof(float);
 }
 
-std::string host_memory_error(uint64_t bytes, const std::string& what) {
+std::string host_memory_error(uint64_t bytes, const std::string& what, const HostMemoryLimit& cap) {
   uint64_t limit = ~0ull;
   const char* source = "";
   std::ifstream meminfo("/proc/meminfo");
@@ -195,13 +210,9 @@ std::string host_memory_error(uint64_t bytes, const std::string& what) {
       limit = rl.rlim_cur;
       source = name;
     }
-  if (const char* env = std::getenv("RFPT_HOST_MEMORY_LIMIT"); env && *env) {
-    char* end = nullptr;
-    unsigned long long v = std::strtoull(env, &end, 10);
-    if (end && *end == '\0' && v < limit) {
-      limit = v;
-      source = "RFPT_HOST_MEMORY_LIMIT";
-    }
+  if (cap.bytes && *cap.bytes < limit) {
+    limit = *cap.bytes;
+    source = cap.name.c_str();
   }
   if (bytes <= limit) return {};
   char msg[512];
@@ -252,23 +263,26 @@ std::vector<float> sized(bool keep, uint64_t n) {
   return v;
 }
 
-// Rows [t.y, t.y + t.h) x [t.x, t.x + t.w) of `src` (laid out as the rendered region) into `dst`.
-void copy_inner(const std::vector<float>& src, std::vector<float>& dst, const Tile& t, uint32_t W, int channels) {
+// Rows [t.y, t.y + t.h) x [t.x, t.x + t.w) of `src` (laid out as the rendered region) into `dst`
+// (laid out as the plan's region).
+void copy_inner(const std::vector<float>& src, std::vector<float>& dst, const Tile& t, const TilePlan& p, int channels) {
   if (dst.empty()) return;
   for (uint32_t y = 0; y < t.h; ++y) {
     size_t s = (size_t(t.y - t.ry + y) * t.rw + (t.x - t.rx)) * channels;
-    size_t d = (size_t(t.y + y) * W + t.x) * channels;
+    size_t d = (size_t(t.y - p.region_y + y) * p.region_width + (t.x - p.region_x)) * channels;
     std::copy_n(src.begin() + s, size_t(t.w) * channels, dst.begin() + d);
   }
 }
 
 }  // namespace
 
-FrameImage render_tiled(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings, const TilePlan& plan,
-                        const FrameBudget& budget, const ImageLayers& layers, RenderStats* stats, const ProgressFn& progress) {
+FrameImage render_tiled(const RendererFactory& make_renderer, const RenderSettings& settings, const TilePlan& plan, const FrameBudget& budget,
+                        const ImageLayers& layers, RenderStats* stats, const ProgressFn& progress) {
+  if (plan.image_width != settings.width || plan.image_height != settings.height || plan.tiles.empty())
+    throw std::invalid_argument("render_tiled: the plan is not one of these settings' image");
   if (!plan.tiled()) {
     // Untiled: exactly the single Renderer of before.
-    std::unique_ptr<Renderer> r = make_renderer(ctx, scene, settings);
+    std::unique_ptr<Renderer> r = make_renderer(settings);
     render_frames(*r, budget.spp, budget.seconds, progress);
     FrameImage img = r->resolve();  // runs the image filter (a-trous), whose time lands in the stats
     if (stats) *stats = r->stats();
@@ -282,13 +296,13 @@ FrameImage render_tiled(const vk::Context& ctx, const Scene& scene, const Render
   rs.width = plan.capacity_width();
   rs.height = plan.capacity_height();
   rs.tile_x = rs.tile_y = 0;
-  std::unique_ptr<Renderer> renderer = make_renderer(ctx, scene, rs);
+  std::unique_ptr<Renderer> renderer = make_renderer(rs);
   Renderer& r = *renderer;
 
   FrameImage img;
-  img.width = W;
-  img.height = H;
-  const uint64_t n = uint64_t(W) * H;
+  img.width = plan.region_width;
+  img.height = plan.region_height;
+  const uint64_t n = uint64_t(img.width) * img.height;
   try {
     img.mean = sized(true, n * 3);
     img.variance = sized(layers.variance, n * 3);
@@ -301,7 +315,7 @@ FrameImage render_tiled(const vk::Context& ctx, const Scene& scene, const Render
     img.rf_variance = sized(rf && layers.rf, n);
   } catch (const std::bad_alloc&) {
     throw InputError("--size " + std::to_string(W) + "x" + std::to_string(H) + ": cannot allocate the host image (" +
-                     std::to_string(host_image_bytes(W, H, layers, rf) >> 20) + " MiB)");
+                     std::to_string(host_image_bytes(img.width, img.height, layers, rf) >> 20) + " MiB)");
   }
 
   uint64_t total_area = 0;
@@ -324,19 +338,30 @@ FrameImage render_tiled(const vk::Context& ctx, const Scene& scene, const Render
     area_done += uint64_t(t.rw) * t.rh;
     FrameImage ti = r.resolve();  // runs the image filter (a-trous), whose time lands in the stats
     add_stats(total, r.stats());
-    copy_inner(ti.mean, img.mean, t, W, 3);
-    copy_inner(ti.variance, img.variance, t, W, 3);
-    copy_inner(ti.count, img.count, t, W, 1);
-    copy_inner(ti.albedo, img.albedo, t, W, 3);
-    copy_inner(ti.normal, img.normal, t, W, 3);
-    copy_inner(ti.depth, img.depth, t, W, 1);
-    copy_inner(ti.rf_radius_px, img.rf_radius_px, t, W, 1);
-    copy_inner(ti.rf_gathered, img.rf_gathered, t, W, 1);
-    copy_inner(ti.rf_variance, img.rf_variance, t, W, 1);
+    copy_inner(ti.mean, img.mean, t, plan, 3);
+    copy_inner(ti.variance, img.variance, t, plan, 3);
+    copy_inner(ti.count, img.count, t, plan, 1);
+    copy_inner(ti.albedo, img.albedo, t, plan, 3);
+    copy_inner(ti.normal, img.normal, t, plan, 3);
+    copy_inner(ti.depth, img.depth, t, plan, 1);
+    copy_inner(ti.rf_radius_px, img.rf_radius_px, t, plan, 1);
+    copy_inner(ti.rf_gathered, img.rf_gathered, t, plan, 1);
+    copy_inner(ti.rf_variance, img.rf_variance, t, plan, 1);
   }
   total.frames = spp;
   if (stats) *stats = total;
   return img;
+}
+
+FrameImage render_tiled(const vk::Context& ctx, std::shared_ptr<const GpuScene> scene, const RenderSettings& settings, const TilePlan& plan,
+                        const FrameBudget& budget, const ImageLayers& layers, RenderStats* stats, const ProgressFn& progress) {
+  return render_tiled([&](const RenderSettings& s) { return std::make_unique<Renderer>(ctx, scene, s); }, settings, plan, budget, layers, stats,
+                      progress);
+}
+
+FrameImage render_tiled(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings, const TilePlan& plan,
+                        const FrameBudget& budget, const ImageLayers& layers, RenderStats* stats, const ProgressFn& progress) {
+  return render_tiled([&](const RenderSettings& s) { return make_renderer(ctx, scene, s); }, settings, plan, budget, layers, stats, progress);
 }
 
 }  // namespace rfpt
