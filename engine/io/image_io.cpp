@@ -102,8 +102,12 @@ float tonemap_channel(float linear, float exposure) {
 void write_png(const std::string& path, int width, int height, const std::vector<float>& rgb, float exposure) {
   std::vector<uint8_t> px(size_t(width) * height * 3);
   for (size_t i = 0; i < px.size(); ++i) px[i] = (uint8_t)std::lround(tonemap_channel(rgb[i], exposure) * 255.0f);
+  write_png_rgb8(path, width, height, px.data());
+}
+
+void write_png_rgb8(const std::string& path, int width, int height, const uint8_t* rgb) {
   write_atomically(path, [&](const std::string& tmp) {
-    if (!stbi_write_png(tmp.c_str(), width, height, 3, px.data(), width * 3)) throw InputError(path + ": cannot write PNG");
+    if (!stbi_write_png(tmp.c_str(), width, height, 3, rgb, width * 3)) throw InputError(path + ": cannot write PNG");
   });
 }
 

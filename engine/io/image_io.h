@@ -1,6 +1,7 @@
 #pragma once
 // EXR (linear float32, OpenEXR) and PNG (exposure + ACES-like filmic curve + sRGB) output,
 // written atomically: a temporary file beside the target, renamed into place only when complete.
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -26,6 +27,8 @@ std::vector<float> read_exr_channel(const std::string& path, const std::string& 
 
 float tonemap_channel(float linear, float exposure);
 void write_png(const std::string& path, int width, int height, const std::vector<float>& rgb, float exposure);
+// 8-bit RGB as given, row by row from the top.
+void write_png_rgb8(const std::string& path, int width, int height, const uint8_t* rgb);
 
 // Picks a temporary path beside `path`, runs write(tmp), renames it over `path`; removes the
 // temporary on any failure.
