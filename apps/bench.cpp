@@ -40,7 +40,7 @@
 
 #include "apps/args.h"
 #include "apps/backend_option.h"
-#include "render/renderer.h"
+#include "render/render_job.h"
 #include "scene/bvh_prep.h"
 #include "scene/scene.h"
 #include "util/errors.h"
@@ -75,9 +75,8 @@ static RunResult result_of(const Renderer& r, const RenderSettings& s, double wa
   return res;
 }
 
-static RunResult run(const vk::Context& ctx, const Scene& scene, RenderSettings s, uint32_t spp, const char* label, bool print,
-                     const BenchHooks& hooks = {}) {
-  std::unique_ptr<Renderer> renderer = make_renderer(ctx, scene, s, hooks);
+static RunResult run(RenderSession& session, RenderSettings s, uint32_t spp, const char* label, bool print, const BenchHooks& hooks = {}) {
+  std::unique_ptr<Renderer> renderer = session.make_renderer(s, hooks);
   Renderer& r = *renderer;
   r.render(1);  // warm-up: pipeline compilation and first-touch costs stay out of the numbers
   r.reset();
@@ -398,17 +397,19 @@ int main(int argc, char** argv) {
     if (args.has("prep")) scene.bvh = parse_config(args.get("prep"));
     std::printf("device: %s (%s), %s backend, scene %s, %zu triangles\n", ctx.device_name().c_str(), ctx.driver_name().c_str(),
                 vk::backend_name(backend), args.get("scene", "builtin:cornell").c_str(), scene.triangle_count());
+    // One GpuScene for every run: the runs differ in their shaders and passes only.
+    RenderSession session(ctx, std::move(scene));
     BenchHooks bare, bare_shadow;
     bare.trace_shader = "bench_bare_rays";
     bare_shadow.trace_shader = "bench_bare_shadow_rays";
     if (backend == vk::TraceBackend::Query) {
-      run(ctx, scene, s, spp, "bare ray loop", true, bare);
-      run(ctx, scene, s, spp, "bare loop + shadow rays", true, bare_shadow);
+      run(session, s, spp, "bare ray loop", true, bare);
+      run(session, s, spp, "bare loop + shadow rays", true, bare_shadow);
     }
-    RunResult b = run(ctx, scene, s, spp, "path tracer", true);
+    RunResult b = run(session, s, spp, "path tracer", true);
     RenderSettings rf = s;
     rf.method = Method::RadianceFiltering;
-    run(ctx, scene, rf, spp, "radiance filter", true);
+    run(session, rf, spp, "radiance filter", true);
     print_build(b.build);
     return validation_status(0);
   } catch (const std::exception& e) {

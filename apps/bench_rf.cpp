@@ -8,7 +8,6 @@
 // unbiased.
 // Usage: rfpt_bench_rf [--scene S] [--sizes 256,512] [--max-spp 256] [--ref-spp 1024] [--rf-taps N]
 //                     [--rf-threshold T] [--rf-alpha A] [--rf-mode copy|mis]
-#include <chrono>
 #include <cmath>
 #include <vector>
 #include <cstdio>
@@ -18,7 +17,8 @@
 #include "apps/args.h"
 #include "io/image_io.h"
 #include "io/metrics.h"
-#include "render/renderer.h"
+#include "render/job_output.h"
+#include "render/render_job.h"
 #include "scene/scene.h"
 #include "vk/context.h"
 
@@ -44,24 +44,21 @@ double pt_time_for(const std::vector<Run>& pt, double e) {
   return std::exp(x0 + (std::log(e) - y0) * (x1 - x0) / (y1 - y0));
 }
 
-FrameImage render(const vk::Context& ctx, const Scene& scene, const RenderSettings& s, uint32_t spp, Run* run) {
-  auto t0 = std::chrono::steady_clock::now();
-  std::unique_ptr<Renderer> renderer = make_renderer(ctx, scene, s);
-  Renderer& r = *renderer;
-  for (uint32_t done = 0; done < spp;) {
-    uint32_t n = std::min<uint32_t>(16, spp - done);
-    r.render(n);
-    done += n;
-  }
-  FrameImage img = r.resolve();
+// A cold start: accumulation from zero, over the session's acceleration structures.
+FrameImage render(RenderSession& session, const RenderSettings& s, uint32_t spp, Run* run) {
+  RenderJob job;
+  job.settings = s;
+  job.budget.spp = spp;
+  job.aovs = {Aov::Variance};
+  JobResult res = session.render(job);
   if (run) {
-    run->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    auto& ms = r.stats().gpu_ms;
+    run->seconds = res.wall_seconds;
+    auto& ms = res.stats.gpu_ms;
     run->trace_ms = ms.count("path_trace") ? ms.at("path_trace") / spp : 0;
     run->filter_ms = ms.count("filter") ? ms.at("filter") / spp : 0;
     run->gpu_seconds = (run->trace_ms + run->filter_ms) * spp * 1e-3;
   }
-  return img;
+  return std::move(res.image);
 }
 
 }  // namespace
@@ -74,6 +71,7 @@ int main(int argc, char** argv) {
     uint32_t ref_spp = (uint32_t)args.count("ref-spp", 1024, 16, 1 << 20);
     Scene scene = load_scene(scene_name);
     vk::Context ctx(vk::ContextOptions{});
+    RenderSession session(ctx, std::move(scene));
     std::printf("device: %s; scene %s; reference: PT %u spp\n", ctx.device_name().c_str(), scene_name.c_str(), ref_spp);
     std::stringstream sizes(args.get("sizes", "256,512"));
     std::string item;
@@ -101,8 +99,11 @@ int main(int argc, char** argv) {
         RenderSettings rs = base;
         rs.seed = 77;
         rs.sampler = Sampler::Independent;
-        FrameImage img = render(ctx, scene, rs, ref_spp, nullptr);
-        write_exr(ref_path, size, size, {{"", {"R", "G", "B"}, img.mean.data()}, {"variance", {"R", "G", "B"}, img.variance.data()}});
+        FrameImage img = render(session, rs, ref_spp, nullptr);
+        ImageFiles files;
+        files.exr = ref_path;
+        files.aovs = {Aov::Variance};
+        write_image_files(img, files);
         ref = img.mean;
         ref_var = img.variance;
       }
@@ -115,14 +116,14 @@ int main(int argc, char** argv) {
       std::vector<uint32_t> spps;
       for (uint32_t spp = 1; spp <= max_spp; spp *= 2) {
         Run pt, rf;
-        FrameImage a = render(ctx, scene, base, spp, &pt);
+        FrameImage a = render(session, base, spp, &pt);
         RenderSettings r = base;
         r.method = Method::RadianceFiltering;
         r.rf.max_taps = (uint32_t)args.count("rf-taps", r.rf.max_taps, 1, RFPT_RF_MAX_TAPS);
         r.rf.threshold = (float)args.number("rf-threshold", r.rf.threshold);
         r.rf.alpha = (float)args.number("rf-alpha", r.rf.alpha);
         r.rf.mode = args.get("rf-mode", "copy") == "mis" ? RFPT_RF_MODE_MIS : RFPT_RF_MODE_COPY;
-        FrameImage b = render(ctx, scene, r, spp, &rf);
+        FrameImage b = render(session, r, spp, &rf);
         pt.relmse = compare_images(a.mean, ref).relmse - ref_noise;
         rf.relmse = compare_images(b.mean, ref).relmse - ref_noise;
         pts.push_back(pt);

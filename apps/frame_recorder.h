@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include "io/image_io.h"
+#include "render/job_output.h"
 #include "render/renderer.h"
 #include "util/errors.h"
 
@@ -41,8 +41,10 @@ class FrameRecorder {
   void write(uint32_t frame, const FrameImage& img) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04u.exr", frame);
-    write_exr((dir_ / name).string(), int(img.width), int(img.height),
-              {{"", {"R", "G", "B"}, img.mean.data()}, {"variance", {"R", "G", "B"}, img.variance.data()}});
+    ImageFiles files;
+    files.exr = (dir_ / name).string();
+    files.aovs = {Aov::Variance};
+    write_image_files(img, files);
     ++written_;
   }
   uint32_t written() const { return written_; }

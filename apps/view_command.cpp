@@ -4,7 +4,6 @@
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
 
-#include <stb_image_write.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -30,7 +29,7 @@
 #include "display/display_pass.h"
 #include "display/overlay.h"
 #include "display/swapchain.h"
-#include "io/image_io.h"
+#include "render/job_output.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "vk/context.h"
@@ -287,13 +286,13 @@ struct Viewer {
 
   void write_screenshot(const std::string& stem) {
     FrameImage img = renderer->resolve();
-    write_exr(stem + ".exr", img.width, img.height, {{"", {"R", "G", "B"}, img.mean.data()}, {"variance", {"R", "G", "B"}, img.variance.data()}});
     std::vector<uint8_t> rgb = pass->capture(o.display);
-    std::string png = stem + ".png";
-    write_atomically(png, [&](const std::string& tmp) {
-      if (!stbi_write_png(tmp.c_str(), int(pass->width()), int(pass->height()), 3, rgb.data(), int(pass->width()) * 3))
-        throw InputError(png + ": cannot write PNG");
-    });
+    ImageFiles files;
+    files.exr = stem + ".exr";
+    files.aovs = {Aov::Variance};
+    files.png = stem + ".png";
+    const Rgb8Pixels shown{pass->width(), pass->height(), rgb.data()};
+    write_image_files(img, files, &shown);
     if (!o.quiet)
       std::fprintf(stderr, "rfpt: view: wrote %s.exr and %s.png (%ux%u, %s, %u spp)\n", stem.c_str(), stem.c_str(), img.width, img.height,
                    method_word(o.settings.method), renderer->stats().frames);

@@ -451,7 +451,8 @@ TEST_F(RenderCli, SecondsBudgetRendersAtLeastOneSample) {
 // Help
 
 const char* kOptions[] = {"--out",   "--png",  "--size", "--spp",  "--seconds",     "--seed",      "--method",
-                          "--stats", "--quiet", "--tile", "--backend", "--camera-path", "--path-frame", "--rf-taps", "--rf-direct"};
+                          "--stats", "--quiet", "--tile", "--backend", "--camera-path", "--path-frame", "--rf-taps", "--rf-direct",
+                          "--region"};
 
 TEST_F(RenderCli, RenderHelpListsEveryOption) {
   RunResult r = run_rfpt({"render", "--help"});
@@ -521,6 +522,10 @@ const std::vector<ErrorCase>& error_cases() {
       {"TileBeyondDeviceLimits", {"builtin:cornell", "--out", "OUT", "--size", "16384x16384", "--tile", "16384", "--method", "rf", "--quiet", "--validate"}, "maxStorageBufferRange"},
       {"TileZero", {"builtin:cornell", "--out", "OUT", "--tile", "0", "--validate"}, "--tile"},
       {"TileNotNumbers", {"builtin:cornell", "--out", "OUT", "--tile", "32xabc", "--validate"}, "--tile"},
+      {"RegionOutsideTheImage", {"builtin:cornell", "--out", "OUT", "--size", "16x16", "--region", "8,8,9,4", "--validate"}, "--region"},
+      {"RegionEmpty", {"builtin:cornell", "--out", "OUT", "--size", "16x16", "--region", "0,0,0,4", "--validate"}, "--region"},
+      {"RegionThreeNumbers", {"builtin:cornell", "--out", "OUT", "--region", "1,2,3", "--validate"}, "--region"},
+      {"RegionNegative", {"builtin:cornell", "--out", "OUT", "--region", "-1,0,4,4", "--validate"}, "--region"},
       {"SppZero", {"builtin:cornell", "--out", "OUT", "--spp", "0", "--validate"}, "--spp"},
       {"SppNegative", {"builtin:cornell", "--out", "OUT", "--spp", "-3", "--validate"}, "--spp"},
       {"SppNotANumber", {"builtin:cornell", "--out", "OUT", "--spp", "2x", "--validate"}, "--spp"},
@@ -686,6 +691,33 @@ TEST_F(RenderCli, ForcedTilesGiveTheUntiledImage) {
     EXPECT_TRUE(ia.rgb == ib.rgb) << method << ": the tiled image differs from the untiled one";
     EXPECT_NE(read_file(path(std::string(method) + ".json")).find("\"tiles\": 12"), std::string::npos) << method;
   }
+}
+
+// --region: the window's pixels are those of the whole image, bit for bit, though rf reads
+// neighbours beyond the window's edge (its apron); the stats file is the window's.
+TEST_F(RenderCli, RegionIsTheWindowOfTheWholeImage) {
+  std::vector<std::string> base{"render", "builtin:cornell", "--size", "40x32", "--spp", "3", "--method", "rf", "--validate", "--quiet"};
+  std::vector<std::string> whole = base, window = base;
+  whole.insert(whole.end(), {"--out", path("whole.exr")});
+  window.insert(window.end(), {"--out", path("window.exr"), "--png", path("window.png"), "--region", "5,3,20,17", "--stats", path("window.json")});
+  RunResult a = run_rfpt(whole, {}, 120.0), b = run_rfpt(window, {}, 120.0);
+  ASSERT_EQ(a.exit_code, 0) << a;
+  ASSERT_EQ(b.exit_code, 0) << b;
+  rfpt::RgbImage ia = rfpt::read_exr(path("whole.exr")), ib = rfpt::read_exr(path("window.exr"));
+  ASSERT_EQ(ib.width, 20);
+  ASSERT_EQ(ib.height, 17);
+  size_t differing = 0;
+  for (int y = 0; y < ib.height; ++y)
+    for (int x = 0; x < ib.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        if (std::memcmp(&ib.rgb[(size_t(y) * ib.width + x) * 3 + c], &ia.rgb[(size_t(y + 3) * ia.width + x + 5) * 3 + c], sizeof(float)) != 0)
+          ++differing;
+  EXPECT_EQ(differing, 0u) << "values of the window differ from the whole image's";
+  std::string stats = read_file(path("window.json"));
+  EXPECT_TRUE(valid_json(stats)) << stats;
+  EXPECT_NE(stats.find("\"width\": 20,\n  \"height\": 17,"), std::string::npos) << stats;
+  EXPECT_NE(stats.find("\"region\": [5, 3, 20, 17]"), std::string::npos) << stats;
+  expect_dir_contents({"whole.exr", "window.exr", "window.json", "window.png"});
 }
 
 // A time budget over tiles: the first tile takes its share of the time and the others render the
