@@ -8,7 +8,6 @@
 // unbiased.
 // Usage: rfpt_bench_rf [--scene S] [--sizes 256,512] [--max-spp 256] [--ref-spp 1024] [--rf-taps N]
 //                     [--rf-threshold T] [--rf-alpha A] [--rf-mode copy|mis]
-#include <chrono>
 #include <cmath>
 #include <vector>
 #include <cstdio>
@@ -21,7 +20,8 @@
 #include "apps/scene_options.h"
 #include "io/image_io.h"
 #include "io/metrics.h"
-#include "render/renderer.h"
+#include "render/job_output.h"
+#include "render/render_job.h"
 #include "scene/scene.h"
 #include "vk/context.h"
 
@@ -47,24 +47,21 @@ double pt_time_for(const std::vector<Run>& pt, double e) {
   return std::exp(x0 + (std::log(e) - y0) * (x1 - x0) / (y1 - y0));
 }
 
-FrameImage render(const vk::Context& ctx, const Scene& scene, const RenderSettings& s, uint32_t spp, Run* run) {
-  auto t0 = std::chrono::steady_clock::now();
-  std::unique_ptr<Renderer> renderer = make_renderer(ctx, scene, s);
-  Renderer& r = *renderer;
-  for (uint32_t done = 0; done < spp;) {
-    uint32_t n = std::min<uint32_t>(16, spp - done);
-    r.render(n);
-    done += n;
-  }
-  FrameImage img = r.resolve();
+// A cold start: accumulation from zero, over the session's acceleration structures.
+FrameImage render(RenderSession& session, const RenderSettings& s, uint32_t spp, Run* run) {
+  RenderJob job;
+  job.settings = s;
+  job.budget.spp = spp;
+  job.aovs = {Aov::Variance};
+  JobResult res = session.render(job);
   if (run) {
-    run->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    auto& ms = r.stats().gpu_ms;
+    run->seconds = res.wall_seconds;
+    auto& ms = res.stats.gpu_ms;
     run->trace_ms = ms.count("path_trace") ? ms.at("path_trace") / spp : 0;
     run->filter_ms = ms.count("filter") ? ms.at("filter") / spp : 0;
     run->gpu_seconds = (run->trace_ms + run->filter_ms) * spp * 1e-3;
   }
-  return img;
+  return std::move(res.image);
 }
 
 }  // namespace
@@ -82,6 +79,7 @@ int main(int argc, char** argv) {
     load.bvh = bvh_prep_from_environment();
     Scene scene = load_scene(scene_name, load);
     vk::Context ctx(vk::ContextOptions{});
+    RenderSession session(ctx, std::move(scene));
     std::printf("device: %s; scene %s; reference: PT %u spp\n", ctx.device_name().c_str(), scene_name.c_str(), ref_spp);
     std::stringstream sizes(args.get("sizes", "256,512"));
     std::string item;
@@ -109,8 +107,11 @@ int main(int argc, char** argv) {
         RenderSettings rs = base;
         rs.seed = 77;
         rs.sampler = Sampler::Independent;
-        FrameImage img = render(ctx, scene, rs, ref_spp, nullptr);
-        write_exr(ref_path, size, size, {{"", {"R", "G", "B"}, img.mean.data()}, {"variance", {"R", "G", "B"}, img.variance.data()}});
+        FrameImage img = render(session, rs, ref_spp, nullptr);
+        ImageFiles files;
+        files.exr = ref_path;
+        files.aovs = {Aov::Variance};
+        write_image_files(img, files);
         ref = img.mean;
         ref_var = img.variance;
       }
@@ -123,7 +124,7 @@ int main(int argc, char** argv) {
       std::vector<uint32_t> spps;
       for (uint32_t spp = 1; spp <= max_spp; spp *= 2) {
         Run pt, rf;
-        FrameImage a = render(ctx, scene, base, spp, &pt);
+        FrameImage a = render(session, base, spp, &pt);
         RenderSettings r = base;
         r.method = Method::RadianceFiltering;
         apply_method_options(
@@ -133,7 +134,7 @@ int main(int argc, char** argv) {
               return std::nullopt;
             },
             r, true);
-        FrameImage b = render(ctx, scene, r, spp, &rf);
+        FrameImage b = render(session, r, spp, &rf);
         pt.relmse = compare_images(a.mean, ref).relmse - ref_noise;
         rf.relmse = compare_images(b.mean, ref).relmse - ref_noise;
         pts.push_back(pt);
