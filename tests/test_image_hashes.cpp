@@ -40,6 +40,7 @@ struct Case {
   bool independent = false;
   bool temporal = false;       // rf/pt with temporal reuse: 3 frames, a camera move, 3 more
   bool pipeline = false;       // the ray-tracing-pipeline backend
+  uint32_t frames = 5;         // still: frames rendered; temporal: before the move, and after it
 };
 
 const Case kCases[] = {
@@ -58,11 +59,17 @@ const Case kCases[] = {
     {"cornell_atrous_temporal", "assets/cornell.gltf", "atrous", false, true},
     {"cornell_pt_pipeline", "assets/cornell.gltf", "pt", false, false, true},
     {"cornell_rf_pipeline", "assets/cornell.gltf", "rf", false, false, true},
+    // Past 16 frames the filter's moments are the pixel's own and its bias test runs.
+    {"cornell_rf_20spp", "assets/cornell.gltf", "rf", false, false, false, 20},
+    {"cornell_rf_mis_20spp", "assets/cornell.gltf", "rf-mis", false, false, false, 20},
+    {"cornell_rf_direct_temporal_20", "assets/cornell.gltf", "rf-direct", false, true, false, 10},
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
-// Recorded with llvmpipe (LLVM 15.0.6, 256 bits), Mesa 25.0.7, on 2026-12-22.
+// Recorded with llvmpipe (LLVM 15.0.6, 256 bits), Mesa 25.0.7, on 2026-12-22; the 20-frame cases
+// after the structural refactor, whose renders were checked equal to the code before it through
+// `rfpt render` and `rfpt view --record`, bit for bit.
 const char* kRecordedDevice = "llvmpipe (LLVM 15.0.6, 256 bits)";
 const std::map<std::string, uint64_t> kRecorded = {
     {"cornell_pt", 0x320a17109a8261f1ull},
@@ -80,6 +87,9 @@ const std::map<std::string, uint64_t> kRecorded = {
     {"cornell_atrous_temporal", 0x97af1cb13ca2d2d5ull},
     {"cornell_pt_pipeline", 0x320a17109a8261f1ull},
     {"cornell_rf_pipeline", 0x12fc393088614d25ull},
+    {"cornell_rf_20spp", 0x6c403fa3597c2880ull},
+    {"cornell_rf_mis_20spp", 0xf2283447ccbeb009ull},
+    {"cornell_rf_direct_temporal_20", 0xed54d5587ebae0e5ull},
 };
 
 RenderSettings settings_for(const Case& c) {
@@ -108,14 +118,14 @@ TEST_P(ImageHashes, FixedSeedRenderKeepsItsBits) {
   Scene scene = load_scene(source_path(c.scene));
   Renderer r(ctx(), upload(ctx(), scene), s);
   if (c.temporal) {
-    r.render(3);
+    r.render(c.frames == 5 ? 3 : c.frames);
     Camera moved = scene.camera;
     moved.position += glm::vec3(0.03f, 0.01f, 0.0f);
     moved.forward = glm::normalize(moved.forward + glm::vec3(0.02f, 0.0f, 0.0f));
     r.set_camera(moved);
-    r.render(3);
+    r.render(c.frames == 5 ? 3 : c.frames);
   } else {
-    r.render(5);
+    r.render(c.frames);
   }
   uint64_t h = image_hash(r.resolve());
   std::printf("[ image hash ] on %s:     {\"%s\", 0x%016llxull},\n", ctx().device_name().c_str(), c.name, (unsigned long long)h);
