@@ -70,7 +70,7 @@ std::string method_usage() {
   std::string out = "  --method " + method_names("|");
   const size_t column = 23;
   std::string indent(column, ' ');
-  out += out.size() + 1 <= column ? std::string(column - out.size(), ' ') : "  ";
+  out += out.size() + 2 <= column ? std::string(column - out.size(), ' ') : "  ";
   bool first = true;
   for (const MethodInfo* m : all_methods()) {
     std::string text = std::string(m->name) + ": " + m->summary;

@@ -55,9 +55,9 @@ const char* view_usage() {
          "default) a camera change keeps the reprojected history; with --temporal off it restarts\n"
          "accumulation. Any change of method, size or threshold restarts it (exposure and the view do not).\n"
          "\n"
-         "  --size WxH           initial window and render size (default 256x256)\n"
-         "                       (a method's options apply whenever that method is shown)\n" +
+         "  --size WxH           initial window and render size (default 256x256)\n" +
          method_usage() +
+         "                       (a method's options apply whenever that method is shown)\n"
          RFPT_TEMPORAL_OPTIONS_USAGE
          "  --seed N             random seed (default 0): frames equal `rfpt render --seed N` ones\n"
          RFPT_SAMPLER_OPTION_USAGE

@@ -66,7 +66,7 @@ std::string method_options_usage() {
   for (const MethodInfo* m : all_methods())
     for (const MethodOption& o : m->options) {
       std::string head = std::string("  --") + o.name + (o.value ? std::string(" ") + o.value : "");
-      head += head.size() + 1 <= column ? std::string(column - head.size(), ' ') : "  ";
+      head += head.size() + 2 <= column ? std::string(column - head.size(), ' ') : "  ";
       std::string text = std::string(m->name) + ": " + o.help;
       std::string indent(column, ' ');
       for (size_t at = 0; (at = text.find('\n', at)) != std::string::npos; at += indent.size() + 1) text.insert(at + 1, indent);
