@@ -52,6 +52,7 @@ const char* render_usage() {
          "  --camera NAME        use the glTF camera with this name (default: the first camera node)\n"
          "  --scale S            scale the whole scene, camera included (default 1)\n"
          RFPT_ENV_OPTIONS_USAGE
+         RFPT_ANIMATION_OPTIONS_USAGE
          "  --max-depth N        bounce cap, a guard only: Russian roulette ends paths (default 64, min 32)\n"
          "  --aov LIST           extra EXR layers, comma-separated: variance (of the mean, RGB), count,\n"
          "                       albedo (first-hit base colour), normal (world, X Y Z), depth (camera distance), and for rf:\n"
@@ -180,6 +181,7 @@ int run(int argc, char** argv) {
   bool quiet = common.quiet;
 
   Scene scene = load_scene(scene_path, common.load);
+  pose_scene(scene, common);
   // Home is the scene camera after --camera and --scale, as in the viewer; resize, method and the
   // other events are the viewer's and mean nothing to a still render.
   if (args.has("camera-path")) job.camera = path.camera_at(path_frame, scene.camera);

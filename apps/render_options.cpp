@@ -63,7 +63,16 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
   o.validate = args.flag("validate");
   o.device = args.get("device");
   o.load = scene_load_options(args);
+  o.animation = args.get("animation", "all");
+  o.time = args.number("time", 0.0);
+  if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
   return o;
+}
+
+void pose_scene(Scene& scene, const CommonOptions& options) {
+  const AnimationSelection selection = select_animation(scene, options.animation);
+  // A static scene stays exactly as loaded.
+  if (!scene.animations.empty()) apply_animations(scene, selection, options.time);
 }
 
 std::string method_usage() {

@@ -19,6 +19,8 @@ struct CommonOptions {
   float exposure = 1.0f;
   bool quiet = false, validate = false;
   std::string device;
+  std::string animation = "all";  // --animation
+  double time = 0.0;              // --time, seconds
 };
 
 // Where the two commands differ in the shared options.
@@ -34,6 +36,10 @@ struct CommonRules {
 void add_common_options(std::set<std::string>* value_options, std::set<std::string>* flags);
 // Throws InputError naming the option on bad input.
 CommonOptions parse_common_options(const Args& args, const CommonRules& rules);
+
+// Poses a loaded scene by --animation and --time (the rest pose of a file without animations).
+// Throws InputError for an animation the scene does not have.
+void pose_scene(Scene& scene, const CommonOptions& options);
 
 bool parse_method(const std::string& s, Method* m);  // a registered method's --method word
 const char* method_word(Method m);                   // the inverse

@@ -19,7 +19,7 @@ inline BvhPrepOptions bvh_prep_from_environment() {
 }
 
 inline const std::set<std::string>& scene_value_options() {
-  static const std::set<std::string> names = {"camera", "scale", "env", "env-strength", "env-rotate", "env-color", "env-visible"};
+  static const std::set<std::string> names = {"camera", "scale", "env", "env-strength", "env-rotate", "env-color", "env-visible", "animation", "time"};
   return names;
 }
 
@@ -32,6 +32,11 @@ inline const std::set<std::string>& scene_value_options() {
          "  --env-strength S     environment radiance multiplier (default 1)\n" \
          "  --env-rotate DEG     rotate the environment about +Y (default 0)\n" \
          "  --env-visible on|off camera rays that escape see the environment (on, default) or black\n"
+
+#define RFPT_ANIMATION_OPTIONS_USAGE \
+         "  --animation all|none|NAME|INDEX  which glTF animations pose the scene: all of them played\n" \
+         "                       together (default), none (the rest pose), or one by name or index\n" \
+         "  --time T             pose the scene at T seconds of its animations (default 0)\n"
 
 inline LoadOptions scene_load_options(const Args& args) {
   LoadOptions lo;

@@ -70,6 +70,7 @@ const char* view_usage() {
          "  --camera NAME        the glTF camera to start from (default: the first)\n"
          "  --scale S            scale the whole scene, camera included (default 1)\n"
          RFPT_ENV_OPTIONS_USAGE
+         RFPT_ANIMATION_OPTIONS_USAGE
          "  --screenshot FILE    where screenshots go: FILE.exr (linear mean RGB + variance layer) and\n"
          "                       FILE.png (what the view shows, without the HUD); a .exr or .png suffix\n"
          "                       is dropped. Default: rfpt-view-NNN in the current directory\n"
@@ -563,6 +564,7 @@ int run(int argc, char** argv) {
     FrameRecorder::check(o.record);
   }
   Scene scene = load_scene(o.scene_path, common.load);
+  pose_scene(scene, common);
   if (!o.quiet)
     for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());
 

@@ -95,6 +95,7 @@ class GltfWriter {
  public:
   std::vector<uint8_t> bin;  // buffer 0
   std::vector<std::string> buffer_views, accessors, meshes, nodes, materials, textures, images, samplers, cameras;
+  std::vector<std::string> animations, skins;
   std::vector<std::string> lights;  // KHR_lights_punctual's lights (list the extension in extensions_used)
   std::vector<int> scene_nodes;  // roots of scene 0; empty = no "scenes" array at all
   std::vector<std::string> extensions_used;
@@ -183,7 +184,8 @@ class GltfWriter {
     }
     s += member("nodes", nodes) + member("meshes", meshes) + member("accessors", accessors) +
          member("bufferViews", buffer_views) + member("materials", materials) + member("textures", textures) +
-         member("images", images) + member("samplers", samplers) + member("cameras", cameras);
+         member("images", images) + member("samplers", samplers) + member("cameras", cameras) +
+         member("animations", animations) + member("skins", skins);
     if (!lights.empty()) s += ",\"extensions\":{\"KHR_lights_punctual\":{" + member("lights", lights).substr(1) + "}}";
     size_t length = buffer_length >= 0 ? size_t(buffer_length) : bin.size();
     if (!bin.empty() || buffer_length >= 0) {

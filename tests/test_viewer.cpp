@@ -144,7 +144,7 @@ TEST(ViewerCli, HelpDocumentsKeysAndCameraPaths) {
   for (const char* s : {"--frames N", "--screenshot FILE", "--camera-path FILE", "FRAME home", "FRAME resize W H", "left drag: orbit",
                         "W A S D", "F: frame", "R: back", "[ ]", "P: screenshot", "--record DIR", "frame_0000.exr",
                         "--temporal on|off", "--temporal-records K", "--temporal-history H", "--temporal-decay D", "--rf-max-window W",
-                        "--rf-taps N", "--atrous-iterations N", "--sampler sobol|independent", "keeps the reprojected history"})
+                        "--rf-taps N", "--atrous-iterations N", "--sampler sobol|independent", "--time T", "keeps the reprojected history"})
     EXPECT_NE(r.output.find(s), std::string::npos) << s;
   EXPECT_NE(run(rfpt() + " --help").output.find("view SCENE"), std::string::npos);
 }

@@ -65,6 +65,10 @@ struct Loader {
   // children nested k deep would multiply into 2^k instances (a 2 KB file: 16 M instances).
   std::vector<bool> reached;
 
+  // --- animations (gltf_animations.cpp) ---
+  // Checks the file's animations against scene.nodes (filled by then) and keeps them in scene.animations.
+  void load_animations();
+
   // --- materials, textures, images (gltf_materials.cpp) ---
   // Fills scene.materials (one per glTF material, then the default material) and scene.textures.
   void load_materials();

@@ -368,7 +368,9 @@ void Loader::run() {
   for (size_t i = 0; i < model.nodes.size(); ++i) {
     scene.nodes[i].name = model.nodes[i].name;
     scene.nodes[i].local = local_transform(model.nodes[i]);
+    scene.nodes[i].rest = scene.nodes[i].local;
   }
+  load_animations();
   std::vector<int> roots;
   int scene_index = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (scene_index < (int)model.scenes.size()) {

@@ -8,6 +8,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include "scene/animation.h"
 #include "shaders/shared.h"
 
 namespace rfpt {
@@ -73,6 +74,7 @@ struct Node {
   int parent = -1;  // index in Scene::nodes; -1: a root
   std::vector<uint32_t> children;
   NodeTransform local;
+  NodeTransform rest;     // the local the file gives, which apply_animations() starts each pose from
   glm::mat4 world{1.0f};  // written by Scene::update_world(): the roots' parent transform times the locals down to here
   int mesh = -1;          // Scene::meshes; -1: none
   int camera = -1;        // the file's camera index; -1: none (Scene::camera_node says which one was chosen)
@@ -168,6 +170,7 @@ struct Scene {
   float root_scale = 1.0f;                 // LoadOptions::scale: the roots' parent transform is a uniform scale by it
   std::vector<LightSource> light_sources;  // where not empty, one per punctual_lights entry, in the same order
   int camera_node = -1;                    // the node of the chosen camera; -1: none (the camera frames the bounds)
+  std::vector<Animation> animations;       // the file's, in its order (engine/scene/animation.h poses them)
 
   // Recomputes every reached node's world matrix from the node locals, then from them the
   // transforms of the instances that have a node, the punctual lights, the bounds (over all
