@@ -315,6 +315,9 @@ TEST(Animation, WeightsAndSkinsLoadWithOneWarning) {
   const int weights = f.times({0.0f, 1.0f, 1.0f, 0.0f});  // two targets
   f.animation("morph", {f.sampler(keys, weights, "LINEAR")}, {AnimatedFile::channel(0, 0, "weights")});
   f.animation("more", {f.sampler(keys, weights, "STEP")}, {AnimatedFile::channel(0, 0, "weights")});
+  const std::vector<float> identity = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  const int bind = f.w.accessor(f.w.view(identity), kFloat, 1, "MAT4");
+  f.w.skins.push_back("{\"joints\":[0],\"inverseBindMatrices\":" + std::to_string(bind) + "}");
   Scene scene = f.load("anim_weights");
   size_t warnings = 0;
   for (const std::string& w : scene.warnings) warnings += w.find("not applied yet") != std::string::npos;
@@ -343,6 +346,10 @@ const BadCase kBadCases[] = {
     {"nan_time", [](AnimatedFile& f) { f.animation("bad", {f.sampler(f.times({0, std::numeric_limits<float>::quiet_NaN()}), f.values({{0, 0, 0}, {1, 0, 0}}), "LINEAR")}, {AnimatedFile::channel(0, 0, "translation")}); }},
     {"inf_value", [](AnimatedFile& f) { f.animation("bad", {f.sampler(f.times({0, 1}), f.values({{0, 0, 0}, {HUGE_VAL, 0, 0}}), "LINEAR")}, {AnimatedFile::channel(0, 0, "translation")}); }},
     {"rotation_vec3", [](AnimatedFile& f) { f.animation("bad", {f.sampler(f.times({0, 1}), f.values({{0, 0, 0}, {1, 0, 0}}), "LINEAR")}, {AnimatedFile::channel(0, 0, "rotation")}); }},
+    {"matrix_target", [](AnimatedFile& f) {
+       const int node = f.w.node("{\"matrix\":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}");
+       f.animation("bad", {f.sampler(f.times({0, 1}), f.values({{0, 0, 0}, {1, 0, 0}}), "LINEAR")}, {AnimatedFile::channel(0, node, "translation")});
+     }},
     {"unnamed", [](AnimatedFile& f) { f.animation("", {f.sampler(f.times({1, 0}), f.values({{0, 0, 0}, {1, 0, 0}}), "LINEAR")}, {AnimatedFile::channel(0, 0, "translation")}); }},
 };
 

@@ -46,7 +46,8 @@ glm::vec4 sample_animation(const AnimationSampler& s, AnimationPath path, double
   auto value = [&](size_t k) { return cubic ? s.output[3 * k + 1] : s.output[k]; };
   const bool rotation = path == AnimationPath::Rotation;
   auto finish = [&](glm::vec4 v) { return rotation ? normalised(v) : v; };
-  if (n == 0) return glm::vec4(0.0f);
+  // A weights sampler keeps no values, and a sampler built in memory may lack some.
+  if (n == 0 || s.output.size() < n * (cubic ? 3 : 1)) return glm::vec4(0.0f);
   if (!(time > s.input[0])) return finish(value(0));
   if (time >= s.input[n - 1]) return finish(value(n - 1));
   // The key interval [t_k, t_k+1) holding the time.

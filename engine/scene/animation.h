@@ -41,7 +41,8 @@ struct Animation {
 // before the first key, the last after the last. A rotation comes back normalised (x, y, z, w).
 glm::vec4 sample_animation(const AnimationSampler& sampler, AnimationPath path, double time);
 
-// Which of Scene::animations play. Every chosen one plays at the same time.
+// Which of Scene::animations play. Every chosen one plays at the same time; where two write the
+// same node property, the later one in the file wins.
 struct AnimationSelection {
   bool all = true;
   std::vector<uint32_t> indices;  // with all false; empty: none, the rest pose
