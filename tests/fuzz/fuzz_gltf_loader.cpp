@@ -28,6 +28,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (const auto& m : scene.materials)
       for (int t : {m.base_color_tex, m.metallic_roughness_tex, m.normal_tex, m.emissive_tex})
         if (t != RFPT_NO_TEXTURE && (t < 0 || size_t(t) >= scene.textures.size())) std::abort();
+    // Posing reads every sampler the loader accepted, before, inside and after its keys; a pose
+    // that leaves a camera or light without a direction is an InputError like a bad file.
+    if (!scene.animations.empty())
+      for (double t : {-1.0, 0.37, 1e9}) rfpt::apply_animations(scene, rfpt::AnimationSelection{}, t);
     if (std::getenv("RFPT_FUZZ_VERBOSE")) std::fprintf(stderr, "loaded: %zu triangles, %zu images\n", scene.triangle_count(), scene.images.size());
   } catch (const rfpt::InputError& e) {
     static const bool verbose = std::getenv("RFPT_FUZZ_VERBOSE") != nullptr;  // to see why a seed is rejected

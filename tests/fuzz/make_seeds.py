@@ -142,6 +142,36 @@ d = tri_doc(); d["images"][0] = {"uri": data_uri(b"P6 9000 9000 255\n", "image/p
 big = bytearray(png(2, 2, [1, 2, 3])); big[16:24] = struct.pack(">II", 10000, 10000)
 d = tri_doc(); d["images"][0] = {"uri": data_uri(bytes(big), "image/png")}; variants["regress_png_huge_header"] = d
 d = tri_doc(); d["nodes"][1] = {"camera": 0, "scale": [0, 0, 0]}; variants["regress_camera_zero_scale"] = d
+# Animations on the nodes: LINEAR translation, float and normalised-short rotations, CUBICSPLINE
+# scale, over their own buffer; then the sampler and channel faults the loader refuses.
+anim_bin = (struct.pack("<2f", 0, 1) + struct.pack("<6f", 0, 0, -3, 1, 0, -3) + struct.pack("<8f", 0, 0, 0, 1, 0, 0.7071068, 0, 0.7071068) +
+            struct.pack("<8h", 0, 0, 0, 32767, 0, -23170, 0, -23170) + struct.pack("<18f", *[0.1 * i for i in range(18)]))
+
+
+def anim_doc():
+    d = tri_doc()
+    d["buffers"].append({"byteLength": len(anim_bin), "uri": data_uri(anim_bin)})
+    for offset, length in [(0, 8), (8, 24), (32, 32), (64, 16), (80, 72)]:
+        d["bufferViews"].append({"buffer": 1, "byteOffset": offset, "byteLength": length})
+    d["accessors"] += [{"bufferView": 5, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1]},
+                       {"bufferView": 6, "componentType": 5126, "count": 2, "type": "VEC3"},
+                       {"bufferView": 7, "componentType": 5126, "count": 2, "type": "VEC4"},
+                       {"bufferView": 8, "componentType": 5122, "normalized": True, "count": 2, "type": "VEC4"},
+                       {"bufferView": 9, "componentType": 5126, "count": 6, "type": "VEC3"}]
+    d["animations"] = [{"name": "move", "samplers": [{"input": 5, "output": 6}, {"input": 5, "output": 7, "interpolation": "STEP"},
+                                                     {"input": 5, "output": 8}, {"input": 5, "output": 9, "interpolation": "CUBICSPLINE"}],
+                        "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}},
+                                     {"sampler": 1, "target": {"node": 0, "path": "rotation"}},
+                                     {"sampler": 2, "target": {"node": 2, "path": "rotation"}},
+                                     {"sampler": 3, "target": {"node": 2, "path": "scale"}}]}]
+    return d
+
+
+variants["anim"] = anim_doc()
+d = anim_doc(); d["animations"][0]["samplers"][3]["output"] = 6; variants["anim_cubic_count"] = d
+d = anim_doc(); d["animations"][0]["channels"][0]["target"]["node"] = 9; variants["anim_missing_node"] = d
+d = anim_doc(); d["animations"][0]["channels"][1]["target"]["path"] = "weights"; variants["anim_weights_not_scalar"] = d
+d = anim_doc(); d["animations"][0]["channels"][0]["target"]["node"] = 1; variants["anim_matrix_node"] = d
 regress_deep = json.dumps(tri_doc())[:-1] + ', "extras": ' + "[" * 20000 + "]" * 20000 + "}"  # stack overflow in tinygltf before
 put("regress_deep_extras.gltf", regress_deep)
 for k, v in variants.items():
