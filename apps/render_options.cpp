@@ -65,13 +65,16 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
   o.load = scene_load_options(args);
   o.animation = args.get("animation", "all");
   o.time = args.number("time", 0.0);
+  o.pose = args.has("animation") || args.has("time");
   if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
   return o;
 }
 
 void pose_scene(Scene& scene, const CommonOptions& options) {
+  // Without --time or --animation a file renders as it is authored (its nodes' own transforms),
+  // and a static scene stays exactly as loaded.
+  if (!options.pose) return;
   const AnimationSelection selection = select_animation(scene, options.animation);
-  // A static scene stays exactly as loaded.
   if (!scene.animations.empty()) apply_animations(scene, selection, options.time);
 }
 

@@ -21,6 +21,7 @@ struct CommonOptions {
   std::string device;
   std::string animation = "all";  // --animation
   double time = 0.0;              // --time, seconds
+  bool pose = false;              // either was given: the scene is posed by its animations
 };
 
 // Where the two commands differ in the shared options.
@@ -37,7 +38,8 @@ void add_common_options(std::set<std::string>* value_options, std::set<std::stri
 // Throws InputError naming the option on bad input.
 CommonOptions parse_common_options(const Args& args, const CommonRules& rules);
 
-// Poses a loaded scene by --animation and --time (the rest pose of a file without animations).
+// Poses a loaded scene by --animation and --time where either was given (otherwise, and for a
+// file without animations, the scene stays as loaded: the nodes' own transforms).
 // Throws InputError for an animation the scene does not have.
 void pose_scene(Scene& scene, const CommonOptions& options);
 

@@ -36,7 +36,8 @@ inline const std::set<std::string>& scene_value_options() {
 #define RFPT_ANIMATION_OPTIONS_USAGE \
          "  --animation all|none|NAME|INDEX  which glTF animations pose the scene: all of them played\n" \
          "                       together (default), none (the rest pose), or one by name or index\n" \
-         "  --time T             pose the scene at T seconds of its animations (default 0)\n"
+         "  --time T             pose the scene at T seconds of its animations (default 0). Without\n" \
+         "                       --time and --animation a file renders its nodes' own transforms\n"
 
 inline LoadOptions scene_load_options(const Args& args) {
   LoadOptions lo;

@@ -404,6 +404,16 @@ TEST(AnimationCli, TimeMovesTheImageAndBadAnimationExitsTwo) {
   EXPECT_GT(half(a, false), half(a, true)) << "t=0 should light the left half";
   EXPECT_GT(half(b, true), half(b, false)) << "t=1 should light the right half";
 
+  // Without --time and --animation the file renders its nodes' own transforms: the rest pose,
+  // the quad centred, exactly as --animation none poses it.
+  RunResult rest = render("anim_cli_rest", {}), none = render("anim_cli_none", {"--animation", "none"});
+  ASSERT_EQ(rest.exit_code, 0) << rest;
+  ASSERT_EQ(none.exit_code, 0) << none;
+  RgbImage c = read_exr(output_path("anim_cli_rest.exr")), d = read_exr(output_path("anim_cli_none.exr"));
+  EXPECT_EQ(c.rgb, d.rgb);
+  EXPECT_NE(c.rgb, a.rgb) << "the rest pose is not the pose at t = 0";
+  EXPECT_NEAR(half(c, false), half(c, true), 0.25 * (half(c, false) + half(c, true)));
+
   RunResult bad = render("anim_cli_bad", {"--animation", "walk"});
   EXPECT_EQ(bad.exit_code, 2) << bad;
   EXPECT_EQ(bad.err.rfind("rfpt: error: ", 0), 0u) << bad;
