@@ -53,6 +53,7 @@ const char* render_usage() {
          "  --scale S            scale the whole scene, camera included (default 1)\n"
          RFPT_ENV_OPTIONS_USAGE
          RFPT_ANIMATION_OPTIONS_USAGE
+         RFPT_LENS_OPTIONS_USAGE
          "  --max-depth N        bounce cap, a guard only: Russian roulette ends paths (default 64, min 32)\n"
          "  --aov LIST           extra EXR layers, comma-separated: variance (of the mean, RGB), count,\n"
          "                       albedo (first-hit base colour), normal (world, X Y Z), depth (camera distance), and for rf:\n"
@@ -185,6 +186,7 @@ int run(int argc, char** argv) {
   // Home is the scene camera after --camera and --scale, as in the viewer; resize, method and the
   // other events are the viewer's and mean nothing to a still render.
   if (args.has("camera-path")) job.camera = path.camera_at(path_frame, scene.camera);
+  if (common.aperture > 0.0f) job.camera = with_lens(job.camera.value_or(scene.camera), scene, common);
   if (!quiet) std::fprintf(stderr, "rfpt: %s: lights: %s\n", scene_path.c_str(), describe_lights(scene).c_str());
   if (!quiet)
     for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());

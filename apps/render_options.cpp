@@ -66,6 +66,12 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
   o.animation = args.get("animation", "all");
   o.time = args.number("time", 0.0);
   o.pose = args.has("animation") || args.has("time");
+  o.aperture = (float)args.number("aperture", 0.0);
+  if (!(o.aperture >= 0.0f) || !std::isfinite(o.aperture)) throw InputError("--aperture must be a radius >= 0, got '" + args.get("aperture") + "'");
+  o.focus_distance = (float)args.number("focus-distance", 0.0);
+  if (args.has("focus-distance") && !(o.focus_distance > 0.0f && std::isfinite(o.focus_distance)))
+    throw InputError("--focus-distance must be positive, got '" + args.get("focus-distance") + "'");
+  if (args.has("focus-distance") && !(o.aperture > 0.0f)) throw InputError("--focus-distance needs --aperture R (a pinhole is sharp everywhere)");
   if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
   return o;
 }
@@ -76,6 +82,18 @@ void pose_scene(Scene& scene, const CommonOptions& options) {
   if (!options.pose) return;
   const AnimationSelection selection = select_animation(scene, options.animation);
   if (!scene.animations.empty()) apply_animations(scene, selection, options.time);
+}
+
+Camera with_lens(Camera camera, const Scene& scene, const CommonOptions& options) {
+  camera.aperture_radius = options.aperture;
+  if (!(options.aperture > 0.0f)) return camera;
+  float focus = options.focus_distance;
+  if (!(focus > 0.0f)) {
+    focus = glm::dot(0.5f * (scene.bounds_min + scene.bounds_max) - camera.position, glm::normalize(camera.forward));
+    if (!(focus > 0.0f)) throw InputError(scene.source + ": the scene's centre lies behind the camera; give --focus-distance D");
+  }
+  camera.focus_distance = focus;
+  return camera;
 }
 
 std::string method_usage() {

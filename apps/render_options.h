@@ -22,6 +22,8 @@ struct CommonOptions {
   std::string animation = "all";  // --animation
   double time = 0.0;              // --time, seconds
   bool pose = false;              // either was given: the scene is posed by its animations
+  float aperture = 0.0f;          // --aperture: the thin lens's radius (0: a pinhole)
+  float focus_distance = 0.0f;    // --focus-distance (0: not given)
 };
 
 // Where the two commands differ in the shared options.
@@ -42,6 +44,10 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules);
 // file without animations, the scene stays as loaded: the nodes' own transforms).
 // Throws InputError for an animation the scene does not have.
 void pose_scene(Scene& scene, const CommonOptions& options);
+// The lens of --aperture and --focus-distance on `camera` (a pinhole without --aperture); the
+// default focus is the distance along the view axis to the centre of `scene`'s bounds. Throws
+// InputError where that centre lies behind the camera and no --focus-distance was given.
+Camera with_lens(Camera camera, const Scene& scene, const CommonOptions& options);
 
 bool parse_method(const std::string& s, Method* m);  // a registered method's --method word
 const char* method_word(Method m);                   // the inverse

@@ -19,7 +19,8 @@ inline BvhPrepOptions bvh_prep_from_environment() {
 }
 
 inline const std::set<std::string>& scene_value_options() {
-  static const std::set<std::string> names = {"camera", "scale", "env", "env-strength", "env-rotate", "env-color", "env-visible", "animation", "time"};
+  static const std::set<std::string> names = {"camera", "scale", "env", "env-strength", "env-rotate", "env-color", "env-visible", "animation", "time",
+                                                 "aperture", "focus-distance"};
   return names;
 }
 
@@ -32,6 +33,12 @@ inline const std::set<std::string>& scene_value_options() {
          "  --env-strength S     environment radiance multiplier (default 1)\n" \
          "  --env-rotate DEG     rotate the environment about +Y (default 0)\n" \
          "  --env-visible on|off camera rays that escape see the environment (on, default) or black\n"
+
+#define RFPT_LENS_OPTIONS_USAGE \
+         "  --aperture R         a thin lens of aperture radius R (scene units; default 0, a pinhole):\n" \
+         "                       depth of field, sharp on the plane at --focus-distance\n" \
+         "  --focus-distance D   distance along the view axis to the plane in focus (default: to the\n" \
+         "                       centre of the scene's bounds)\n"
 
 #define RFPT_ANIMATION_OPTIONS_USAGE \
          "  --animation all|none|NAME|INDEX  which glTF animations pose the scene: all of them played\n" \

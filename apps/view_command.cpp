@@ -71,6 +71,7 @@ const char* view_usage() {
          "  --scale S            scale the whole scene, camera included (default 1)\n"
          RFPT_ENV_OPTIONS_USAGE
          RFPT_ANIMATION_OPTIONS_USAGE
+         RFPT_LENS_OPTIONS_USAGE
          "  --screenshot FILE    where screenshots go: FILE.exr (linear mean RGB + variance layer) and\n"
          "                       FILE.png (what the view shows, without the HUD); a .exr or .png suffix\n"
          "                       is dropped. Default: rfpt-view-NNN in the current directory\n"
@@ -163,6 +164,7 @@ struct Options {
   std::string record;      // directory; empty: no recording
   bool has_path = false;
   CameraPath path;
+  CommonOptions lens;  // --aperture and the focus distance, resolved at start
 };
 
 // Everything the window's callbacks change; the loop applies it once per frame.
@@ -206,7 +208,7 @@ struct Viewer {
       gpu_scene = renderer->shared_gpu_scene();
       scene_builds = vk::AccelerationStructure::builds_so_far();
     }
-    renderer->set_camera(controller.camera());
+    renderer->set_camera(with_lens(controller.camera(), scene, o.lens));
     camera_version = controller.version();
     DisplaySources src;
     src.width = w;
@@ -434,7 +436,7 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
     double frame_ms = std::chrono::duration<double, std::milli>(now - t_last).count();
     t_last = now;
     if (v.controller.version() != v.camera_version) {
-      v.renderer->set_camera(v.controller.camera());
+      v.renderer->set_camera(with_lens(v.controller.camera(), scene, o.lens));
       v.camera_version = v.controller.version();
     }
 
@@ -565,6 +567,9 @@ int run(int argc, char** argv) {
   }
   Scene scene = load_scene(o.scene_path, common.load);
   pose_scene(scene, common);
+  // The focus stays where it was at start while the view moves.
+  o.lens = common;
+  o.lens.focus_distance = with_lens(scene.camera, scene, common).focus_distance;
   if (!o.quiet)
     for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());
 

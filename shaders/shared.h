@@ -334,11 +334,12 @@ struct ViewCamera {
 
 // CameraParameters::type
 #define RFPT_CAMERA_PINHOLE 0u
+#define RFPT_CAMERA_THIN_LENS 1u  // lens_radius > 0: depth of field, focused on the plane at focus_distance
 
 // The camera of a frame (RFPT_BINDING_CAMERA), made on the host by engine/camera/camera_model.h.
-// The lens and shutter fields are for camera types to come (a thin lens, motion blur); a pinhole
-// has lens_radius 0 and shutter_open == shutter_close, and then draws neither a lens sample nor a
-// time (common/sobol.glsl: the dimensions they are reserved).
+// A pinhole has lens_radius 0 and shutter_open == shutter_close, and then draws neither a lens
+// sample nor a time (common/sobol.glsl: the dimensions they are reserved); a thin lens reads the
+// lens sample (the shutter fields are for motion blur to come).
 struct CameraParameters {
   ViewCamera view;        // the pinhole frame (forward.w unused)
   uint type;              // RFPT_CAMERA_*
@@ -454,6 +455,7 @@ struct BsdfTestRecord {
 struct CameraTestCase {
   vec4 pixel_film;       // xy global pixel (whole numbers), zw film sample in [0, 1)
   vec4 point;            // xyz a world point to project, w = a distance along the ray for the footprint
+  vec4 lens_time;        // xy the lens sample in [0, 1)^2, z the time, w unused
 };
 struct CameraTestRecord {
   vec4 origin;           // xyz generate_ray's origin, w = pixel_footprint_area at distance point.w facing the ray
@@ -495,7 +497,7 @@ static_assert(sizeof(TemporalConstants) == 64 * (RFPT_TEMPORAL_MAX_RECORDS + 1) 
 static_assert(sizeof(CameraParameters) == 96);
 static_assert(sizeof(CameraParameters) % 16 == 0, "std140 uniform block");
 static_assert(sizeof(CameraParameters) <= 128, "test_camera.comp pushes it");
-static_assert(sizeof(CameraTestCase) == 32 && sizeof(CameraTestRecord) == 64);
+static_assert(sizeof(CameraTestCase) == 48 && sizeof(CameraTestRecord) == 64);
 static_assert(sizeof(FrameConstants) == 48);
 static_assert(sizeof(FrameConstants) <= 128, "push constant limit");
 static_assert(sizeof(BsdfTestConstants) <= 128, "push constant limit");

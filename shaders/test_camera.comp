@@ -15,7 +15,7 @@ void main() {
   if (i >= uint(cases.length())) return;
   CameraTestCase c = cases[i];
   uvec2 pixel = uvec2(c.pixel_film.xy);
-  CameraRay r = generate_ray(camera, pixel, c.pixel_film.zw, vec2(0.0), 0.0);
+  CameraRay r = generate_ray(camera, pixel, c.pixel_film.zw, c.lens_time.xy, c.lens_time.z);
   vec3 hit = r.origin + c.point.w * r.direction;
   records[i].origin = vec4(r.origin, pixel_footprint_area(camera, r.direction, hit, -r.direction));
   records[i].direction = vec4(r.direction, 0.0);

@@ -190,8 +190,13 @@ class CameraModelShader : public GpuTest {};
 // The shader's rays, projections, unprojections and footprints are the host's, for pixels all
 // over a non-square film (the corners included) of a camera in general position.
 TEST_F(CameraModelShader, GlslMatchesTheHostModel) {
+  for (float aperture : {0.0f, 0.3f}) {
+  SCOPED_TRACE(aperture > 0.0f ? "thin lens" : "pinhole");
   const Film f{200, 100};
-  gpu::CameraParameters c = camera_parameters(tilted_camera(), f.w, f.h);
+  Camera cam = tilted_camera();
+  cam.aperture_radius = aperture;
+  cam.focus_distance = 3.5f;
+  gpu::CameraParameters c = camera_parameters(cam, f.w, f.h);
   std::vector<gpu::CameraTestCase> cases;
   for (uint32_t y : {0u, 1u, 37u, 50u, 99u})
     for (uint32_t x : {0u, 13u, 100u, 150u, 199u})
@@ -201,9 +206,10 @@ TEST_F(CameraModelShader, GlslMatchesTheHostModel) {
         // A point to project: along another pixel's ray (one in the image, some not).
         glm::vec3 d = unproject_direction(c.view, glm::vec2(float(f.w - 1 - x) + 0.25f + 0.5f * s.y, float(y) * 1.3f - 10.0f), film_size(c));
         t.point = glm::vec4(glm::vec3(c.view.position) + 2.5f * glm::normalize(d), 3.0f + 0.01f * float(x));
+        t.lens_time = glm::vec4(0.5f + 0.45f * s.y, 0.9f - 0.8f * s.x, 0.0f, 0.0f);
         cases.push_back(t);
       }
-  cases.push_back({glm::vec4(0.0f), glm::vec4(glm::vec3(c.view.position) - 2.0f * glm::vec3(c.view.forward), 1.0f)});  // behind
+  cases.push_back({glm::vec4(0.0f), glm::vec4(glm::vec3(c.view.position) - 2.0f * glm::vec3(c.view.forward), 1.0f), glm::vec4(0.0f)});  // behind
   auto out = run_test_shader<gpu::CameraParameters, gpu::CameraTestRecord, gpu::CameraTestCase>(ctx(), "test_camera", c, uint32_t(cases.size()),
                                                                                                  cases);
   ASSERT_EQ(out.size(), cases.size());
@@ -213,9 +219,9 @@ TEST_F(CameraModelShader, GlslMatchesTheHostModel) {
     const gpu::CameraTestRecord& g = out[i];
     glm::uvec2 px(glm::vec2(t.pixel_film));
     glm::vec2 s(t.pixel_film.z, t.pixel_film.w);
-    CameraRay r = generate_ray(c, px, s);
+    CameraRay r = generate_ray(c, px, s, glm::vec2(t.lens_time));
     SCOPED_TRACE(::testing::Message() << "pixel " << px.x << "," << px.y << " sample " << s.x << "," << s.y);
-    EXPECT_EQ(glm::vec3(g.origin), r.origin);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(g.origin[k], r.origin[k], 1e-6f * (1.0f + std::fabs(r.origin[k])));
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(g.direction[k], r.direction[k], 1e-6f);
     glm::vec3 u = unproject_direction(c.view, glm::vec2(px) + s, film_size(c));
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(g.unprojected[k], u[k], 1e-6f * glm::length(u));
@@ -233,6 +239,47 @@ TEST_F(CameraModelShader, GlslMatchesTheHostModel) {
   }
   EXPECT_GT(inside, 20);
   EXPECT_LT(inside, int(cases.size()) - 10);
+  }
+}
+
+// A thin lens: every lens sample's ray passes through the pinhole ray's point on the plane in
+// focus, starts on the aperture disk (in the plane through the camera facing forward), and the
+// lens points of a grid of samples cover the disk uniformly (the concentric map preserves area:
+// the mean of |a|^2 over the disk is R^2 / 2, the mean point its centre).
+TEST(CameraModel, ThinLensRaysMeetOnThePlaneInFocus) {
+  Camera cam = tilted_camera();
+  cam.aperture_radius = 0.25f;
+  cam.focus_distance = 4.0f;
+  gpu::CameraParameters c = camera_parameters(cam, 64, 48);
+  EXPECT_EQ(c.type, RFPT_CAMERA_THIN_LENS);
+  EXPECT_EQ(c.lens_radius, 0.25f);
+  EXPECT_EQ(c.focus_distance, 4.0f);
+  Camera pin = cam;
+  pin.aperture_radius = 0.0f;
+  gpu::CameraParameters p = camera_parameters(pin, 64, 48);
+  EXPECT_EQ(p.type, RFPT_CAMERA_PINHOLE);
+  const glm::vec3 f(c.view.forward), o(c.view.position);
+  const int n = 32;
+  for (glm::uvec2 px : {glm::uvec2(0, 0), glm::uvec2(31, 20), glm::uvec2(63, 47)}) {
+    CameraRay pinhole = generate_ray(p, px, glm::vec2(0.3f, 0.6f));
+    glm::vec3 focus = pinhole.origin + pinhole.direction * (4.0f / glm::dot(pinhole.direction, f));
+    double r2 = 0.0;
+    glm::dvec3 mean(0.0);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        CameraRay r = generate_ray(c, px, glm::vec2(0.3f, 0.6f), glm::vec2((i + 0.5f) / n, (j + 0.5f) / n));
+        glm::vec3 a = r.origin - o;
+        EXPECT_NEAR(glm::dot(a, f), 0.0f, 1e-5f);
+        EXPECT_LE(glm::length(a), 0.25f * (1.0f + 1e-5f));
+        float t = glm::dot(focus - r.origin, f) / glm::dot(r.direction, f);
+        glm::vec3 at = r.origin + t * r.direction;
+        EXPECT_LT(glm::length(at - focus), 1e-4f) << "lens sample " << i << "," << j;
+        r2 += glm::dot(a, a);
+        mean += glm::dvec3(a);
+      }
+    EXPECT_NEAR(r2 / (n * n), 0.25 * 0.25 / 2.0, 0.002);
+    EXPECT_LT(glm::length(mean / double(n * n)), 1e-3);
+  }
 }
 
 }  // namespace

@@ -22,12 +22,31 @@ gpu::ViewCamera view_camera(const Camera& cam, uint32_t film_width, uint32_t fil
 }
 
 gpu::CameraParameters camera_parameters(const Camera& cam, uint32_t film_width, uint32_t film_height) {
-  gpu::CameraParameters c{};  // no lens, a shutter interval of zero length
+  gpu::CameraParameters c{};  // a shutter interval of zero length
   c.view = view_camera(cam, film_width, film_height);
-  c.type = RFPT_CAMERA_PINHOLE;
+  c.type = cam.aperture_radius > 0.0f ? RFPT_CAMERA_THIN_LENS : RFPT_CAMERA_PINHOLE;
   c.film_width = film_width;
   c.film_height = film_height;
+  if (c.type == RFPT_CAMERA_THIN_LENS) {
+    c.lens_radius = cam.aperture_radius;
+    c.focus_distance = cam.focus_distance;
+  }
   return c;
+}
+
+glm::vec2 concentric_disk(glm::vec2 u) {
+  glm::vec2 o = 2.0f * u - 1.0f;
+  if (o.x == 0.0f && o.y == 0.0f) return glm::vec2(0.0f);
+  const float quarter_pi = 0.78539816339744831f;
+  float r, phi;
+  if (std::fabs(o.x) > std::fabs(o.y)) {
+    r = o.x;
+    phi = quarter_pi * (o.y / o.x);
+  } else {
+    r = o.y;
+    phi = 2.0f * quarter_pi - quarter_pi * (o.x / o.y);
+  }
+  return r * glm::vec2(std::cos(phi), std::sin(phi));
 }
 
 glm::vec3 unproject_direction(const gpu::ViewCamera& c, glm::vec2 p, glm::uvec2 film) {
@@ -35,8 +54,16 @@ glm::vec3 unproject_direction(const gpu::ViewCamera& c, glm::vec2 p, glm::uvec2 
   return glm::vec3(c.forward) + ndc.x * glm::vec3(c.right) - ndc.y * glm::vec3(c.up);
 }
 
-CameraRay generate_ray(const gpu::CameraParameters& c, glm::uvec2 pixel, glm::vec2 film_sample, glm::vec2, float) {
-  return {glm::vec3(c.view.position), glm::normalize(unproject_direction(c.view, glm::vec2(pixel) + film_sample, film_size(c)))};
+CameraRay generate_ray(const gpu::CameraParameters& c, glm::uvec2 pixel, glm::vec2 film_sample, glm::vec2 lens_sample, float) {
+  glm::vec3 d = unproject_direction(c.view, glm::vec2(pixel) + film_sample, film_size(c));
+  glm::vec3 position(c.view.position);
+  if (c.type == RFPT_CAMERA_THIN_LENS) {
+    glm::vec3 focus = position + d * c.focus_distance;
+    glm::vec2 a = c.lens_radius * concentric_disk(lens_sample);
+    glm::vec3 origin = position + a.x * glm::normalize(glm::vec3(c.view.right)) + a.y * glm::normalize(glm::vec3(c.view.up));
+    return {origin, glm::normalize(focus - origin)};
+  }
+  return {position, glm::normalize(d)};
 }
 
 bool project_direction(const gpu::ViewCamera& c, glm::vec3 d, glm::uvec2 film, glm::vec2* p) {

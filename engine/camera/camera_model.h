@@ -17,8 +17,11 @@ namespace rfpt {
 // for a camera looking along Y.
 gpu::ViewCamera view_camera(const Camera& cam, uint32_t film_width, uint32_t film_height);
 
-// The whole parameter block: a pinhole today (no lens, a shutter interval of zero length).
+// The whole parameter block: a thin lens where cam.aperture_radius > 0, else a pinhole (a shutter
+// interval of zero length either way).
 gpu::CameraParameters camera_parameters(const Camera& cam, uint32_t film_width, uint32_t film_height);
+// The concentric map of [0, 1)^2 onto the unit disk (camera.glsl's, for the lens).
+glm::vec2 concentric_disk(glm::vec2 u);
 
 struct CameraRay {
   glm::vec3 origin;

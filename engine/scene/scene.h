@@ -102,6 +102,11 @@ struct Camera {
   glm::vec3 forward{0, 0, -1};
   glm::vec3 up{0, 1, 0};
   float yfov = 0.7853982f;  // radians
+  // A thin lens (depth of field) where aperture_radius > 0: the aperture's radius and the
+  // distance along forward to the plane in focus, world units. glTF cameras are pinholes; the
+  // command line sets these.
+  float aperture_radius = 0.0f;
+  float focus_distance = 1.0f;
 };
 
 // An environment light: an equirectangular RGB image (see notes/issue10-design.md for the mapping).

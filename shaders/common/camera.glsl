@@ -39,10 +39,37 @@ bool camera_reads_time(CameraParameters c) { return c.shutter_close > c.shutter_
 // The ray through global pixel `pixel` at film_sample in [0, 1)^2 within it; lens_sample in
 // [0, 1)^2 picks the point on the aperture and time in [0, 1) the instant within the shutter
 // interval, for the camera types that read them (a pinhole reads neither).
+// Shirley and Chiu's concentric map of [0, 1)^2 onto the unit disk, area-preserving and
+// continuous, so stratified lens samples stay stratified (Mitsuba's thinlens uses the same).
+vec2 concentric_disk(vec2 u) {
+  vec2 o = 2.0 * u - 1.0;
+  if (o.x == 0.0 && o.y == 0.0) return vec2(0.0);
+  const float quarter_pi = 0.78539816339744831;
+  float r, phi;
+  if (abs(o.x) > abs(o.y)) {
+    r = o.x;
+    phi = quarter_pi * (o.y / o.x);
+  } else {
+    r = o.y;
+    phi = 2.0 * quarter_pi - quarter_pi * (o.x / o.y);
+  }
+  return r * vec2(cos(phi), sin(phi));
+}
+
 CameraRay generate_ray(CameraParameters c, uvec2 pixel, vec2 film_sample, vec2 lens_sample, float time) {
   CameraRay r;
+  vec3 d = unproject_direction(c.view, vec2(pixel) + film_sample, uvec2(c.film_width, c.film_height));
+  if (c.type == RFPT_CAMERA_THIN_LENS) {
+    // The pinhole ray's point on the plane in focus (d's component along forward is 1), seen from
+    // a point of the aperture: every lens point sees it, so that plane stays sharp.
+    vec3 focus = c.view.position.xyz + d * c.focus_distance;
+    vec2 a = c.lens_radius * concentric_disk(lens_sample);
+    r.origin = c.view.position.xyz + a.x * normalize(c.view.right.xyz) + a.y * normalize(c.view.up.xyz);
+    r.direction = normalize(focus - r.origin);
+    return r;
+  }
   r.origin = c.view.position.xyz;
-  r.direction = normalize(unproject_direction(c.view, vec2(pixel) + film_sample, uvec2(c.film_width, c.film_height)));
+  r.direction = normalize(d);
   return r;
 }
 
