@@ -2,7 +2,8 @@
 """Render a Mitsuba 3 reference image of an rfpt glTF test scene.
 
     python3 tools/mitsuba_reference.py SCENE.gltf --size 64x64 \
-        --spp-per-pass N --passes K --out PREFIX [--scale S]
+        --spp-per-pass N --passes K --out PREFIX [--scale S] \
+        [--aperture-radius R --focus-distance D]
 
 Writes
     PREFIX.exr      per-pixel mean over the K passes (RGB float32)
@@ -21,6 +22,13 @@ emissiveFactor * KHR_materials_emissive_strength.emissiveStrength -> `area`
 emitter.  Both Mitsuba's diffuse BSDF and area emitter are one-sided: they
 act on the front side only, which is the CCW side (and the NORMAL side).
 Without NORMAL the mesh is rendered with flat face normals.
+
+With --aperture-radius R > 0 the camera is Mitsuba's `thinlens` sensor
+(aperture_radius = R, focus_distance = D: the distance along the view axis to
+the plane in focus) with the same fov, fov_axis, clip planes and to_world as
+the pinhole `perspective` sensor it replaces; this is rfpt's thin lens
+(lens_radius, focus_distance).  R and D are in the units of the rendered scene,
+i.e. after --scale (they are passed to Mitsuba as given, not scaled).
 
 Requires: pip install mitsuba numpy   (tested with mitsuba 3.9.1)
 """
@@ -367,9 +375,12 @@ def write_ply(path, pos, nrm, tri, uv=None):
         f.write(rec.tobytes())
 
 
-def build_scene_dict(gltf, tmpdir, width, height, spp, scale, max_depth, rr_depth, env=None):
+def build_scene_dict(gltf, tmpdir, width, height, spp, scale, max_depth, rr_depth, env=None,
+                     lens=None):
     """env: None or a dict with 'image' (H, W, 3 float) or 'color' (rgb), plus
-    'strength', 'rotate' (deg about +Y), 'upsample' (k of env_for_mitsuba)."""
+    'strength', 'rotate' (deg about +Y), 'upsample' (k of env_for_mitsuba).
+    lens: None (pinhole) or a dict with 'aperture_radius' (> 0) and
+    'focus_distance', in the rendered scene's units (after `scale`)."""
     import mitsuba as mi
     doc = gltf.doc
     root = np.diag([scale, scale, scale, 1.0])
@@ -461,6 +472,10 @@ def build_scene_dict(gltf, tmpdir, width, height, spp, scale, max_depth, rr_dept
                  "rfilter": {"type": "box"},
                  "pixel_format": "rgb", "component_format": "float32"},
     }
+    if lens is not None:
+        sensor = dict(sensor, type="thinlens",
+                      aperture_radius=float(lens["aperture_radius"]),
+                      focus_distance=float(lens["focus_distance"]))
     scene["sensor"] = sensor
     env_info = None
     if env is not None:
@@ -749,6 +764,12 @@ def main(argv=None):
                     help="also render --relmse-seeds images of this many spp and store their "
                          "relMSE against the reference in the json")
     ap.add_argument("--relmse-seeds", type=int, default=8)
+    ap.add_argument("--aperture-radius", type=float, default=0.0,
+                    help="thin-lens aperture radius (0 = pinhole, default), in the units of "
+                         "the rendered scene (after --scale)")
+    ap.add_argument("--focus-distance", type=float,
+                    help="distance along the view axis to the plane in focus (required with "
+                         "--aperture-radius > 0), same units")
     ap.add_argument("--check-conventions", action="store_true",
                     help="verify the envmap and bitmap-uv conventions and exit")
     args = ap.parse_args(argv)
@@ -776,11 +797,20 @@ def main(argv=None):
     if env is not None:
         env.update({"strength": args.env_strength, "rotate": args.env_rotate,
                     "upsample": args.env_upsample})
+    lens = None
+    if args.aperture_radius < 0:
+        ap.error("--aperture-radius must be >= 0")
+    if args.aperture_radius > 0:
+        if args.focus_distance is None or args.focus_distance <= 0:
+            ap.error("--aperture-radius > 0 needs --focus-distance > 0")
+        lens = {"aperture_radius": args.aperture_radius,
+                "focus_distance": args.focus_distance}
     gltf = Gltf(args.scene)
     t0 = time.time()
     with tempfile.TemporaryDirectory(prefix="rfpt_mi_") as tmp:
         sd, info, warnings = build_scene_dict(gltf, tmp, w, h, args.spp_per_pass,
-                                              args.scale, args.max_depth, args.rr_depth, env)
+                                              args.scale, args.max_depth, args.rr_depth, env,
+                                              lens)
         for wmsg in warnings:
             print("warning:", wmsg, file=sys.stderr)
         scene = mi.load_dict(sd)
@@ -857,6 +887,11 @@ def main(argv=None):
         "command": "python3 tools/mitsuba_reference.py " + " ".join(
             sys.argv[1:] if argv is None else argv),
     }
+    if lens is not None:
+        meta["sensor"] = "thinlens"
+        meta["aperture_radius"] = lens["aperture_radius"]
+        meta["focus_distance"] = lens["focus_distance"]
+        meta["lens_units"] = "rendered scene units (after scale), along the view axis"
     if relmse_info is not None:
         meta["relmse"] = relmse_info
     with open(args.out + ".json", "w", encoding="utf-8") as f:
