@@ -7,12 +7,47 @@
 #include <cmath>
 
 #include "io/image_io.h"
+#include "render/renderer.h"
 #include "test_support.h"
 
 namespace rfpt::test {
 namespace {
 
 class MitsubaReference : public GpuTest {};
+
+// Per-pixel z-scores of `img` against a stored reference and the image means: they must look
+// like unit-variance noise and agree within 4 standard errors, the image mean's taken as
+// mean_se_scale times what the per-pixel variances give.
+void expect_agrees(const FrameImage& img, const StoredReference& ref, const char* label, double mean_se_scale = 1.0) {
+  double z2 = 0.0, sum_a = 0.0, sum_b = 0.0, var_sum = 0.0;
+  size_t n = 0, outliers = 0;
+  for (size_t i = 0; i < img.mean.size(); ++i) {
+    double v = img.variance[i] + ref.variance[i];
+    double d = img.mean[i] - ref.mean[i];
+    sum_a += img.mean[i];
+    sum_b += ref.mean[i];
+    var_sum += v;
+    if (v <= 0.0) {
+      // Noise-free in both (the light seen head-on): must agree to float precision.
+      EXPECT_NEAR(img.mean[i], ref.mean[i], 1e-4 * std::max(1.0f, ref.mean[i])) << label << ": pixel value " << i;
+      continue;
+    }
+    double z = d / std::sqrt(v);
+    z2 += z * z;
+    outliers += std::fabs(z) > 5.0;
+    ++n;
+  }
+  double mean_z2 = z2 / n;
+  double total = double(img.mean.size());
+  double mean_a = sum_a / total, mean_b = sum_b / total, se = mean_se_scale * std::sqrt(var_sum) / total;
+  std::printf("[ mitsuba %s ] image mean %.6f vs reference %.6f (se %.2g, %.2f sigma); mean z^2 %.3f over %zu values, %zu beyond 5 sigma\n",
+              label, mean_a, mean_b, se, (mean_a - mean_b) / se, mean_z2, n, outliers);
+  EXPECT_LT(std::fabs(mean_a - mean_b), 4.0 * se) << label << ": image means disagree";
+  // z^2 averages to 1 for agreeing images; the per-pixel variances are themselves estimates, so
+  // allow 15 % (a 1 % radiance bias at this noise level already shifts it by more).
+  EXPECT_NEAR(mean_z2, 1.0, 0.15) << label;
+  EXPECT_LT(double(outliers), 1e-3 * n + 2.0) << label;
+}
 
 TEST_F(MitsubaReference, CornellAgreesWithMitsuba) {
   StoredReference ref = load_stored_reference("tests/reference/cornell_64");
@@ -24,34 +59,40 @@ TEST_F(MitsubaReference, CornellAgreesWithMitsuba) {
   RenderStats st;
   FrameImage img = render_scene(ctx(), "builtin:cornell", s, 1024, {}, &st);
   EXPECT_EQ(st.dropped_samples, 0u);
-  double z2 = 0.0, sum_a = 0.0, sum_b = 0.0, var_sum = 0.0;
-  size_t n = 0, outliers = 0;
+  expect_agrees(img, ref, "cornell");
+}
+
+// Depth of field against Mitsuba's thinlens sensor (tools/mitsuba_reference.py --aperture-radius
+// 0.25 --focus-distance 3.9: the plane in focus through the box's centre, the back wall and the
+// front edges blurred by 2-4 pixels), and against the pinhole: the lens must change the image.
+TEST_F(MitsubaReference, ThinLensCornellAgreesWithMitsubaThinlens) {
+  StoredReference ref = load_stored_reference("tests/reference/cornell_thinlens_64");
+  StoredReference pinhole = load_stored_reference("tests/reference/cornell_64");
+  ASSERT_EQ(ref.width, 64);
+  Scene scene = load_scene("builtin:cornell");
+  scene.camera.aperture_radius = 0.25f;
+  scene.camera.focus_distance = 3.9f;
+  RenderSettings s;
+  s.sampler = Sampler::Independent;
+  s.width = s.height = 64;
+  s.seed = 21;
+  Renderer r(ctx(), upload(ctx(), scene), s);
+  r.render(1024);
+  EXPECT_EQ(r.stats().dropped_samples, 0u);
+  FrameImage img = r.resolve();
+  // The independent sampler's image mean spreads 3.5x what the per-pixel variances give across
+  // seeds on this scene, pinhole and lens alike (3 seeds each at 1024 spp, 2026-12-22: its pixels
+  // are not independent of each other), so the mean is held to that measured spread.
+  expect_agrees(img, ref, "cornell thin lens", 3.5);
+  // The same z statistic against the pinhole reference must fail: the blur is visible.
+  double z2 = 0.0;
+  size_t n = 0;
   for (size_t i = 0; i < img.mean.size(); ++i) {
-    double v = img.variance[i] + ref.variance[i];
-    double d = img.mean[i] - ref.mean[i];
-    sum_a += img.mean[i];
-    sum_b += ref.mean[i];
-    var_sum += v;
-    if (v <= 0.0) {
-      // Noise-free in both (the light seen head-on): must agree to float precision.
-      EXPECT_NEAR(img.mean[i], ref.mean[i], 1e-4 * std::max(1.0f, ref.mean[i])) << "pixel value " << i;
-      continue;
-    }
-    double z = d / std::sqrt(v);
-    z2 += z * z;
-    outliers += std::fabs(z) > 5.0;
-    ++n;
+    double v = img.variance[i] + pinhole.variance[i];
+    if (v > 0.0) z2 += (img.mean[i] - pinhole.mean[i]) * (img.mean[i] - pinhole.mean[i]) / v, ++n;
   }
-  double mean_z2 = z2 / n;
-  double total = double(img.mean.size());
-  double mean_a = sum_a / total, mean_b = sum_b / total, se = std::sqrt(var_sum) / total;
-  std::printf("[ mitsuba ] image mean %.6f vs reference %.6f (se %.2g, %.2f sigma); mean z^2 %.3f over %zu values, %zu beyond 5 sigma\n",
-              mean_a, mean_b, se, (mean_a - mean_b) / se, mean_z2, n, outliers);
-  EXPECT_LT(std::fabs(mean_a - mean_b), 4.0 * se) << "image means disagree";
-  // z^2 averages to 1 for agreeing images; the per-pixel variances are themselves estimates, so
-  // allow 15 % (a 1 % radiance bias at this noise level already shifts it by more).
-  EXPECT_NEAR(mean_z2, 1.0, 0.15);
-  EXPECT_LT(double(outliers), 1e-3 * n + 2.0);
+  std::printf("[ mitsuba cornell thin lens ] mean z^2 against the pinhole reference %.2f\n", z2 / n);
+  EXPECT_GT(z2 / n, 2.0) << "the thin lens rendered as a pinhole";
 }
 
 }  // namespace

@@ -431,6 +431,34 @@ TEST_F(RenderCli, SameSeedIsBitIdenticalAndSeedsDiffer) {
   EXPECT_GT(differing, a.rgb.size() / 4) << "seeds 7 and 8 give (nearly) the same image";
 }
 
+// --aperture turns the pinhole into a thin lens (MitsubaReference.ThinLens... checks the image it
+// makes); with rf and the pipeline backend too, validation-clean; bad lens options are usage errors.
+TEST_F(RenderCli, ApertureChangesTheImageAndBadLensOptionsAreUsageErrors) {
+  ASSERT_EQ(run_rfpt(tiny_render("pin", {"--spp", "4", "--seed", "3"})).exit_code, 0);
+  for (const char* extra : {"", "--method rf", "--backend pipeline"}) {
+    std::vector<std::string> a{"--spp", "4", "--seed", "3", "--aperture", "0.3", "--focus-distance", "3.9"};
+    if (*extra) {
+      std::string e = extra;
+      a.push_back(e.substr(0, e.find(' ')));
+      a.push_back(e.substr(e.find(' ') + 1));
+    }
+    RunResult r = run_rfpt(tiny_render("lens", a));
+    ASSERT_EQ(r.exit_code, 0) << extra << ": " << r;
+    rfpt::RgbImage pin = rfpt::read_exr(path("pin.exr")), lens = rfpt::read_exr(path("lens.exr"));
+    ASSERT_EQ(pin.rgb.size(), lens.rgb.size());
+    if (!*extra) EXPECT_NE(std::memcmp(pin.rgb.data(), lens.rgb.data(), pin.rgb.size() * sizeof(float)), 0) << "the lens changed nothing";
+  }
+  for (auto [args, message] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--aperture", "-1"}, "--aperture must be a radius >= 0"},
+           {{"--aperture", "0.2", "--focus-distance", "0"}, "--focus-distance must be positive"},
+           {{"--focus-distance", "2"}, "--focus-distance needs --aperture"}}) {
+    RunResult r = run_rfpt(tiny_render("bad_lens", args));
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r;
+  }
+}
+
 TEST_F(RenderCli, SecondsBudgetRendersAtLeastOneSample) {
   auto t0 = std::chrono::steady_clock::now();
   RunResult r = run_rfpt(tiny_render("timed", {"--seconds", "1", "--stats", path("timed.json")}), {}, 60.0);
