@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -62,6 +63,12 @@ class Args {
     if (s.empty() || *end != '\0' || s[0] == '-' || v < min_value || v > max_value)
       throw InputError("--" + n + " must be an integer in [" + std::to_string(min_value) + ", " + std::to_string(max_value) + "], got '" + s + "'");
     return v;
+  }
+  // A given option's value, "" for a given flag, nullopt if absent (apply_method_options reads these).
+  std::optional<std::string> given(const std::string& n) const {
+    if (flag(n)) return std::string();
+    if (has(n)) return get(n);
+    return std::nullopt;
   }
   const std::vector<std::string>& positional() const { return positional_; }
 

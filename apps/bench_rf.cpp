@@ -128,11 +128,7 @@ int main(int argc, char** argv) {
         RenderSettings r = base;
         r.method = Method::RadianceFiltering;
         apply_method_options(
-            [&](const char* name) -> std::optional<std::string> {
-              if (args.flag(name)) return std::string();
-              if (args.has(name)) return args.get(name);
-              return std::nullopt;
-            },
+            [&](const char* name) { return args.given(name); },
             r, true);
         FrameImage b = render(session, r, spp, &rf);
         pt.relmse = compare_images(a.mean, ref).relmse - ref_noise;

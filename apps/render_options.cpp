@@ -25,11 +25,7 @@ bool parse_method(const std::string& s, Method* m) {
   return info != nullptr;
 }
 
-const char* method_word(Method m) {
-  RenderSettings s;
-  s.method = m;
-  return method_info(s).name;
-}
+const char* method_word(Method m) { return method_info(m).name; }
 
 const char* sampler_word(Sampler s) { return s == Sampler::Sobol ? "sobol" : "independent"; }
 const char* rf_mode_word(uint32_t mode) { return mode == RFPT_RF_MODE_MIS ? "mis" : "copy"; }
@@ -50,11 +46,7 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
   std::string method = args.get("method", "pt");
   if (!parse_method(method, &s.method)) throw InputError("--method must be " + method_choices() + ", got '" + method + "'");
   apply_method_options(
-      [&](const char* name) -> std::optional<std::string> {
-        if (args.flag(name)) return std::string();
-        if (args.has(name)) return args.get(name);
-        return std::nullopt;
-      },
+      [&](const char* name) { return args.given(name); },
       s, rules.tuning_needs_method);
   o.exposure = (float)args.number("exposure", 1.0);
   if (!(o.exposure > 0.0f)) throw InputError("--exposure must be positive");
@@ -97,18 +89,9 @@ Camera with_lens(Camera camera, const Scene& scene, const CommonOptions& options
 }
 
 std::string method_usage() {
-  std::string out = "  --method " + method_names("|");
-  const size_t column = 23;
-  std::string indent(column, ' ');
-  out += out.size() + 2 <= column ? std::string(column - out.size(), ' ') : "  ";
-  bool first = true;
-  for (const MethodInfo* m : all_methods()) {
-    std::string text = std::string(m->name) + ": " + m->summary;
-    for (size_t at = 0; (at = text.find('\n', at)) != std::string::npos; at += indent.size() + 1) text.insert(at + 1, indent);
-    out += (first ? "" : indent) + text + (m == all_methods().back() ? "\n" : ";\n");
-    first = false;
-  }
-  return out + method_options_usage();
+  std::string text;
+  for (const MethodInfo* m : all_methods()) text += std::string(text.empty() ? "" : ";\n") + m->name + ": " + m->summary;
+  return help_entry("  --method " + method_names("|"), text) + method_options_usage();
 }
 
 }  // namespace rfpt

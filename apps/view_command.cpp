@@ -123,11 +123,7 @@ struct GlfwSession {
   ~GlfwSession() { glfwTerminate(); }
 };
 
-const char* method_label(Method m) {
-  RenderSettings s;
-  s.method = m;
-  return method_info(s).label;
-}
+const char* method_label(Method m) { return method_info(m).label; }
 
 // The passes in the order a frame runs them (the method's own between reprojection and display).
 std::vector<std::string> pass_order(const std::map<std::string, double>& ms) {

@@ -97,6 +97,7 @@ struct MethodInfo {
 
 // The registry, in the order the viewer's number keys take them.
 const std::vector<const MethodInfo*>& all_methods();
+const MethodInfo& method_info(Method id);
 const MethodInfo& method_info(const RenderSettings& settings);  // of settings.method
 const MethodInfo* find_method(const std::string& name);         // by --method word, or null
 std::string method_names(const char* separator);                // "pt|rf|..." with "|"
@@ -104,6 +105,9 @@ std::string method_choices();                                   // "pt, rf or ..
 
 // The --help lines of every method's options.
 std::string method_options_usage();
+// One --help entry: `head` ("  --name VALUE"), then `text` from the description column, its
+// continuation lines indented to it.
+std::string help_entry(const std::string& head, const std::string& text);
 
 // Applies the options the command line gave: `value(name)` is the option's value if given (""
 // for a flag), else nullopt. With methods_must_match, an option of a method other than

@@ -19,11 +19,7 @@ const std::vector<const MethodInfo*>& all_methods() {
   return methods;
 }
 
-const MethodInfo& method_info(const RenderSettings& settings) {
-  for (const MethodInfo* m : all_methods())
-    if (m->id == settings.method) return *m;
-  throw std::logic_error("a Method with no registry entry");
-}
+const MethodInfo& method_info(const RenderSettings& settings) { return method_info(settings.method); }
 
 const MethodInfo* find_method(const std::string& name) {
   for (const MethodInfo* m : all_methods())
@@ -60,19 +56,27 @@ uint64_t option_count(const char* name, const std::string& s, uint64_t min_value
   return v;
 }
 
-std::string method_options_usage() {
+std::string help_entry(const std::string& head, const std::string& text) {
   const size_t column = 23;  // where --help's descriptions start
+  std::string out = head + (head.size() + 2 <= column ? std::string(column - head.size(), ' ') : "  ");
+  const std::string indent(column, ' ');
+  std::string body = text;
+  for (size_t at = 0; (at = body.find('\n', at)) != std::string::npos; at += indent.size() + 1) body.insert(at + 1, indent);
+  return out + body + "\n";
+}
+
+std::string method_options_usage() {
   std::string out;
   for (const MethodInfo* m : all_methods())
-    for (const MethodOption& o : m->options) {
-      std::string head = std::string("  --") + o.name + (o.value ? std::string(" ") + o.value : "");
-      head += head.size() + 2 <= column ? std::string(column - head.size(), ' ') : "  ";
-      std::string text = std::string(m->name) + ": " + o.help;
-      std::string indent(column, ' ');
-      for (size_t at = 0; (at = text.find('\n', at)) != std::string::npos; at += indent.size() + 1) text.insert(at + 1, indent);
-      out += head + text + "\n";
-    }
+    for (const MethodOption& o : m->options)
+      out += help_entry(std::string("  --") + o.name + (o.value ? std::string(" ") + o.value : ""), std::string(m->name) + ": " + o.help);
   return out;
+}
+
+const MethodInfo& method_info(Method id) {
+  for (const MethodInfo* m : all_methods())
+    if (m->id == id) return *m;
+  throw std::logic_error("a Method with no registry entry");
 }
 
 void apply_method_options(const std::function<std::optional<std::string>(const char* name)>& value, RenderSettings& settings,

@@ -12,6 +12,16 @@ namespace {
 std::atomic<uint64_t> build_count{0}, blas_build_count{0}, tlas_rebuild_count{0};
 }  // namespace
 
+// A one-query pool for a structure's compacted size.
+static Unique<VkQueryPool> compacted_size_query(VkDevice dev) {
+  VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+  qi.queryType = VK_QUERY_TYPE_ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR;
+  qi.queryCount = 1;
+  VkQueryPool qp;
+  check(vkCreateQueryPool(dev, &qi, nullptr, &qp), "vkCreateQueryPool");
+  return Unique<VkQueryPool>(qp, [dev](VkQueryPool x) { vkDestroyQueryPool(dev, x, nullptr); });
+}
+
 static VkDeviceSize align_up(VkDeviceSize v, VkDeviceSize a) { return (v + a - 1) / a * a; }
 
 AccelerationStructure AccelerationStructure::create(const Context& ctx, VkAccelerationStructureTypeKHR type, VkDeviceSize size) {
@@ -76,12 +86,7 @@ AccelerationStructure AccelerationStructure::build(const Context& ctx, VkAcceler
   const VkAccelerationStructureBuildRangeInfoKHR* range_ptr = ranges.data();
   Unique<VkQueryPool> pool;
   if (compact) {
-    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-    qi.queryType = VK_QUERY_TYPE_ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR;
-    qi.queryCount = 1;
-    VkQueryPool qp;
-    check(vkCreateQueryPool(dev, &qi, nullptr, &qp), "vkCreateQueryPool");
-    pool = Unique<VkQueryPool>(qp, [dev](VkQueryPool x) { vkDestroyQueryPool(dev, x, nullptr); });
+    pool = compacted_size_query(dev);
   }
   submit_now(ctx, [&](VkCommandBuffer cmd) {
     if (compact) vkCmdResetQueryPool(cmd, pool.get(), 0, 1);
@@ -201,12 +206,7 @@ void AccelerationStructure::rebuild_tlas(const Context& ctx, const std::vector<V
     cd = compaction_dispatch(ctx);
     if (!cd.write_properties || !cd.copy) throw std::logic_error("AccelerationStructure::rebuild_tlas: a compacted TLAS without compaction entry points");
     aside = create(ctx, VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR, sizes.accelerationStructureSize);
-    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-    qi.queryType = VK_QUERY_TYPE_ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR;
-    qi.queryCount = 1;
-    VkQueryPool qp;
-    check(vkCreateQueryPool(dev, &qi, nullptr, &qp), "vkCreateQueryPool");
-    pool = Unique<VkQueryPool>(qp, [dev](VkQueryPool x) { vkDestroyQueryPool(dev, x, nullptr); });
+    pool = compacted_size_query(dev);
   }
   VkAccelerationStructureKHR dst = in_place ? handle_.get() : aside.handle_.get();
   VkDeviceSize align = ctx.min_as_scratch_alignment();
