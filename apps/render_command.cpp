@@ -1,8 +1,11 @@
 // rfpt render: offscreen rendering to EXR (and PNG), with a stats JSON.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "apps/args.h"
@@ -52,7 +55,14 @@ const char* render_usage() {
          "  --camera NAME        use the glTF camera with this name (default: the first camera node)\n"
          "  --scale S            scale the whole scene, camera included (default 1)\n"
          RFPT_ENV_OPTIONS_USAGE
-         RFPT_ANIMATION_OPTIONS_USAGE
+         RFPT_ANIMATION_OPTIONS_USAGE +
+         help_entry("  --shutter OPEN,CLOSE",
+                    "motion blur over [OPEN, CLOSE], animation seconds: each frame (one path per pixel)\n"
+                    "is posed at its own instant t_i, a radical inverse of the frame index shifted by --seed,\n"
+                    "so any N spp take N distinct times stratified over the shutter and the image is the\n"
+                    "time integral in expectation; the camera is the (animated) scene camera at t_i, so its\n"
+                    "motion blurs too. OPEN == CLOSE renders the still at OPEN. Excludes --time; the default\n"
+                    "focus distance is taken at the shutter's middle. Each frame rebuilds the TLAS") +
          RFPT_LENS_OPTIONS_USAGE
          "  --max-depth N        bounce cap, a guard only: Russian roulette ends paths (default 64, min 32)\n"
          "  --aov LIST           extra EXR layers, comma-separated: variance (of the mean, RGB), count,\n"
@@ -100,6 +110,21 @@ void check_writable(const std::string& path, const char* what) {
   if (::access(dir.c_str(), W_OK) != 0) throw InputError(path + ": " + what + " directory is not writable");
 }
 
+// "OPEN,CLOSE": two finite numbers of seconds, OPEN <= CLOSE.
+ShutterInterval parse_shutter(const std::string& text) {
+  auto number = [&](const std::string& part, double* v) {
+    char* end = nullptr;
+    *v = part.empty() ? 0.0 : std::strtod(part.c_str(), &end);
+    return !part.empty() && end && *end == '\0' && std::isfinite(*v);
+  };
+  const size_t comma = text.find(',');
+  ShutterInterval sh;
+  if (comma == std::string::npos || !number(text.substr(0, comma), &sh.open) || !number(text.substr(comma + 1), &sh.close))
+    throw InputError("--shutter must be OPEN,CLOSE (two numbers of animation seconds), got '" + text + "'");
+  if (sh.close < sh.open) throw InputError("--shutter " + text + ": CLOSE must not be before OPEN");
+  return sh;
+}
+
 // "X,Y,W,H" within the width x height image, W and H at least 1.
 ImageRegion parse_region(const std::string& text, uint32_t width, uint32_t height) {
   auto bad = [&]() { return InputError("--region must be X,Y,W,H (whole numbers, W and H >= 1), got '" + text + "'"); };
@@ -120,7 +145,8 @@ ImageRegion parse_region(const std::string& text, uint32_t width, uint32_t heigh
 }
 
 int run(int argc, char** argv) {
-  std::set<std::string> value_options{"out", "png", "spp", "seconds", "stats", "max-depth", "aov", "tile", "camera-path", "path-frame", "region"};
+  std::set<std::string> value_options{"out",         "png",        "spp",    "seconds", "stats",  "max-depth",
+                                      "aov",         "tile",       "camera-path", "path-frame", "region", "shutter"};
   std::set<std::string> flags;
   add_common_options(&value_options, &flags);
   Args args(argc, argv, 2, value_options, flags);
@@ -180,13 +206,36 @@ int run(int argc, char** argv) {
   CameraPath path;
   if (args.has("camera-path")) path = load_camera_path(args.get("camera-path"));
   bool quiet = common.quiet;
+  std::optional<ShutterInterval> shutter;
+  if (args.has("shutter")) {
+    shutter = parse_shutter(args.get("shutter"));
+    if (args.has("time")) throw InputError("--shutter and --time exclude each other (the shutter gives the times)");
+  }
 
   Scene scene = load_scene(scene_path, common.load);
-  pose_scene(scene, common);
+  // Under a shutter the session's scene stands at its middle: what the lights line, the default
+  // focus and the stats describe; the frames pose their own copy.
+  CommonOptions pose = common;
+  if (shutter) pose.time = 0.5 * (shutter->open + shutter->close);
+  pose_scene(scene, pose);
   // Home is the scene camera after --camera and --scale, as in the viewer; resize, method and the
   // other events are the viewer's and mean nothing to a still render.
   if (args.has("camera-path")) job.camera = path.camera_at(path_frame, scene.camera);
-  if (common.aperture > 0.0f) job.camera = with_lens(job.camera.value_or(scene.camera), scene, common);
+  std::string focus_note;
+  if (common.aperture > 0.0f) {
+    Camera lens = with_lens(job.camera.value_or(scene.camera), scene, common, &focus_note);
+    if (shutter && !job.camera) {
+      job.aperture_radius = lens.aperture_radius;  // on the camera of each frame's instant
+      job.focus_distance = lens.focus_distance;
+    } else {
+      job.camera = lens;
+    }
+  }
+  if (shutter) {
+    job.shutter = shutter;
+    job.animations = select_animation(scene, common.animation);
+  }
+  if (!quiet && !focus_note.empty()) std::fprintf(stderr, "rfpt: %s\n", focus_note.c_str());
   if (!quiet) std::fprintf(stderr, "rfpt: %s: lights: %s\n", scene_path.c_str(), describe_lights(scene).c_str());
   if (!quiet)
     for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());

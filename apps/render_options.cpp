@@ -1,10 +1,12 @@
 #include "apps/render_options.h"
 
 #include <cmath>
+#include <cstdio>
 #include <optional>
 
 #include "apps/backend_option.h"
 #include "apps/scene_options.h"
+#include "scene/scene_raycast.h"
 
 namespace rfpt {
 
@@ -57,7 +59,6 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
   o.load = scene_load_options(args);
   o.animation = args.get("animation", "all");
   o.time = args.number("time", 0.0);
-  o.pose = args.has("animation") || args.has("time");
   o.aperture = (float)args.number("aperture", 0.0);
   if (!(o.aperture >= 0.0f) || !std::isfinite(o.aperture)) throw InputError("--aperture must be a radius >= 0, got '" + args.get("aperture") + "'");
   o.focus_distance = (float)args.number("focus-distance", 0.0);
@@ -69,20 +70,34 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
 }
 
 void pose_scene(Scene& scene, const CommonOptions& options) {
-  // Without --time or --animation a file renders as it is authored (its nodes' own transforms),
-  // and a static scene stays exactly as loaded.
-  if (!options.pose) return;
+  // An animated file renders posed (all of its animations at t = 0 by default), as a player
+  // shows it, not its rest pose; a static scene stays exactly as loaded.
   const AnimationSelection selection = select_animation(scene, options.animation);
   if (!scene.animations.empty()) apply_animations(scene, selection, options.time);
 }
 
-Camera with_lens(Camera camera, const Scene& scene, const CommonOptions& options) {
+Camera with_lens(Camera camera, const Scene& scene, const CommonOptions& options, std::string* focus_note) {
   camera.aperture_radius = options.aperture;
   if (!(options.aperture > 0.0f)) return camera;
   float focus = options.focus_distance;
   if (!(focus > 0.0f)) {
-    focus = glm::dot(0.5f * (scene.bounds_min + scene.bounds_max) - camera.position, glm::normalize(camera.forward));
-    if (!(focus > 0.0f)) throw InputError(scene.source + ": the scene's centre lies behind the camera; give --focus-distance D");
+    // The image centre's ray is the view axis, so its hit distance is the focal plane's.
+    const glm::vec3 axis = glm::normalize(camera.forward);
+    const std::optional<RayHit> hit = raycast(scene, camera.position, axis);
+    const char* how = "primary hit at the image centre";
+    if (hit) {
+      focus = hit->distance;
+    } else {
+      focus = glm::dot(0.5f * (scene.bounds_min + scene.bounds_max) - camera.position, axis);
+      how = "the image centre's ray misses the scene: the centre of its bounds";
+      if (!(focus > 0.0f))
+        throw InputError(scene.source + ": the image centre's ray misses the scene and its centre lies behind the camera; give --focus-distance D");
+    }
+    if (focus_note) {
+      char line[160];
+      std::snprintf(line, sizeof line, "focus distance %.4g (%s)", focus, how);
+      *focus_note = line;
+    }
   }
   camera.focus_distance = focus;
   return camera;

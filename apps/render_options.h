@@ -21,7 +21,6 @@ struct CommonOptions {
   std::string device;
   std::string animation = "all";  // --animation
   double time = 0.0;              // --time, seconds
-  bool pose = false;              // either was given: the scene is posed by its animations
   float aperture = 0.0f;          // --aperture: the thin lens's radius (0: a pinhole)
   float focus_distance = 0.0f;    // --focus-distance (0: not given)
 };
@@ -40,14 +39,17 @@ void add_common_options(std::set<std::string>* value_options, std::set<std::stri
 // Throws InputError naming the option on bad input.
 CommonOptions parse_common_options(const Args& args, const CommonRules& rules);
 
-// Poses a loaded scene by --animation and --time where either was given (otherwise, and for a
-// file without animations, the scene stays as loaded: the nodes' own transforms).
-// Throws InputError for an animation the scene does not have.
+// Poses a loaded scene by --animation and --time (default: all animations at t = 0; a file
+// without animations stays as loaded). Throws InputError for an animation the scene does not have.
 void pose_scene(Scene& scene, const CommonOptions& options);
 // The lens of --aperture and --focus-distance on `camera` (a pinhole without --aperture); the
-// default focus is the distance along the view axis to the centre of `scene`'s bounds. Throws
-// InputError where that centre lies behind the camera and no --focus-distance was given.
-Camera with_lens(Camera camera, const Scene& scene, const CommonOptions& options);
+// default focus is the primary-hit distance at the image centre (a host ray cast along the view
+// axis, scene/scene_raycast.h), or where that ray misses, the distance along the axis to the
+// centre of `scene`'s bounds. *focus_note, if given, gets the one line saying which it chose
+// ("focus distance 3.91 (primary hit at the image centre)") when no --focus-distance was given.
+// Throws InputError where the ray misses, that centre lies behind the camera and no
+// --focus-distance was given.
+Camera with_lens(Camera camera, const Scene& scene, const CommonOptions& options, std::string* focus_note = nullptr);
 
 bool parse_method(const std::string& s, Method* m);  // a registered method's --method word
 const char* method_word(Method m);                   // the inverse

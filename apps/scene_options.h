@@ -37,14 +37,14 @@ inline const std::set<std::string>& scene_value_options() {
 #define RFPT_LENS_OPTIONS_USAGE \
          "  --aperture R         a thin lens of aperture radius R (scene units; default 0, a pinhole):\n" \
          "                       depth of field, sharp on the plane at --focus-distance\n" \
-         "  --focus-distance D   distance along the view axis to the plane in focus (default: to the\n" \
-         "                       centre of the scene's bounds)\n"
+         "  --focus-distance D   distance along the view axis to the plane in focus (default: the\n" \
+         "                       primary hit at the image centre, printed; the bounds' centre if it misses)\n"
 
 #define RFPT_ANIMATION_OPTIONS_USAGE \
          "  --animation all|none|NAME|INDEX  which glTF animations pose the scene: all of them played\n" \
          "                       together (default), none (the rest pose), or one by name or index\n" \
-         "  --time T             pose the scene at T seconds of its animations (default 0). Without\n" \
-         "                       --time and --animation a file renders its nodes' own transforms\n"
+         "  --time T             pose the scene at T seconds of its animations (default 0; before the\n" \
+         "                       first key the first value, after the last the last)\n"
 
 inline LoadOptions scene_load_options(const Args& args) {
   LoadOptions lo;

@@ -592,6 +592,81 @@ def build_cornell(variant="cornell"):
     return g.finish(kids)
 
 
+MOTION_SHUTTER = (0.0, 1.0)            # the keys' time span, seconds
+MOTION_SLIDE_X = (-0.45, 0.45)         # the small box's x at the first and last key
+
+
+def animation_data(g, values, type_):
+    """An accessor of animation keys or values (no bufferView target, as glTF
+    asks for non-vertex data); SCALAR inputs get min/max."""
+    a = np.ascontiguousarray(values, dtype="<f4")
+    g.doc["bufferViews"].append({"buffer": 0, "byteOffset": 0, "byteLength": 0})
+    view = len(g.doc["bufferViews"]) - 1
+    while len(g.blob) % 4:
+        g.blob.append(0)
+    g.doc["bufferViews"][view].update(byteOffset=len(g.blob), byteLength=a.nbytes)
+    g.blob += a.tobytes()
+    acc = {"bufferView": view, "componentType": FLOAT, "count": int(a.shape[0]), "type": type_}
+    if type_ == "SCALAR":
+        acc["min"] = [float(a.min())]
+        acc["max"] = [float(a.max())]
+    return g._accessor(acc)
+
+
+def build_motion_blur():
+    """The Cornell box's walls and light with two animated boxes (LINEAR keys
+    over MOTION_SHUTTER): a small box sliding along x and a tall box turning
+    90 degrees about y (three keys, 45 degrees apart, so slerp has no choice of
+    arc).  The motion-blur scene of tests/test_motion_blur.cpp and of the
+    Mitsuba reference tests/reference/motion_blur_64 (mean of stills)."""
+    g = GltfBuilder()
+    white = g.material("white", CORNELL_WHITE)
+    red = g.material("red", CORNELL_RED)
+    green = g.material("green", CORNELL_GREEN)
+    light = g.material("light", (0.0, 0.0, 0.0), CORNELL_LIGHT_RADIANCE)
+    quad_geom = g.geometry(*unit_quad(), UNSIGNED_SHORT)
+    box_geom = g.geometry(*cube(1.0), UNSIGNED_SHORT)
+    m_white_quad = g.mesh("white_quad", quad_geom, white)
+    m_red_quad = g.mesh("red_quad", quad_geom, red)
+    m_green_quad = g.mesh("green_quad", quad_geom, green)
+    m_light = g.mesh("light_quad", quad_geom, light)
+    m_box = g.mesh("white_box", box_geom, white)
+    kids = [
+        g.node(name="floor", mesh=m_white_quad, translation=[0.0, -1.0, 0.0],
+               rotation=quat_axis_angle((1, 0, 0), -90)),
+        g.node(name="ceiling", mesh=m_white_quad, translation=[0.0, 1.0, 0.0],
+               rotation=quat_axis_angle((1, 0, 0), 90)),
+        g.node(name="back_wall", mesh=m_white_quad, translation=[0.0, 0.0, -1.0]),
+        g.node(name="green_wall", mesh=m_green_quad, translation=[1.0, 0.0, 0.0],
+               rotation=quat_axis_angle((0, 1, 0), -90)),
+        g.node(name="red_wall", mesh=m_red_quad, translation=[-1.0, 0.0, 0.0],
+               rotation=quat_axis_angle((0, 1, 0), 90)),
+    ]
+    lm = (mat_translate(CORNELL_LIGHT_CENTER) @ mat_rotate((1, 0, 0), 90)
+          @ mat_scale((CORNELL_LIGHT_HALF, CORNELL_LIGHT_HALF, 1.0)))
+    kids.append(g.node(name="light", mesh=m_light, matrix=gltf_matrix(lm)))
+    slide = g.node(name="sliding_box", mesh=m_box, translation=[MOTION_SLIDE_X[0], -0.75, 0.3],
+                   scale=[0.25, 0.25, 0.25])
+    turn = g.node(name="turning_box", mesh=m_box, translation=[0.3, -0.4, -0.4],
+                  scale=[0.22, 0.6, 0.22])
+    kids += [slide, turn]
+    cam = g.camera("camera", CORNELL_YFOV_DEG)
+    kids.append(g.node(name="camera", camera=cam, translation=list(CORNELL_CAMERA_POS)))
+    t0, t1 = MOTION_SHUTTER
+    two = animation_data(g, [t0, t1], "SCALAR")
+    three = animation_data(g, [t0, 0.5 * (t0 + t1), t1], "SCALAR")
+    moves = animation_data(g, [[MOTION_SLIDE_X[0], -0.75, 0.3], [MOTION_SLIDE_X[1], -0.75, 0.3]], "VEC3")
+    turns = animation_data(g, [quat_axis_angle((0, 1, 0), a) for a in (0.0, 45.0, 90.0)], "VEC4")
+    g.doc["animations"] = [{
+        "name": "motion",
+        "samplers": [{"input": two, "output": moves, "interpolation": "LINEAR"},
+                     {"input": three, "output": turns, "interpolation": "LINEAR"}],
+        "channels": [{"sampler": 0, "target": {"node": slide, "path": "translation"}},
+                     {"sampler": 1, "target": {"node": turn, "path": "rotation"}}],
+    }]
+    return g.finish(kids)
+
+
 def build_furnace():
     g = GltfBuilder()
     enclosure = g.material("enclosure_emitter", (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
@@ -1079,7 +1154,8 @@ def main():
                      ("thin_shelf.gltf", build_thin_shelf),
                      ("point_light.gltf", build_point_light), ("spot_light.gltf", build_spot_light),
                      ("sun_light.gltf", build_sun_light), ("env_sun.gltf", build_env_sun),
-                     ("glass.gltf", build_glass), ("tex_transform.gltf", build_tex_transform)):
+                     ("glass.gltf", build_glass), ("tex_transform.gltf", build_tex_transform),
+                     ("motion_blur.gltf", build_motion_blur)):
         doc = fn()
         check(doc)
         path = os.path.join(args.out_dir, name)

@@ -72,6 +72,14 @@ JobPlan RenderSession::plan(const RenderJob& job) const {
     throw InputError("a job's time budget must be a finite number of seconds >= 0 (0: a fixed spp)");
   if (job.budget.seconds == 0.0 && (job.budget.spp < 1 || job.budget.spp > (1u << 24)))
     throw InputError("a job's spp must be in [1, " + std::to_string(1u << 24) + "], got " + std::to_string(job.budget.spp));
+  if (job.shutter) {
+    const ShutterInterval& sh = *job.shutter;
+    if (!std::isfinite(sh.open) || !std::isfinite(sh.close) || sh.close < sh.open)
+      throw InputError("a shutter must be OPEN,CLOSE with finite OPEN <= CLOSE (animation seconds)");
+    if (s.temporal.enabled) throw InputError("motion blur (a shutter) and temporal reuse exclude each other: reprojection assumes a still scene");
+    if (!(job.aperture_radius >= 0.0f) || (job.aperture_radius > 0.0f && !(job.focus_distance > 0.0f)))
+      throw InputError("a shutter's lens needs an aperture radius >= 0 and a positive focus distance");
+  }
   if ((job.tile_width == 0) != (job.tile_height == 0))
     throw InputError("a job's forced tiles need a width and a height, got " + size_text(job.tile_width, job.tile_height));
   const bool rf = s.method == Method::RadianceFiltering;
@@ -107,18 +115,45 @@ JobPlan RenderSession::plan(const RenderJob& job) const {
   return p;
 }
 
+void RenderSession::pose_at(const RenderJob& job, uint32_t frame, Renderer& r) {
+  const double t = shutter_time(*job.shutter, frame, job.settings.seed);
+  // A TLAS rebuild per frame is what motion blur costs; frames at the instant already posed (a
+  // shutter of zero length) skip it.
+  if (!posed_valid_ || t != posed_time_) {
+    apply_animations(*posed_, job.animations, t);
+    moving_gpu_->update(*posed_);
+    posed_time_ = t;
+    posed_valid_ = true;
+  }
+  Camera cam = job.camera.value_or(posed_->camera);
+  if (!job.camera) {
+    cam.aperture_radius = job.aperture_radius;
+    cam.focus_distance = job.focus_distance;
+  }
+  r.continue_exposure(cam);
+}
+
 JobResult RenderSession::render(const JobPlan& plan, const ProgressFn& progress) {
   const RenderJob& job = plan.job;
   JobResult res;
   res.tiles = plan.tiles;
   res.backend = vk::resolve_backend(ctx_, job.settings.backend);
   auto t0 = std::chrono::steady_clock::now();
+  FrameHook before_frame;
+  if (job.shutter) {
+    if (!moving_gpu_) {
+      posed_ = std::make_unique<Scene>(*scene_);
+      moving_gpu_ = std::make_shared<GpuScene>(ctx_, *posed_);
+      posed_valid_ = false;
+    }
+    before_frame = [&](Renderer& r, uint32_t frame) { pose_at(job, frame, r); };
+  }
   RendererFactory make = [&](const RenderSettings& s) {
-    std::unique_ptr<Renderer> r = make_renderer(s);
+    std::unique_ptr<Renderer> r = job.shutter ? std::make_unique<Renderer>(ctx_, moving_gpu_, s) : make_renderer(s);
     if (job.camera) r->set_camera(*job.camera);
     return r;
   };
-  res.image = render_tiled(make, job.settings, plan.tiles, job.budget, plan.layers, &res.stats, progress);
+  res.image = render_tiled(make, job.settings, plan.tiles, job.budget, plan.layers, &res.stats, progress, before_frame);
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

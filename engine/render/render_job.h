@@ -18,6 +18,7 @@
 #include <string>
 
 #include "render/renderer.h"
+#include "render/shutter.h"
 #include "render/tiled_render.h"
 #include "scene/scene.h"
 
@@ -50,6 +51,13 @@ struct RenderJob {
   // Host bytes per pixel that the caller's outputs take beside the image (a PNG's 8-bit RGB: 3):
   // counted when the job is checked against the host's memory.
   uint32_t output_bytes_per_pixel = 0;
+  // Motion blur (render/shutter.h): with a shutter, frame i is traced with the session's scene
+  // posed by `animations` at shutter_time(*shutter, i, settings.seed), from `camera` where set,
+  // else from the posed scene's camera with the lens below, so an animated camera blurs too.
+  // Without one nothing is posed: the session's scene renders as it is.
+  std::optional<ShutterInterval> shutter;
+  AnimationSelection animations;
+  float aperture_radius = 0.0f, focus_distance = 1.0f;  // the posed camera's thin lens (0: a pinhole)
 };
 
 struct SessionOptions {
@@ -106,9 +114,15 @@ class RenderSession {
   std::shared_ptr<const Scene> scene_;
   SessionOptions options_;
   // Built by the first Renderer, so that its trace pipeline compiles meanwhile (make_renderer()).
-  // One per session while scenes are static; a scene animated over time would keep one per time
-  // its jobs ask for.
+  // It stays as the session's scene is.
   std::shared_ptr<const GpuScene> gpu_scene_;
+  // Motion-blurred jobs pose a copy of the scene frame by frame and update a GpuScene of their
+  // own (built by the first such job), so that gpu_scene_ never moves under a still job.
+  std::unique_ptr<Scene> posed_;
+  std::shared_ptr<GpuScene> moving_gpu_;
+  double posed_time_ = 0.0;
+  bool posed_valid_ = false;
+  void pose_at(const RenderJob& job, uint32_t frame, Renderer& r);
 };
 
 }  // namespace rfpt

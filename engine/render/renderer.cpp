@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <future>
+#include <stdexcept>
 
 #include "camera/camera_model.h"
 
@@ -99,6 +100,12 @@ void Renderer::set_camera(const Camera& cam) {
   }
   camera_ = cam;
   reset();
+}
+
+void Renderer::continue_exposure(const Camera& cam) {
+  if (settings_.temporal.enabled) throw std::logic_error("Renderer::continue_exposure: motion blur and temporal reuse exclude each other");
+  camera_ = cam;
+  scene_version_ = scene_->version();
 }
 
 void Renderer::set_tile(uint32_t x, uint32_t y, uint32_t w, uint32_t h) {

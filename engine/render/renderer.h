@@ -53,6 +53,13 @@ class Renderer {
   // Restarts accumulation, or, with settings.temporal.enabled and an image to reuse, keeps the
   // reprojected history (the next render() reprojects it; see TemporalSettings).
   void set_camera(const Camera& cam);
+  // Motion blur: the GpuScene (GpuScene::update) and `cam` now show another instant of the same
+  // exposure, so the next render() adds its frames to the image instead of restarting it, as
+  // render() otherwise does after an update() and set_camera() after a move. Each radiance sample
+  // keeps the instant it was traced at; methods gather them as they do any other frame's. The
+  // caller poses before every frame (render(1)): a batch is traced at one instant. Throws
+  // std::logic_error under temporal reuse, whose reprojection assumes a still scene between moves.
+  void continue_exposure(const Camera& cam);
   void reset();
   // Renders another tile of the same image from now on (origin x, y, size w x h, which must not
   // exceed the width and height the Renderer was built for): one Renderer serves every tile of a
@@ -117,7 +124,7 @@ class Renderer {
   vk::CommandBuffer cmd_;
   RenderStats stats_;
   bool needs_clear_ = true;
-  uint64_t scene_version_ = 0;      // the GpuScene::version() the image was rendered at
+  uint64_t scene_version_ = 0;      // the GpuScene::version() the image was rendered at (or continued to)
 };
 
 // Builds the GpuScene of `scene` and a Renderer over it, the trace pipeline compiling on a second

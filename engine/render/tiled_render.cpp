@@ -198,7 +198,8 @@ namespace {
 
 // Frames for one Renderer: spp, or until `seconds` of wall time; batches of about a quarter
 // second keep progress live and submits cheap. progress(fraction of this run, spp).
-void render_frames(Renderer& r, uint32_t spp, double seconds, const std::function<void(double, uint32_t)>& progress) {
+void render_frames(Renderer& r, uint32_t spp, double seconds, const std::function<void(double, uint32_t)>& progress,
+                   const FrameHook& before_frame) {
   auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   uint32_t batch = 1;
@@ -207,7 +208,14 @@ void render_frames(Renderer& r, uint32_t spp, double seconds, const std::functio
     uint32_t n = batch;
     if (seconds <= 0.0) n = std::min(n, spp - done);
     double tb = elapsed();
-    r.render(n);
+    if (before_frame) {
+      for (uint32_t i = 0; i < n; ++i) {
+        before_frame(r, r.stats().frames);
+        r.render(1);
+      }
+    } else {
+      r.render(n);
+    }
     double dt = std::max(elapsed() - tb, 1e-6);
     batch = std::clamp<uint32_t>(uint32_t(0.25 * n / dt), 1, 256);
     done = r.stats().frames;
@@ -250,13 +258,13 @@ void copy_inner(const std::vector<float>& src, std::vector<float>& dst, const Ti
 }  // namespace
 
 FrameImage render_tiled(const RendererFactory& make_renderer, const RenderSettings& settings, const TilePlan& plan, const FrameBudget& budget,
-                        const ImageLayers& layers, RenderStats* stats, const ProgressFn& progress) {
+                        const ImageLayers& layers, RenderStats* stats, const ProgressFn& progress, const FrameHook& before_frame) {
   if (plan.image_width != settings.width || plan.image_height != settings.height || plan.tiles.empty())
     throw std::invalid_argument("render_tiled: the plan is not one of these settings' image");
   if (!plan.tiled()) {
     // Untiled: exactly the single Renderer of before.
     std::unique_ptr<Renderer> r = make_renderer(settings);
-    render_frames(*r, budget.spp, budget.seconds, progress);
+    render_frames(*r, budget.spp, budget.seconds, progress, before_frame);
     FrameImage img = r->resolve();  // runs the method's image filter, if any, whose time lands in the stats
     if (stats) *stats = r->stats();
     return img;
@@ -306,7 +314,7 @@ FrameImage render_tiled(const RendererFactory& make_renderer, const RenderSettin
     double tile_seconds = i == 0 && seconds > 0.0 ? seconds * share : 0.0;
     render_frames(r, spp, tile_seconds, [&](double f, uint32_t s) {
       if (progress) progress((double(area_done) + std::min(f, 1.0) * t.rw * t.rh) / double(total_area), s);
-    });
+    }, before_frame);
     if (i == 0) spp = r.stats().frames;
     area_done += uint64_t(t.rw) * t.rh;
     FrameImage ti = r.resolve();  // runs the method's image filter, if any, whose time lands in the stats

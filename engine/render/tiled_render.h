@@ -96,12 +96,16 @@ using ProgressFn = std::function<void(double fraction, uint32_t spp)>;
 // plan's largest rendered region, within the whole image): RenderSession's shares its GpuScene
 // between calls and sets the job's camera.
 using RendererFactory = std::function<std::unique_ptr<Renderer>(const RenderSettings&)>;
+// Called before each frame of each tile with the frame's index in that tile's accumulation
+// (motion blur poses the scene there); with one, frames render one per submit.
+using FrameHook = std::function<void(Renderer&, uint32_t frame)>;
 
 // Renders the plan's tiles with one Renderer and assembles the image of the plan's region (layers
 // as asked; an untiled plan returns the Renderer's resolve() as it is). `stats` sums rays, dropped
 // samples and GPU times over the tiles (aprons included); frames is the image's spp.
 FrameImage render_tiled(const RendererFactory& make_renderer, const RenderSettings& settings, const TilePlan& plan, const FrameBudget& budget,
-                        const ImageLayers& layers, RenderStats* stats = nullptr, const ProgressFn& progress = {});
+                        const ImageLayers& layers, RenderStats* stats = nullptr, const ProgressFn& progress = {},
+                        const FrameHook& before_frame = {});
 // Over a GpuScene the caller shares between calls.
 FrameImage render_tiled(const vk::Context& ctx, std::shared_ptr<const GpuScene> scene, const RenderSettings& settings, const TilePlan& plan,
                         const FrameBudget& budget, const ImageLayers& layers, RenderStats* stats = nullptr,
