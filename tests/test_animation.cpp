@@ -404,15 +404,15 @@ TEST(AnimationCli, TimeMovesTheImageAndBadAnimationExitsTwo) {
   EXPECT_GT(half(a, false), half(a, true)) << "t=0 should light the left half";
   EXPECT_GT(half(b, true), half(b, false)) << "t=1 should light the right half";
 
-  // Without --time and --animation the file renders its nodes' own transforms: the rest pose,
-  // the quad centred, exactly as --animation none poses it.
-  RunResult rest = render("anim_cli_rest", {}), none = render("anim_cli_none", {"--animation", "none"});
-  ASSERT_EQ(rest.exit_code, 0) << rest;
+  // Without --time and --animation the file plays all its animations at t = 0, as a player
+  // shows it; --animation none renders its nodes' own transforms, the rest pose (the quad centred).
+  RunResult dflt = render("anim_cli_default", {}), none = render("anim_cli_none", {"--animation", "none"});
+  ASSERT_EQ(dflt.exit_code, 0) << dflt;
   ASSERT_EQ(none.exit_code, 0) << none;
-  RgbImage c = read_exr(output_path("anim_cli_rest.exr")), d = read_exr(output_path("anim_cli_none.exr"));
-  EXPECT_EQ(c.rgb, d.rgb);
-  EXPECT_NE(c.rgb, a.rgb) << "the rest pose is not the pose at t = 0";
-  EXPECT_NEAR(half(c, false), half(c, true), 0.25 * (half(c, false) + half(c, true)));
+  RgbImage c = read_exr(output_path("anim_cli_default.exr")), d = read_exr(output_path("anim_cli_none.exr"));
+  EXPECT_EQ(c.rgb, a.rgb) << "the default is not all animations at t = 0";
+  EXPECT_NE(d.rgb, a.rgb) << "the rest pose is not the pose at t = 0";
+  EXPECT_NEAR(half(d, false), half(d, true), 0.25 * (half(d, false) + half(d, true)));
 
   RunResult bad = render("anim_cli_bad", {"--animation", "walk"});
   EXPECT_EQ(bad.exit_code, 2) << bad;

@@ -7,7 +7,9 @@
 #include <cmath>
 
 #include "io/image_io.h"
+#include "render/render_job.h"
 #include "render/renderer.h"
+#include "scene/animation.h"
 #include "test_support.h"
 
 namespace rfpt::test {
@@ -93,6 +95,61 @@ TEST_F(MitsubaReference, ThinLensCornellAgreesWithMitsubaThinlens) {
   }
   std::printf("[ mitsuba cornell thin lens ] mean z^2 against the pinhole reference %.2f\n", z2 / n);
   EXPECT_GT(z2 / n, 2.0) << "the thin lens rendered as a pinhole";
+}
+
+// Motion blur against Mitsuba: assets/motion_blur.gltf (a box sliding 0.9 along x and a tall box
+// turning 90 degrees about y over [0, 1] s) blurred over that shutter, against the mean of Mitsuba
+// stills over it (tools/mitsuba_reference.py --shutter 0,1, tests/reference/motion_blur_64.json:
+// 16 passes of 8 stills at jittered stratified times, 96 spp each). The bars: excess MSE (the
+// mean over values of the squared difference over the sum of both variances of the mean) at most
+// 1.3 and the image's luminance within 2 %; and the still at the middle of the shutter fails the
+// first (the blur is visible).
+TEST_F(MitsubaReference, MotionBlurAgreesWithTheMeanOfMitsubaStills) {
+  StoredReference ref = load_stored_reference("tests/reference/motion_blur_64");
+  ASSERT_EQ(ref.width, 64);
+  const Scene scene = load_scene(source_path("assets/motion_blur.gltf"));
+  RenderSettings s;
+  s.sampler = Sampler::Independent;
+  s.width = s.height = 64;
+  s.seed = 31;
+  RenderSession session(ctx(), scene);
+  RenderJob job;
+  job.settings = s;
+  job.budget.spp = 1024;
+  job.shutter = ShutterInterval{0.0, 1.0};
+  JobResult blurred = session.render(job);
+  EXPECT_EQ(blurred.stats.dropped_samples, 0u);
+  Scene middle_scene = scene;
+  apply_animations(middle_scene, AnimationSelection{}, 0.5);
+  RenderSession middle_session(ctx(), middle_scene);
+  job.shutter.reset();
+  job.budget.spp = 256;
+  FrameImage middle = middle_session.render(job).image;
+
+  auto excess_mse = [&](const FrameImage& img) {
+    double sum = 0.0;
+    size_t n = 0;
+    for (size_t i = 0; i < img.mean.size(); ++i) {
+      const double v = double(img.variance[i]) + ref.variance[i];
+      if (!(v > 0.0)) continue;
+      const double d = img.mean[i] - ref.mean[i];
+      sum += d * d / v;
+      ++n;
+    }
+    return sum / std::max<size_t>(n, 1);
+  };
+  auto luminance = [](const std::vector<float>& rgb) {
+    double y = 0.0;
+    for (size_t i = 0; i < rgb.size(); i += 3) y += 0.2126 * rgb[i] + 0.7152 * rgb[i + 1] + 0.0722 * rgb[i + 2];
+    return y / (rgb.size() / 3);
+  };
+  const double e = excess_mse(blurred.image), e_middle = excess_mse(middle);
+  const double y = luminance(blurred.image.mean), y_ref = luminance(ref.mean);
+  std::printf("[ mitsuba motion blur ] excess MSE %.3f (the still at the middle: %.2f); luminance %.5f vs %.5f (%+.2f %%)\n", e, e_middle, y,
+              y_ref, 100.0 * (y / y_ref - 1.0));
+  EXPECT_LE(e, 1.3);
+  EXPECT_NEAR(y / y_ref, 1.0, 0.02);
+  EXPECT_GT(e_middle, 2.0) << "the still at the middle of the shutter agrees as well: the test sees no blur";
 }
 
 }  // namespace

@@ -480,7 +480,7 @@ TEST_F(RenderCli, SecondsBudgetRendersAtLeastOneSample) {
 
 const char* kOptions[] = {"--out",   "--png",  "--size", "--spp",  "--seconds",     "--seed",      "--method",
                           "--stats", "--quiet", "--tile", "--backend", "--camera-path", "--path-frame", "--rf-taps", "--rf-direct",
-                          "--region", "--animation", "--time"};
+                          "--region", "--animation", "--time", "--shutter"};
 
 TEST_F(RenderCli, RenderHelpListsEveryOption) {
   RunResult r = run_rfpt({"render", "--help"});

@@ -4,6 +4,7 @@
     python3 tools/mitsuba_reference.py SCENE.gltf --size 64x64 \
         --spp-per-pass N --passes K --out PREFIX [--scale S] \
         [--aperture-radius R --focus-distance D]
+        [--shutter OPEN,CLOSE --shutter-times M]
 
 Writes
     PREFIX.exr      per-pixel mean over the K passes (RGB float32)
@@ -29,6 +30,16 @@ the plane in focus) with the same fov, fov_axis, clip planes and to_world as
 the pinhole `perspective` sensor it replaces; this is rfpt's thin lens
 (lens_radius, focus_distance).  R and D are in the units of the rendered scene,
 i.e. after --scale (they are passed to Mitsuba as given, not scaled).
+
+With --shutter OPEN,CLOSE the image is motion-blurred: the mean of Mitsuba
+stills over the shutter, the file's animations (glTF 2.0 section 3.11, samplers
+as its Appendix C says: STEP, LINEAR with slerp along the shorter arc for
+rotations, CUBICSPLINE Hermite; before the first key the first value, after the
+last the last) evaluated here in double precision, apart from rfpt's code.  Each
+pass renders M stills (--shutter-times) at jittered stratified times, one per
+M-th of the shutter, with --spp-per-pass spp each, and averages them; the
+variance of the mean is then the sample variance across passes / passes, as
+without a shutter.  Animated cameras move with their nodes.
 
 Requires: pip install mitsuba numpy   (tested with mitsuba 3.9.1)
 """
@@ -120,6 +131,77 @@ class Gltf:
             yield ni, node, world
             for c in reversed(node.get("children", [])):
                 stack.append((c, world))
+
+
+# ---------------------------------------------------------------------------
+# glTF animation (spec 3.11, Appendix C), for motion-blurred references
+# ---------------------------------------------------------------------------
+def _slerp(q0, q1, u):
+    d = float(np.dot(q0, q1))
+    if d < 0.0:                       # the shorter arc
+        q1, d = -q1, -d
+    if d > 1.0 - 1e-12:
+        q = (1.0 - u) * q0 + u * q1
+    else:
+        a = math.acos(min(1.0, d))
+        q = (math.sin(a * (1.0 - u)) * q0 + math.sin(a * u) * q1) / math.sin(a)
+    return q / np.linalg.norm(q)
+
+
+def sample_channel(times, values, interpolation, rotation, t):
+    """The value of one sampler at time t; values: (keys, n), CUBICSPLINE
+    (3 * keys, n) as in-tangent, value, out-tangent per key."""
+    cubic = interpolation == "CUBICSPLINE"
+    def v(k):
+        return values[3 * k + 1] if cubic else values[k]
+    n = len(times)
+    if t <= times[0]:
+        out = v(0)
+    elif t >= times[-1]:
+        out = v(n - 1)
+    else:
+        k = int(np.searchsorted(times, t, side="right")) - 1
+        td = times[k + 1] - times[k]
+        u = (t - times[k]) / td
+        if interpolation == "STEP":
+            out = v(k)
+        elif interpolation == "LINEAR":
+            out = _slerp(v(k), v(k + 1), u) if rotation else (1 - u) * v(k) + u * v(k + 1)
+        elif cubic:
+            b_k, a_k1 = values[3 * k + 2], values[3 * (k + 1)]
+            u2, u3 = u * u, u * u * u
+            out = ((2 * u3 - 3 * u2 + 1) * v(k) + td * (u3 - 2 * u2 + u) * b_k
+                   + (-2 * u3 + 3 * u2) * v(k + 1) + td * (u3 - u2) * a_k1)
+        else:
+            raise SystemExit(f"unknown interpolation {interpolation}")
+    out = np.asarray(out, dtype=np.float64)
+    if rotation:
+        out = out / np.linalg.norm(out)
+    return out
+
+
+def posed(gltf, t):
+    """A copy of `gltf` whose animated nodes carry their TRS at time t (every
+    animation plays; where two write one property the later one wins)."""
+    import copy
+    g = copy.copy(gltf)
+    g.doc = dict(gltf.doc)
+    g.doc["nodes"] = copy.deepcopy(gltf.doc["nodes"])
+    for anim in gltf.doc.get("animations", []):
+        for ch in anim["channels"]:
+            path = ch["target"]["path"]
+            if path == "weights":
+                raise SystemExit("morph-target weights are not supported here")
+            smp = anim["samplers"][ch["sampler"]]
+            times = gltf.accessor(smp["input"]).reshape(-1).astype(np.float64)
+            values = gltf.accessor(smp["output"]).astype(np.float64)
+            val = sample_channel(times, values, smp.get("interpolation", "LINEAR"),
+                                 path == "rotation", t)
+            node = g.doc["nodes"][ch["target"]["node"]]
+            if "matrix" in node:
+                raise SystemExit("an animated node with a matrix is not glTF")
+            node[path] = [float(x) for x in val]
+    return g
 
 
 GL_NEAREST = 9728
@@ -770,6 +852,10 @@ def main(argv=None):
     ap.add_argument("--focus-distance", type=float,
                     help="distance along the view axis to the plane in focus (required with "
                          "--aperture-radius > 0), same units")
+    ap.add_argument("--shutter", help="OPEN,CLOSE in animation seconds: a motion-blurred "
+                                      "reference, the mean of stills over the shutter")
+    ap.add_argument("--shutter-times", type=int, default=16,
+                    help="stills per pass at jittered stratified times (default 16)")
     ap.add_argument("--check-conventions", action="store_true",
                     help="verify the envmap and bitmap-uv conventions and exit")
     args = ap.parse_args(argv)
@@ -805,16 +891,43 @@ def main(argv=None):
             ap.error("--aperture-radius > 0 needs --focus-distance > 0")
         lens = {"aperture_radius": args.aperture_radius,
                 "focus_distance": args.focus_distance}
+    shutter = None
+    if args.shutter:
+        try:
+            shutter = [float(x) for x in args.shutter.split(",")]
+        except ValueError:
+            shutter = []
+        if len(shutter) != 2 or not all(map(math.isfinite, shutter)) or shutter[1] < shutter[0]:
+            ap.error("--shutter must be OPEN,CLOSE with OPEN <= CLOSE")
+        if args.shutter_times < 1:
+            ap.error("--shutter-times must be >= 1")
+        if args.relmse_spp > 0:
+            ap.error("--relmse-spp is for stills only")
     gltf = Gltf(args.scene)
+
+    def load(g):
+        with tempfile.TemporaryDirectory(prefix="rfpt_mi_") as tmp:
+            sd, info_, warnings_ = build_scene_dict(g, tmp, w, h, args.spp_per_pass,
+                                                    args.scale, args.max_depth, args.rr_depth,
+                                                    env, lens)
+            return mi.load_dict(sd), info_, warnings_
+
     t0 = time.time()
-    with tempfile.TemporaryDirectory(prefix="rfpt_mi_") as tmp:
-        sd, info, warnings = build_scene_dict(gltf, tmp, w, h, args.spp_per_pass,
-                                              args.scale, args.max_depth, args.rr_depth, env,
-                                              lens)
-        for wmsg in warnings:
-            print("warning:", wmsg, file=sys.stderr)
-        scene = mi.load_dict(sd)
+    scene, info, warnings = load(posed(gltf, 0.5 * (shutter[0] + shutter[1])) if shutter else gltf)
+    for wmsg in warnings:
+        print("warning:", wmsg, file=sys.stderr)
     t_load = time.time() - t0
+
+    def shutter_pass(i):
+        """The mean of --shutter-times stills at jittered stratified times."""
+        m = args.shutter_times
+        rng = np.random.default_rng(args.seed_offset + i)
+        acc = np.zeros((h, w, 3), dtype=np.float64)
+        for j in range(m):
+            t = shutter[0] + (shutter[1] - shutter[0]) * (j + rng.random()) / m
+            sc, _, _ = load(posed(gltf, t))
+            acc += render_np(mi, sc, args.spp_per_pass, (args.seed_offset + i) * m + j, h, w)
+        return acc / m
 
     total = np.zeros((h, w, 3), dtype=np.float64)
     total_sq = np.zeros((h, w, 3), dtype=np.float64)
@@ -822,7 +935,10 @@ def main(argv=None):
     t1 = time.time()
     for i in range(args.passes):
         ts = time.time()
-        img = render_np(mi, scene, args.spp_per_pass, args.seed_offset + i, h, w)
+        if shutter:
+            img = shutter_pass(i)
+        else:
+            img = render_np(mi, scene, args.spp_per_pass, args.seed_offset + i, h, w)
         total += img
         total_sq += img * img
         pass_seconds.append(time.time() - ts)
@@ -862,7 +978,7 @@ def main(argv=None):
         "size": [w, h],
         "spp_per_pass": args.spp_per_pass,
         "passes": k,
-        "total_spp": args.spp_per_pass * k,
+        "total_spp": args.spp_per_pass * k * (args.shutter_times if shutter else 1),
         "seeds": f"{args.seed_offset}..{args.seed_offset + k - 1}",
         "scale": args.scale,
         "renderer": "mitsuba",
@@ -892,6 +1008,11 @@ def main(argv=None):
         meta["aperture_radius"] = lens["aperture_radius"]
         meta["focus_distance"] = lens["focus_distance"]
         meta["lens_units"] = "rendered scene units (after scale), along the view axis"
+    if shutter:
+        meta["shutter"] = shutter
+        meta["shutter_times_per_pass"] = args.shutter_times
+        meta["shutter_meaning"] = ("each pass: the mean of stills at jittered stratified times, "
+                                   "one per 1/shutter_times of [open, close], spp_per_pass each")
     if relmse_info is not None:
         meta["relmse"] = relmse_info
     with open(args.out + ".json", "w", encoding="utf-8") as f:

@@ -83,6 +83,7 @@ std::string stats_json(const RenderSession& session, const RenderJob& job, const
   js << "  \"tiles\": " << plan.tiles.size() << ",\n";
   if (plan.tiled()) js << "  \"tile\": [" << plan.tile_width << ", " << plan.tile_height << "],\n  \"tile_apron\": " << plan.apron << ",\n";
   js << "  \"seed\": " << settings.seed << ",\n";
+  if (job.shutter) js << "  \"shutter\": [" << job.shutter->open << ", " << job.shutter->close << "],\n";
   js << "  \"wall_seconds\": " << wall << ",\n";
   js << "  \"gpu_ms\": {";
   bool first = true;

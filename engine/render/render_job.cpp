@@ -118,8 +118,8 @@ JobPlan RenderSession::plan(const RenderJob& job) const {
 void RenderSession::pose_at(const RenderJob& job, uint32_t frame, Renderer& r) {
   const double t = shutter_time(*job.shutter, frame, job.settings.seed);
   // A TLAS rebuild per frame is what motion blur costs; frames at the instant already posed (a
-  // shutter of zero length) skip it.
-  if (!posed_valid_ || t != posed_time_) {
+  // shutter of zero length) and a scene without animations skip it.
+  if (!posed_valid_ || (t != posed_time_ && !posed_->animations.empty())) {
     apply_animations(*posed_, job.animations, t);
     moving_gpu_->update(*posed_);
     posed_time_ = t;
@@ -144,8 +144,8 @@ JobResult RenderSession::render(const JobPlan& plan, const ProgressFn& progress)
     if (!moving_gpu_) {
       posed_ = std::make_unique<Scene>(*scene_);
       moving_gpu_ = std::make_shared<GpuScene>(ctx_, *posed_);
-      posed_valid_ = false;
     }
+    posed_valid_ = false;  // this job may play other animations
     before_frame = [&](Renderer& r, uint32_t frame) { pose_at(job, frame, r); };
   }
   RendererFactory make = [&](const RenderSettings& s) {

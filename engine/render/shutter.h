@@ -6,6 +6,10 @@
 // the time integral in expectation, for rigid and deforming motion alike (the scene is posed
 // exactly at t_i, no time slices); and any prefix of frames is stratified over it: the first 2^k
 // frames take one instant in each of 2^k equal slices, so N spp integrate N distinct times.
+// The instants do not correlate with a pixel's own samples though both follow the frame index:
+// each of the pixel's Sobol pairs shuffles the index by a per-pixel seed first (an Owen scramble
+// of the index, shaders/common/sobol.glsl), which pairs the strata of time with those of the
+// jitter and the light sample at random; the independent sampler draws from its own RNG.
 #include <cstdint>
 
 namespace rfpt {

@@ -1,0 +1,170 @@
+// Host ray casts (scene/scene_raycast.h) and what they decide: the thin lens's default focus
+// distance, the primary hit at the image centre (apps/render_options.cpp with_lens), printed by
+// `rfpt render`. And the lens's hard cases: an aperture that blurs the whole image into one, and
+// the plane in focus at the lens.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "gltf_test_writer.h"
+#include "render/renderer.h"
+#include "scene/scene_raycast.h"
+#include "subprocess.h"
+#include "test_support.h"
+
+namespace rfpt::test {
+namespace {
+
+// Two grey quads facing +z: a small one at z = 0.5 left of the axis, a large one at z = -1;
+// camera at z = 2 looking down -z. `centre_covered` false moves the large one off the axis.
+std::string quads_file(const std::string& name, bool centre_covered) {
+  GltfWriter w;
+  w.material("{\"pbrMetallicRoughness\":{\"baseColorFactor\":[0.6,0.6,0.6,1]},\"emissiveFactor\":[1,1,1]}");
+  add_node(w, quad_mesh(w, {-0.5f, 0.0f, 0.5f}, {0.2f, 0, 0}, {0, 0.2f, 0}, 0));
+  const int big = quad_mesh(w, {0.0f, 0.0f, 0.0f}, {1.0f, 0, 0}, {0, 1.0f, 0}, 0);
+  w.root(w.node("{\"mesh\":" + std::to_string(big) + ",\"translation\":[" + (centre_covered ? "0" : "3") + ",0,-1]}"));
+  w.camera("{\"type\":\"perspective\",\"perspective\":{\"yfov\":0.8,\"znear\":0.01}}");
+  w.root(w.node("{\"camera\":0,\"translation\":[0,0,2]}"));
+  return w.write_gltf(name);
+}
+
+TEST(SceneRaycast, NearestHitInWorldUnits) {
+  Scene scene = load_scene(quads_file("raycast_quads", true));
+  ASSERT_EQ(scene.instances.size(), 2u);
+  // Down the axis: the large quad, placed by its node 1 behind the origin.
+  std::optional<RayHit> h = raycast(scene, {0, 0, 2}, {0, 0, -1});
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->distance, 3.0f, 1e-5f);
+  EXPECT_EQ(h->instance, 1u);
+  // Through both: the near one wins, whichever instance comes first.
+  h = raycast(scene, {-0.5f, 0.1f, 2}, {0, 0, -1});
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->distance, 1.5f, 1e-5f);
+  EXPECT_EQ(h->instance, 0u);
+  // An unnormalised direction: the distance is in units of its length.
+  h = raycast(scene, {-0.5f, 0.1f, 2}, {0, 0, -3});
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->distance, 0.5f, 1e-5f);
+  // t_min skips the near quad; t_max stops short of both; from behind, the back side counts.
+  h = raycast(scene, {-0.5f, 0.1f, 2}, {0, 0, -1}, 1.6f);
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->distance, 3.0f, 1e-5f);
+  EXPECT_FALSE(raycast(scene, {-0.5f, 0.1f, 2}, {0, 0, -1}, 0.0f, 1.4f));
+  h = raycast(scene, {0, 0, -3}, {0, 0, 1});
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->distance, 2.0f, 1e-5f);
+  // Beside everything, and away from it.
+  EXPECT_FALSE(raycast(scene, {5, 5, 2}, {0, 0, -1}));
+  EXPECT_FALSE(raycast(scene, {0, 0, 2}, {0, 0, 1}));
+  // A moved instance moves its hits (update_world's transforms are what is cast against).
+  scene.instances[1].transform = glm::translate(glm::mat4(1.0f), glm::vec3(0, 0, -2)) * glm::scale(glm::mat4(1.0f), glm::vec3(2.0f));
+  h = raycast(scene, {1.5f, 0, 2}, {0, 0, -1});
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->distance, 4.0f, 1e-5f);
+  // A scale of 0 flattens an instance to nothing to hit, without NaN.
+  scene.instances[1].transform = glm::scale(glm::mat4(1.0f), glm::vec3(0.0f));
+  EXPECT_FALSE(raycast(scene, {0, 0, 2}, {0, 0, -1}));
+}
+
+TEST(LensDefaults, FocusIsThePrimaryHitAtTheImageCentreAndIsPrinted) {
+  auto render = [](const std::string& file, const std::string& stem, std::vector<std::string> extra) {
+    std::vector<std::string> a{"render", file, "--out", output_path(stem + ".exr"), "--size", "16x16", "--spp", "1", "--env", "none"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return run_rfpt(a);
+  };
+  RunResult hit = render(quads_file("focus_hit", true), "focus_hit", {"--aperture", "0.05"});
+  ASSERT_EQ(hit.exit_code, 0) << hit;
+  EXPECT_NE(hit.err.find("rfpt: focus distance 3 (primary hit at the image centre)\n"), std::string::npos) << hit;
+  // Missing at the centre: the bounds' centre, along the axis (x of the bounds does not count):
+  // the bounds span z from -1 to 0.5, so their centre lies 2.25 down the axis.
+  RunResult miss = render(quads_file("focus_miss", false), "focus_miss", {"--aperture", "0.05"});
+  ASSERT_EQ(miss.exit_code, 0) << miss;
+  EXPECT_NE(miss.err.find("rfpt: focus distance 2.25 (the image centre's ray misses the scene: the centre of its bounds)\n"), std::string::npos)
+      << miss;
+  // A given focus distance, or a pinhole, prints none.
+  RunResult given = render(quads_file("focus_given", true), "focus_given", {"--aperture", "0.05", "--focus-distance", "1.5"});
+  ASSERT_EQ(given.exit_code, 0) << given;
+  EXPECT_EQ(given.err.find("focus distance"), std::string::npos) << given;
+  RunResult pinhole = render(quads_file("focus_pinhole", true), "focus_pinhole", {});
+  ASSERT_EQ(pinhole.exit_code, 0) << pinhole;
+  EXPECT_EQ(pinhole.err.find("focus distance"), std::string::npos) << pinhole;
+}
+
+class LensHardCases : public GpuTest {};
+
+void expect_finite(const FrameImage& img, const char* label) {
+  size_t bad = 0;
+  for (float v : img.mean) bad += !std::isfinite(v);
+  for (float v : img.variance) bad += !std::isfinite(v);
+  EXPECT_EQ(bad, 0u) << label;
+}
+
+// How far the pixels spread around the image's mean, in their own standard errors: about 1 for
+// an image in which every pixel integrates the same thing.
+double spread_z2(const FrameImage& img) {
+  double mean[3] = {0, 0, 0};
+  const size_t n = img.mean.size() / 3;
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) mean[c] += img.mean[i * 3 + c] / n;
+  double z2 = 0.0;
+  size_t count = 0;
+  for (size_t i = 0; i < img.mean.size(); ++i) {
+    if (!(img.variance[i] > 0.0f)) continue;
+    const double d = img.mean[i] - mean[i % 3];
+    z2 += d * d / img.variance[i];
+    ++count;
+  }
+  return z2 / std::max<size_t>(count, 1);
+}
+
+FrameImage render_lens(const vk::Context& ctx, float radius, float focus, RenderStats* stats) {
+  Scene scene = load_scene("builtin:cornell");
+  scene.camera.aperture_radius = radius;
+  scene.camera.focus_distance = focus;
+  RenderSettings s;
+  s.width = s.height = 24;
+  s.sampler = Sampler::Independent;
+  s.seed = 5;
+  Renderer r(ctx, upload(ctx, scene), s);
+  r.render(256);
+  *stats = r.stats();
+  return r.resolve();
+}
+
+// An aperture far wider than the box: every pixel's rays cross the whole scene from everywhere,
+// the circle of confusion covers the image, and the image is one colour, finite.
+TEST_F(LensHardCases, ApertureCoveringTheWholeImage) {
+  RenderStats st;
+  FrameImage img = render_lens(ctx(), 1000.0f, 3.9f, &st);
+  expect_finite(img, "aperture 1000");
+  EXPECT_EQ(st.dropped_samples, 0u);
+  double mean = 0.0, se = 0.0;
+  image_mean(img, &mean, &se);
+  EXPECT_GT(mean, 0.0);
+  const double z2 = spread_z2(img);
+  std::printf("[ lens ] aperture 1000: image mean %.4f, pixels' spread about it %.2f (z^2)\n", mean, z2);
+  EXPECT_LT(z2, 1.5) << "the pixels differ beyond their noise: the blur does not cover the image";
+}
+
+// The plane in focus at the lens (focus distance 1e-6, far inside any near plane): every pixel
+// sees through the one point in focus, so the image is again one colour, and finite.
+TEST_F(LensHardCases, FocusAtTheNearPlane) {
+  for (float focus : {1e-3f, 1e-6f}) {
+    RenderStats st;
+    FrameImage img = render_lens(ctx(), 0.2f, focus, &st);
+    expect_finite(img, "focus at the lens");
+    EXPECT_EQ(st.dropped_samples, 0u);
+    double mean = 0.0, se = 0.0;
+    image_mean(img, &mean, &se);
+    EXPECT_GT(mean, 0.0);
+    const double z2 = spread_z2(img);
+    std::printf("[ lens ] focus %g: image mean %.4f, pixels' spread about it %.2f (z^2)\n", focus, mean, z2);
+    EXPECT_LT(z2, 1.5) << focus;
+  }
+}
+
+}  // namespace
+}  // namespace rfpt::test
