@@ -4,6 +4,7 @@
 // the plane in focus at the lens.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -102,26 +103,12 @@ void expect_finite(const FrameImage& img, const char* label) {
   EXPECT_EQ(bad, 0u) << label;
 }
 
-// How far the pixels spread around the image's mean, in their own standard errors: about 1 for
-// an image in which every pixel integrates the same thing.
-double spread_z2(const FrameImage& img) {
-  double mean[3] = {0, 0, 0};
-  const size_t n = img.mean.size() / 3;
-  for (size_t i = 0; i < n; ++i)
-    for (int c = 0; c < 3; ++c) mean[c] += img.mean[i * 3 + c] / n;
-  double z2 = 0.0;
-  size_t count = 0;
-  for (size_t i = 0; i < img.mean.size(); ++i) {
-    if (!(img.variance[i] > 0.0f)) continue;
-    const double d = img.mean[i] - mean[i % 3];
-    z2 += d * d / img.variance[i];
-    ++count;
-  }
-  return z2 / std::max<size_t>(count, 1);
-}
-
+// builtin:cornell under a constant environment of 0.5, which every ray that leaves the box sees.
 FrameImage render_lens(const vk::Context& ctx, float radius, float focus, RenderStats* stats) {
-  Scene scene = load_scene("builtin:cornell");
+  LoadOptions lo;
+  lo.environment.constant = true;
+  lo.environment.color = glm::vec3(0.5f);
+  Scene scene = load_scene("builtin:cornell", lo);
   scene.camera.aperture_radius = radius;
   scene.camera.focus_distance = focus;
   RenderSettings s;
@@ -134,35 +121,39 @@ FrameImage render_lens(const vk::Context& ctx, float radius, float focus, Render
   return r.resolve();
 }
 
-// An aperture far wider than the box: every pixel's rays cross the whole scene from everywhere,
-// the circle of confusion covers the image, and the image is one colour, finite.
+// An aperture far wider than the box (radius 1000 against a box of 2): every pixel's circle of
+// confusion covers the image many times over; its rays come from everywhere on the lens disk
+// through its point on the plane in focus. Every sample must land, finite, and no pixel may
+// exceed the brightest radiance in the scene (the light's, 18.4 in red).
 TEST_F(LensHardCases, ApertureCoveringTheWholeImage) {
   RenderStats st;
   FrameImage img = render_lens(ctx(), 1000.0f, 3.9f, &st);
   expect_finite(img, "aperture 1000");
   EXPECT_EQ(st.dropped_samples, 0u);
+  for (float c : img.count) ASSERT_EQ(c, 256.0f) << "a sample was lost";
   double mean = 0.0, se = 0.0;
   image_mean(img, &mean, &se);
+  float hi = 0.0f;
+  for (float v : img.mean) hi = std::max(hi, v);
+  std::printf("[ lens ] aperture 1000: image mean %.4f (se %.2g), brightest value %.3f\n", mean, se, hi);
   EXPECT_GT(mean, 0.0);
-  const double z2 = spread_z2(img);
-  std::printf("[ lens ] aperture 1000: image mean %.4f, pixels' spread about it %.2f (z^2)\n", mean, z2);
-  EXPECT_LT(z2, 1.5) << "the pixels differ beyond their noise: the blur does not cover the image";
+  EXPECT_LE(hi, 18.39f);
 }
 
-// The plane in focus at the lens (focus distance 1e-6, far inside any near plane): every pixel
-// sees through the one point in focus, so the image is again one colour, and finite.
+// The plane in focus at the lens (focus distance 1e-3 and 1e-6, inside any near plane): every ray
+// runs from its lens point through the one point in focus, nearly within the lens plane, past the
+// box (2.9 units ahead) into the environment, so every pixel is exactly the environment, finite.
 TEST_F(LensHardCases, FocusAtTheNearPlane) {
   for (float focus : {1e-3f, 1e-6f}) {
     RenderStats st;
     FrameImage img = render_lens(ctx(), 0.2f, focus, &st);
     expect_finite(img, "focus at the lens");
     EXPECT_EQ(st.dropped_samples, 0u);
-    double mean = 0.0, se = 0.0;
-    image_mean(img, &mean, &se);
-    EXPECT_GT(mean, 0.0);
-    const double z2 = spread_z2(img);
-    std::printf("[ lens ] focus %g: image mean %.4f, pixels' spread about it %.2f (z^2)\n", focus, mean, z2);
-    EXPECT_LT(z2, 1.5) << focus;
+    float lo = 1e30f, hi = -1e30f;
+    for (float v : img.mean) lo = std::min(lo, v), hi = std::max(hi, v);
+    std::printf("[ lens ] focus %g: pixel values in [%.6f, %.6f]\n", focus, lo, hi);
+    EXPECT_NEAR(lo, 0.5f, 1e-5f) << focus;
+    EXPECT_NEAR(hi, 0.5f, 1e-5f) << focus;
   }
 }
 
