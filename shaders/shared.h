@@ -422,6 +422,32 @@ struct FrameConstants {
   uint image_height;
 };
 
+// The deform pass (shaders/deform.comp, engine/scene/deform_pass.*): poses the vertices of skinned
+// and morphing meshes into the scene's vertex buffer, one dispatch per Scene::deformations entry.
+#define RFPT_DEFORM_GROUP 64
+#define RFPT_DEFORM_BINDING_REST 0        // the rest vertices of every deformation (Vertex)
+#define RFPT_DEFORM_BINDING_POSED 1       // the scene's vertex buffer, written
+#define RFPT_DEFORM_BINDING_INFLUENCES 2  // DeformInfluence
+#define RFPT_DEFORM_BINDING_DELTAS 3      // vec4: per vertex and target, the POSITION, NORMAL, TANGENT deltas
+#define RFPT_DEFORM_BINDING_WEIGHTS 4     // float: the morph weights of this pose
+#define RFPT_DEFORM_BINDING_JOINTS 5      // mat4: the joint matrices of this pose
+struct DeformInfluence {
+  uvec4 joints;   // into the deformation's joint matrices
+  vec4 weights;
+};
+struct DeformConstants {
+  uint rest_first;       // first vertex in the rest buffer
+  uint posed_first;      // first vertex in the scene's vertex buffer
+  uint vertex_count;
+  uint influence_sets;   // 0: no skin
+  uint influence_first;  // into the influences
+  uint target_count;
+  uint delta_first;      // into the deltas
+  uint weight_first;     // into the weights
+  uint joint_first;      // into the joint matrices
+  uint pad0, pad1, pad2;
+};
+
 // Test passes: run the path tracer's own shader code in isolation (tests/).
 #define RFPT_TEST_BINDING_OUT 0
 #define RFPT_TEST_BINDING_IN 1
@@ -499,6 +525,7 @@ static_assert(sizeof(CameraParameters) % 16 == 0, "std140 uniform block");
 static_assert(sizeof(CameraParameters) <= 128, "test_camera.comp pushes it");
 static_assert(sizeof(CameraTestCase) == 48 && sizeof(CameraTestRecord) == 64);
 static_assert(sizeof(FrameConstants) == 48);
+static_assert(sizeof(DeformInfluence) == 32 && sizeof(DeformConstants) == 48);
 static_assert(sizeof(FrameConstants) <= 128, "push constant limit");
 static_assert(sizeof(BsdfTestConstants) <= 128, "push constant limit");
 static_assert(sizeof(BsdfTestRecord) == 48);

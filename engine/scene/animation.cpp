@@ -71,6 +71,42 @@ glm::vec4 sample_animation(const AnimationSampler& s, AnimationPath path, double
   return finish(value(k));
 }
 
+std::vector<float> sample_weights(const AnimationSampler& s, double time) {
+  const uint32_t w = s.weight_count;
+  std::vector<float> out(w, 0.0f);
+  const bool cubic = s.interpolation == Interpolation::CubicSpline;
+  const size_t n = s.input.size();
+  if (n == 0 || w == 0 || s.weights.size() < n * w * (cubic ? 3 : 1)) return out;
+  auto at = [&](size_t element, uint32_t i) { return s.weights[element * w + i]; };
+  auto value_element = [&](size_t k) { return cubic ? 3 * k + 1 : k; };
+  auto copy_key = [&](size_t k) {
+    for (uint32_t i = 0; i < w; ++i) out[i] = at(value_element(k), i);
+    return out;
+  };
+  if (!(time > s.input[0])) return copy_key(0);
+  if (time >= s.input[n - 1]) return copy_key(n - 1);
+  size_t k = size_t(std::upper_bound(s.input.begin(), s.input.end(), time, [](double t, float key) { return t < double(key); }) -
+                    s.input.begin()) - 1;
+  const double dt = double(s.input[k + 1]) - double(s.input[k]);
+  const float u = float((time - s.input[k]) / dt);
+  switch (s.interpolation) {
+    case Interpolation::Step: return copy_key(k);
+    case Interpolation::Linear:
+      for (uint32_t i = 0; i < w; ++i) out[i] = at(k, i) + (at(k + 1, i) - at(k, i)) * u;
+      return out;
+    case Interpolation::CubicSpline: {
+      const float u2 = u * u, u3 = u2 * u;
+      for (uint32_t i = 0; i < w; ++i) {
+        const float p0 = at(3 * k + 1, i), p1 = at(3 * (k + 1) + 1, i);
+        const float m0 = at(3 * k + 2, i) * float(dt), m1 = at(3 * (k + 1), i) * float(dt);
+        out[i] = p0 * (2 * u3 - 3 * u2 + 1) + m0 * (u3 - 2 * u2 + u) + p1 * (-2 * u3 + 3 * u2) + m1 * (u3 - u2);
+      }
+      return out;
+    }
+  }
+  return out;
+}
+
 AnimationSelection select_animation(const Scene& scene, const std::string& which) {
   if (which == "all") return AnimationSelection{};
   if (which == "none") return AnimationSelection::none();
@@ -90,11 +126,21 @@ AnimationSelection select_animation(const Scene& scene, const std::string& which
 
 void apply_animations(Scene& scene, const AnimationSelection& selection, double time) {
   for (const Animation& a : scene.animations)
-    for (const AnimationChannel& c : a.channels)
-      if (c.path != AnimationPath::Weights && c.node < scene.nodes.size()) scene.nodes[c.node].local = scene.nodes[c.node].rest;
+    for (const AnimationChannel& c : a.channels) {
+      if (c.node >= scene.nodes.size()) continue;
+      Node& node = scene.nodes[c.node];
+      if (c.path == AnimationPath::Weights) node.weights = node.rest_weights;
+      else node.local = node.rest;
+    }
   auto play = [&](const Animation& a) {
     for (const AnimationChannel& c : a.channels) {
-      if (c.path == AnimationPath::Weights || c.node >= scene.nodes.size() || c.sampler >= a.samplers.size()) continue;
+      if (c.node >= scene.nodes.size() || c.sampler >= a.samplers.size()) continue;
+      if (c.path == AnimationPath::Weights) {
+        std::vector<float> w = sample_weights(a.samplers[c.sampler], time);
+        std::vector<float>& weights = scene.nodes[c.node].weights;
+        for (size_t i = 0; i < w.size() && i < weights.size(); ++i) weights[i] = w[i];
+        continue;
+      }
       const glm::vec4 v = sample_animation(a.samplers[c.sampler], c.path, time);
       NodeTransform& local = scene.nodes[c.node].local;
       switch (c.path) {

@@ -1,8 +1,7 @@
 #pragma once
-// glTF 2.0 animations of node translation, rotation and scale (spec 3.11, interpolation as in its
-// Appendix C), kept in the Scene as the file gives them and evaluated on the CPU into the node
-// locals. Channels that target morph-target weights are kept (the loader has checked them) but
-// not evaluated yet.
+// glTF 2.0 animations of node translation, rotation, scale and morph-target weights (spec 3.11,
+// interpolation as in its Appendix C), kept in the Scene as the file gives them and evaluated on
+// the CPU into the node locals and weights.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,8 +19,11 @@ struct AnimationSampler {
   Interpolation interpolation = Interpolation::Linear;
   std::vector<float> input;  // key times in seconds, strictly increasing, at least one
   // One value per key (CUBICSPLINE: in-tangent, value, out-tangent per key), unused components 0;
-  // rotations as x, y, z, w. Weights samplers keep no values here (not evaluated yet).
+  // rotations as x, y, z, w. Empty for a weights sampler, which keeps its values in `weights`.
   std::vector<glm::vec4> output;
+  // A weights sampler's values: weight_count floats per value, in the order of `output`.
+  std::vector<float> weights;
+  uint32_t weight_count = 0;
 };
 
 struct AnimationChannel {
@@ -40,6 +42,9 @@ struct Animation {
 // The value of a translation, scale or rotation sampler at `time` (seconds): the first value
 // before the first key, the last after the last. A rotation comes back normalised (x, y, z, w).
 glm::vec4 sample_animation(const AnimationSampler& sampler, AnimationPath path, double time);
+// The morph-target weights of a weights sampler at `time` (weight_count of them), interpolated
+// component by component as a translation is.
+std::vector<float> sample_weights(const AnimationSampler& sampler, double time);
 
 // Which of Scene::animations play. Every chosen one plays at the same time; where two write the
 // same node property, the later one in the file wins.
@@ -54,8 +59,8 @@ struct AnimationSelection {
 AnimationSelection select_animation(const Scene& scene, const std::string& which);
 
 // Poses the scene at `time`: every node that some animation targets gets its rest local
-// (Node::rest) back, then the chosen animations' TRS channels write theirs, then
-// Scene::update_world() places everything. Channels targeting weights are skipped.
+// (Node::rest) and rest weights back, then the chosen animations' channels write theirs, then
+// Scene::update_world() places everything.
 void apply_animations(Scene& scene, const AnimationSelection& selection, double time);
 
 }  // namespace rfpt

@@ -14,7 +14,6 @@ bool finite(const glm::vec4& v) { return std::isfinite(v.x) && std::isfinite(v.y
 }  // namespace
 
 void Loader::load_animations() {
-  bool morph_or_skin = !model.skins.empty() && !model.animations.empty();
   for (size_t a = 0; a < model.animations.size(); ++a) {
     const tinygltf::Animation& in = model.animations[a];
     const std::string label = "animation " + std::to_string(a) + (in.name.empty() ? "" : " '" + in.name + "'");
@@ -22,6 +21,7 @@ void Loader::load_animations() {
     anim.name = in.name;
     // A sampler's output layout depends on the path of the channels that use it.
     std::vector<int> sampler_path(in.samplers.size(), -1);
+    std::vector<size_t> sampler_targets(in.samplers.size(), 0);  // weights samplers: the morph targets of the meshes they drive
     for (size_t c = 0; c < in.channels.size(); ++c) {
       const tinygltf::AnimationChannel& ch = in.channels[c];
       const std::string what = label + " channel " + std::to_string(c);
@@ -44,7 +44,16 @@ void Loader::load_animations() {
       if (path >= 0 && layout(path) != layout(this_path))
         fail(what + ": sampler " + std::to_string(ch.sampler) + " is shared by channels of different paths");
       path = this_path;
-      if (out.path == AnimationPath::Weights) morph_or_skin = true;
+      if (out.path == AnimationPath::Weights) {
+        const tinygltf::Node& target = model.nodes[ch.target_node];
+        const size_t targets = target.mesh >= 0 && target.mesh < (int)model.meshes.size() && !model.meshes[target.mesh].primitives.empty()
+                                   ? model.meshes[target.mesh].primitives[0].targets.size()
+                                   : 0;
+        if (targets == 0) fail(what + ": animates the weights of node " + std::to_string(ch.target_node) + ", whose mesh has no morph targets");
+        if (sampler_targets[ch.sampler] != 0 && sampler_targets[ch.sampler] != targets)
+          fail(what + ": sampler " + std::to_string(ch.sampler) + " drives meshes of different morph-target counts");
+        sampler_targets[ch.sampler] = targets;
+      }
       out.sampler = uint32_t(ch.sampler);
       out.node = uint32_t(ch.target_node);
       anim.channels.push_back(out);
@@ -73,11 +82,15 @@ void Loader::load_animations() {
         // No channel uses it: nothing says what its outputs hold, so only the input is checked.
       } else if (path == int(AnimationPath::Weights)) {
         std::vector<glm::vec4> w = read_floats(sm.output, 1, what + " output", true);
-        if (w.empty() || w.size() % (times.size() * per_key) != 0)
-          fail(what + ": " + std::to_string(w.size()) + " output weights are not a multiple of " + std::to_string(times.size() * per_key) +
-               " (keys" + (per_key == 3 ? " x 3" : "") + ")");
-        for (const glm::vec4& v : w)
+        const size_t want = times.size() * per_key * sampler_targets[s];
+        if (w.size() != want)
+          fail(what + ": " + std::to_string(w.size()) + " output weights, but " + std::to_string(times.size()) + " keys" +
+               (per_key == 3 ? " x 3 (CUBICSPLINE)" : "") + " x " + std::to_string(sampler_targets[s]) + " morph targets need " + std::to_string(want));
+        for (const glm::vec4& v : w) {
           if (!finite(v)) fail(what + ": output has a non-finite value");
+          out.weights.push_back(v.x);
+        }
+        out.weight_count = uint32_t(sampler_targets[s]);
       } else {
         const bool rotation = path == int(AnimationPath::Rotation);
         out.output = read_floats(sm.output, rotation ? 4 : 3, what + " output", rotation);
@@ -91,7 +104,6 @@ void Loader::load_animations() {
     }
     scene.animations.push_back(std::move(anim));
   }
-  if (morph_or_skin) warn("morph target (weights) and skin animation is not applied yet: meshes keep their rest shape");
 }
 
 }  // namespace rfpt::gltf

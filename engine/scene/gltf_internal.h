@@ -55,7 +55,12 @@ struct Loader {
   mutable uint64_t dense_bytes = 0;
   std::vector<glm::vec4> read_floats(int accessor, int want_components, const std::string& what, bool allow_normalized_ints) const;
   std::vector<uint32_t> read_indices(int accessor, const std::string& what) const;
-  void load_primitive(const tinygltf::Primitive& p, const std::string& mesh_name, size_t prim_index, Mesh& mesh);
+  std::vector<glm::uvec4> read_joints(int accessor, const std::string& what) const;  // JOINTS_n: unsigned byte or short VEC4
+  std::vector<glm::mat4> read_matrices(int accessor, const std::string& what) const;  // float MAT4
+  // source_vertices, if given, receives per vertex appended the file's vertex index it came from
+  // (a primitive without normals gets three vertices per triangle).
+  void load_primitive(const tinygltf::Primitive& p, const std::string& mesh_name, size_t prim_index, Mesh& mesh,
+                      std::vector<uint32_t>* source_vertices = nullptr);
   uint32_t load_mesh(int index);
   // Links the node into scene.nodes under `parent` (-1: a root), loads what it carries, recurses.
   void visit(int node_index, int parent, const glm::mat4& parent_world, int depth);
@@ -64,6 +69,15 @@ struct Loader {
   // glTF nodes form disjoint trees: a node reached twice is a cycle or a shared child, and shared
   // children nested k deep would multiply into 2^k instances (a 2 KB file: 16 M instances).
   std::vector<bool> reached;
+
+  // --- skins and morph targets (gltf_deform.cpp) ---
+  // Reads the file's skins into scene.skins (before the hierarchy is visited).
+  void load_skins();
+  // Whether the node's mesh moves by a skin or morph targets, so that it needs a mesh of its own.
+  bool deforms(const tinygltf::Node& n) const;
+  // Loads the node's mesh as a new Scene mesh for it alone, to be shown by Scene instance
+  // `instance`, and its Deformation (the node's weights set up too).
+  uint32_t load_deforming_mesh(int node_index, uint32_t instance);
 
   // --- animations (gltf_animations.cpp) ---
   // Checks the file's animations against scene.nodes (filled by then) and keeps them in scene.animations.

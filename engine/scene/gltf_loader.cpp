@@ -198,7 +198,36 @@ std::vector<uint32_t> Loader::read_indices(int accessor, const std::string& what
   return out;
 }
 
-void Loader::load_primitive(const tinygltf::Primitive& p, const std::string& mesh_name, size_t prim_index, Mesh& mesh) {
+std::vector<glm::uvec4> Loader::read_joints(int accessor, const std::string& what) const {
+  View v = view(accessor, what);
+  if (v.components != 4) fail(what + " accessor " + std::to_string(accessor) + " must be VEC4");
+  if (v.component_type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && v.component_type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)
+    fail(what + " accessor " + std::to_string(accessor) + " must be unsigned byte or unsigned short");
+  std::vector<glm::uvec4> out(v.count);
+  const int cs = component_size(v.component_type);
+  for (size_t i = 0; i < v.count; ++i)
+    for (int c = 0; c < 4; ++c) out[i][c] = uint32_t(read_component(v.data + i * v.stride + c * cs, v.component_type, false));
+  return out;
+}
+
+std::vector<glm::mat4> Loader::read_matrices(int accessor, const std::string& what) const {
+  View v = view(accessor, what);
+  if (v.components != 16 || v.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT)
+    fail(what + " accessor " + std::to_string(accessor) + " must be a float MAT4");
+  std::vector<glm::mat4> out(v.count);
+  for (size_t i = 0; i < v.count; ++i) {
+    float m[16];
+    std::memcpy(m, v.data + i * v.stride, sizeof m);
+    for (int k = 0; k < 16; ++k) {
+      if (!std::isfinite(m[k])) fail(what + " matrix " + std::to_string(i) + " is not finite");
+      out[i][k / 4][k % 4] = m[k];  // column-major, as glTF stores them
+    }
+  }
+  return out;
+}
+
+void Loader::load_primitive(const tinygltf::Primitive& p, const std::string& mesh_name, size_t prim_index, Mesh& mesh,
+                            std::vector<uint32_t>* source_vertices) {
   std::string what = "mesh '" + mesh_name + "' primitive " + std::to_string(prim_index);
   int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
   if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
@@ -273,10 +302,13 @@ void Loader::load_primitive(const tinygltf::Primitive& p, const std::string& mes
         v.normal_v = glm::vec4(ng, v.normal_v.w);
         out_idx.push_back((uint32_t)verts.size());
         verts.push_back(v);
+        if (source_vertices) source_vertices->push_back(tri[t + k]);
       }
     }
   } else {
     for (size_t i = 0; i < n; ++i) verts.push_back(make_vertex((uint32_t)i));
+    if (source_vertices)
+      for (size_t i = 0; i < n; ++i) source_vertices->push_back(uint32_t(i));
     out_idx = tri;
     for (auto& v : verts) {
       glm::vec3 nn(v.normal_v);
@@ -331,11 +363,12 @@ void Loader::visit(int node_index, int parent, const glm::mat4& parent_world, in
   if (n.mesh >= 0) {
     if (n.mesh >= (int)model.meshes.size()) fail("node " + std::to_string(node_index) + " mesh " + std::to_string(n.mesh) + " out of range");
     Instance inst;
-    inst.mesh = load_mesh(n.mesh);
+    inst.mesh = deforms(n) ? load_deforming_mesh(node_index, uint32_t(scene.instances.size())) : load_mesh(n.mesh);
     inst.transform = world;
     inst.node = node_index;
     node.mesh = (int)inst.mesh;
     if (!scene.meshes[inst.mesh].primitives.empty()) scene.instances.push_back(inst);
+    else if (!scene.deformations.empty() && scene.deformations.back().instance == scene.instances.size()) scene.deformations.pop_back();
   }
   if (n.camera >= 0 && n.camera < (int)model.cameras.size()) {
     node.camera = n.camera;
@@ -370,6 +403,7 @@ void Loader::run() {
     scene.nodes[i].local = local_transform(model.nodes[i]);
     scene.nodes[i].rest = scene.nodes[i].local;
   }
+  load_skins();
   load_animations();
   std::vector<int> roots;
   int scene_index = model.defaultScene >= 0 ? model.defaultScene : 0;

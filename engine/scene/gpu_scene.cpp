@@ -168,7 +168,10 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.c
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
   const VkBufferUsageFlags as_input = storage | VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR |
                                       VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
-  const BvhPrepOptions& prep = scene.bvh;
+  BvhPrepOptions prep = scene.bvh;
+  // The deform pass writes posed vertices where the scene keeps the rest ones: no lever may move
+  // or bake them (ordering and separation keep every primitive's vertex range).
+  if (!scene.deformations.empty()) prep.flatten = prep.split = false;
   build_stats_.options = prep;
   // The prepared geometry is what the BLASes, the geometry table and the emitter table are built
   // from, so primitive IDs and emitter offsets agree.
@@ -182,7 +185,33 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.c
   const VkBufferUsageFlags addressed = storage | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
   materials_ = vk::upload_vector(ctx, scene.materials, addressed);
 
+  // Deforming meshes: posed from their rest vertices before any BLAS is built over them.
+  auto deformation_at = [&](uint32_t vertex) -> const Deformation* {
+    for (const Deformation& d : scene.deformations)
+      if (vertex >= d.first_vertex && vertex - d.first_vertex < d.vertex_count) return &d;
+    return nullptr;
+  };
+  deform_ = DeformPass(ctx, scene, vertices_);
+  if (!deform_.empty()) {
+    deform_.set_pose(scene);
+    vk::submit_now(ctx, [&](VkCommandBuffer cmd) { deform_.record(cmd, ctx.shader_stages()); });
+  }
+
   emitter_source_ = emitter_source(scene, geo);
+  // A deforming primitive is shaded flat only if the file gave it no normals: its rest shape's
+  // flatness says nothing about its poses.
+  for (size_t mi = 0; mi < emitter_source_.meshes.size(); ++mi)
+    for (size_t k = 0; k < emitter_source_.meshes[mi].size(); ++k) {
+      const Primitive& p = geo.meshes[mi].primitives[k];
+      const Deformation* d = deformation_at(p.vertex_offset);
+      if (!d) continue;
+      const std::vector<Primitive>& own = scene.meshes[scene.instances[d->instance].mesh].primitives;
+      bool flat = false;
+      for (size_t j = 0; j < own.size(); ++j)
+        if (own[j].vertex_offset == p.vertex_offset) flat = d->flat_primitive.at(j) != 0;
+      uint32_t& material = emitter_source_.meshes[mi][k].info.material;
+      material = (material & ~RFPT_GEOMETRY_FLAT_NORMALS) | (flat ? RFPT_GEOMETRY_FLAT_NORMALS : 0u);
+    }
   EmitterTable table = build_emitter_table(emitter_source_, geo.instances);
   geometries_ = vk::upload_vector(ctx, table.geometries, addressed);
   emitters_ = vk::upload_vector(ctx, table.triangles, addressed);
@@ -207,9 +236,12 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.c
   for (const TextureBinding& b : scene.textures) transforms.push_back({glm::vec4(b.row0, 0.0f), glm::vec4(b.row1, 0.0f)});
 
   auto t_blas = std::chrono::steady_clock::now();
+  VkDeviceSize refit_scratch = 0;
   for (const Mesh& mesh : geo.meshes) {
     std::vector<vk::AccelerationStructure::TriangleGeometry> geoms;
+    bool deforming = false;
     for (const Primitive& p : mesh.primitives) {
+      deforming = deforming || deformation_at(p.vertex_offset) != nullptr;
       bool opaque = scene.materials[p.material].alpha_mode == RFPT_ALPHA_OPAQUE;
       geoms.push_back({vertices_.address() + VkDeviceSize(p.vertex_offset) * sizeof(gpu::Vertex), sizeof(gpu::Vertex),
                        p.vertex_count - 1, indices_.address() + VkDeviceSize(p.first_index) * sizeof(uint32_t),
@@ -220,13 +252,18 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.c
       continue;
     }
     vk::AccelerationStructure::BuildInfo bi;
-    blas_.push_back(vk::AccelerationStructure::build_blas(ctx, geoms, prep.compact, &bi));
+    if (deforming) refit_blas_.push_back(uint32_t(blas_.size()));
+    blas_.push_back(vk::AccelerationStructure::build_blas(ctx, geoms, prep.compact, &bi, deforming));
+    if (deforming) refit_scratch = std::max(refit_scratch, blas_.back().refit_scratch_size());
     build_stats_.blas_count++;
     build_stats_.blas_bytes += bi.size;
     build_stats_.blas_compacted_bytes += bi.compacted_size;
     build_stats_.blas_scratch_bytes = std::max(build_stats_.blas_scratch_bytes, bi.scratch_size);
   }
   build_stats_.blas_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_blas).count();
+  if (!refit_blas_.empty())
+    refit_scratch_ = vk::Buffer(ctx, refit_scratch + ctx.min_as_scratch_alignment(),
+                                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT, false);
   auto t_tlas = std::chrono::steady_clock::now();
   std::vector<VkAccelerationStructureInstanceKHR> instances = tlas_instances(geo.instances, table, blas_);
   vk::AccelerationStructure::BuildInfo ti;
@@ -253,6 +290,31 @@ GpuScene::GpuScene(const vk::Context& ctx, const Scene& scene) : camera_(scene.c
     textures_.emplace_back(ctx, 1, 1, white, false);
     texture_infos_.push_back({samplers_[3].get(), textures_.back().view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
   }
+}
+
+void GpuScene::deform(const Scene& scene) {
+  using clock = std::chrono::steady_clock;
+  const vk::Context& ctx = *ctx_;
+  deform_.set_pose(scene);
+  auto t0 = clock::now();
+  vk::submit_now(ctx, [&](VkCommandBuffer cmd) { deform_.record(cmd, ctx.shader_stages()); });
+  auto t1 = clock::now();
+  const VkDeviceSize align = ctx.min_as_scratch_alignment();
+  const VkDeviceAddress scratch = (refit_scratch_.address() + align - 1) / align * align;
+  vk::submit_now(ctx, [&](VkCommandBuffer cmd) {
+    for (uint32_t b : refit_blas_) {
+      blas_[b].record_refit(ctx, cmd, scratch);
+      // The next refit reuses the scratch; the TLAS build and the shaders read the result.
+      vk::buffer_barrier(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,
+                         VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR | VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR,
+                         VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | ctx.shader_stages(),
+                         VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR | VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR);
+    }
+  });
+  auto t2 = clock::now();
+  deform_timing_.deform_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  deform_timing_.refit_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  deform_timing_.refits = refit_blas_.size();
 }
 
 namespace {
@@ -323,7 +385,8 @@ void GpuScene::update(const Scene& scene) {
   std::vector<VkAccelerationStructureInstanceKHR> records = tlas_instances(instances, table, blas_);
 
   const vk::Context& ctx = *ctx_;
-  ctx.wait_idle();  // a frame in flight reads the tables and the TLAS
+  ctx.wait_idle();  // a frame in flight reads the tables, the vertices and the acceleration structures
+  if (!deform_.empty()) deform(scene);
   write_buffers(ctx, {{&geometries_, table.geometries.data(), table.geometries.size() * sizeof(gpu::GeometryInfo)},
                       {&emitters_, table.triangles.data(), table.triangles.size() * sizeof(gpu::EmissiveTriangle)},
                       {&light_info_, &lights.info, sizeof(gpu::LightInfo)},

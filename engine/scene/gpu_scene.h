@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "scene/bvh_prep.h"
+#include "scene/deform_pass.h"
 #include "scene/scene.h"
 #include "vk/accel.h"
 
@@ -38,13 +39,20 @@ struct EmitterSource {
   std::vector<std::vector<Primitive>> meshes;  // empty for a mesh no instance uses
 };
 
+// What the last update() spent posing deforming meshes (host time of each submit; benchmarks).
+struct DeformTiming {
+  double deform_ms = 0.0;  // the deform pass (skinning and morphing)
+  double refit_ms = 0.0;   // refitting the deforming meshes' BLASes
+  size_t refits = 0;
+};
+
 class GpuScene {
  public:
   // Builds everything with the levers of scene.bvh (bvh_prep.h).
   GpuScene(const vk::Context& ctx, const Scene& scene);
 
   // Brings the device up to date with `scene`, the scene this was built from after it moved:
-  // new instance transforms (the TLAS is rebuilt in place, instances in the order a fresh
+  // deforming meshes posed by the deform pass and their BLASes refitted, new instance transforms (the TLAS is rebuilt in place, instances in the order a fresh
   // preparation would give them, see AccelerationStructure::rebuild_tlas), the geometry and
   // emitter tables, the light table (punctual lights where their nodes are now, the selection
   // distribution from the new powers) and camera(). No BLAS is rebuilt; every handle and device
@@ -75,6 +83,7 @@ class GpuScene {
   VkAccelerationStructureKHR tlas() const { return tlas_.get(); }
   uint32_t emitter_count() const { return emitter_count_; }
   const AccelBuildStats& build_stats() const { return build_stats_; }
+  const DeformTiming& deform_timing() const { return deform_timing_; }
   double emitted_power() const { return total_power_; }
   const Camera& camera() const { return camera_; }  // the scene's camera, where a Renderer starts
   // One combined image sampler per texture slot (at least one, a white dummy, so the binding is never empty).
@@ -101,6 +110,12 @@ class GpuScene {
   std::vector<uint32_t> instance_meshes_;
   size_t punctual_count_ = 0;
   uint64_t version_ = 0;
+  // Skinned and morphing meshes: the pass that poses them, the BLASes it moves and their scratch.
+  DeformPass deform_;
+  std::vector<uint32_t> refit_blas_;
+  vk::Buffer refit_scratch_;
+  DeformTiming deform_timing_;
+  void deform(const Scene& scene);  // poses the deforming meshes and refits their BLASes
 };
 
 // The emitter table on the CPU (also used by tests): world-space emissive triangles with their

@@ -72,6 +72,36 @@ gpu::PunctualLight LightSource::place(const glm::mat4& world, float scene_scale,
   return g;
 }
 
+std::vector<glm::mat4> Scene::joint_matrices(const Deformation& d) const {
+  std::vector<glm::mat4> out;
+  if (d.skin < 0) return out;
+  const Skin& skin = skins.at(d.skin);
+  out.reserve(skin.joints.size());
+  for (size_t j = 0; j < skin.joints.size(); ++j) out.push_back(nodes.at(skin.joints[j]).world * skin.inverse_bind[j]);
+  return out;
+}
+
+std::vector<glm::vec3> Scene::deformed_positions(const Deformation& d) const {
+  std::vector<glm::vec3> out(d.vertex_count);
+  const std::vector<glm::mat4> joints = joint_matrices(d);
+  const std::vector<float>* w = d.node >= 0 ? &nodes.at(d.node).weights : nullptr;
+  for (uint32_t v = 0; v < d.vertex_count; ++v) {
+    glm::vec3 p(vertices[d.first_vertex + v].position_u);
+    for (uint32_t t = 0; t < d.target_count && w && t < w->size(); ++t) p += (*w)[t] * glm::vec3(d.deltas[(size_t(v) * d.target_count + t) * 3]);
+    if (d.skin >= 0) {
+      glm::mat4 m(0.0f);
+      for (uint32_t s = 0; s < d.influence_sets; ++s) {
+        const size_t k = size_t(v) * d.influence_sets + s;
+        for (int c = 0; c < 4; ++c)
+          if (d.weights[k][c] != 0.0f) m += d.weights[k][c] * joints[d.joints[k][c]];
+      }
+      p = glm::vec3(m * glm::vec4(p, 1.0f));
+    }
+    out[v] = p;
+  }
+  return out;
+}
+
 void Scene::update_world() {
   if (!nodes.empty()) {
     // Depth first from the roots with an explicit stack: parents before their children.
@@ -98,6 +128,14 @@ void Scene::update_world() {
   };
   for (Instance& inst : instances)
     if (inst.node >= 0) inst.transform = node_world(inst.node, "an instance");
+  // A skin's joint matrices carry its vertices to world space (the mesh node's own transform is ignored).
+  std::vector<int> deformation_of(instances.size(), -1);
+  for (size_t d = 0; d < deformations.size(); ++d) {
+    const Deformation& def = deformations[d];
+    if (def.instance >= instances.size()) throw std::logic_error("Scene::update_world: a deformation names instance " + std::to_string(def.instance));
+    deformation_of[def.instance] = int(d);
+    if (def.skin >= 0) instances[def.instance].transform = glm::mat4(1.0f);
+  }
   if (!light_sources.empty()) {
     if (light_sources.size() != punctual_lights.size())
       throw std::logic_error("Scene::update_world: " + std::to_string(light_sources.size()) + " light sources for " +
@@ -108,14 +146,21 @@ void Scene::update_world() {
 
   bounds_min = glm::vec3(1e30f);
   bounds_max = glm::vec3(-1e30f);
-  for (const Instance& inst : instances)
+  auto grow = [&](const Instance& inst, const glm::vec3& object) {
+    glm::vec3 w = glm::vec3(inst.transform * glm::vec4(object, 1.0f));
+    if (!finite(w)) throw InputError(source + ": mesh '" + meshes[inst.mesh].name + "' has a non-finite world-space position");
+    bounds_min = glm::min(bounds_min, w);
+    bounds_max = glm::max(bounds_max, w);
+  };
+  for (size_t ii = 0; ii < instances.size(); ++ii) {
+    const Instance& inst = instances[ii];
+    if (deformation_of[ii] >= 0) {
+      for (const glm::vec3& x : deformed_positions(deformations[deformation_of[ii]])) grow(inst, x);
+      continue;
+    }
     for (const Primitive& p : meshes[inst.mesh].primitives)
-      for (uint32_t i = 0; i < p.vertex_count; ++i) {
-        glm::vec3 w = glm::vec3(inst.transform * glm::vec4(glm::vec3(vertices[p.vertex_offset + i].position_u), 1.0f));
-        if (!finite(w)) throw InputError(source + ": mesh '" + meshes[inst.mesh].name + "' has a non-finite world-space position");
-        bounds_min = glm::min(bounds_min, w);
-        bounds_max = glm::max(bounds_max, w);
-      }
+      for (uint32_t i = 0; i < p.vertex_count; ++i) grow(inst, glm::vec3(vertices[p.vertex_offset + i].position_u));
+  }
 
   if (camera_node >= 0) {
     const glm::mat4& world = node_world(camera_node, "the camera");

@@ -79,6 +79,37 @@ struct Node {
   int mesh = -1;          // Scene::meshes; -1: none
   int camera = -1;        // the file's camera index; -1: none (Scene::camera_node says which one was chosen)
   int light = -1;         // Scene::light_sources; -1: none
+  int skin = -1;          // Scene::skins, for the node's mesh; -1: none
+  // Morph-target weights of the node's mesh (glTF: the node's, else the mesh's, else zeros), the
+  // file's in rest_weights, which apply_animations() starts each pose from.
+  std::vector<float> weights, rest_weights;
+};
+
+// A glTF skin (spec 3.7.3): joint j moves a vertex by nodes[joints[j]].world * inverse_bind[j].
+struct Skin {
+  std::string name;
+  std::vector<uint32_t> joints;         // Scene::nodes
+  std::vector<glm::mat4> inverse_bind;  // one per joint (identity where the file gives none)
+  std::string label;                    // "skin 0 'Armature'", for messages
+};
+
+// A mesh that a skin or morph targets move, kept for one instance: its vertices in Scene::vertices
+// (the mesh's primitives, consecutive from first_vertex) are the rest shape that every pose starts
+// from. Each pose is: rest + the weighted morph deltas, then, with a skin, the weighted blend of
+// the joint matrices, which places it in world space (the instance's own node transform is then
+// ignored, as glTF says, and its Instance::transform is the identity).
+struct Deformation {
+  uint32_t instance = 0;  // Scene::instances; the only one showing its mesh
+  int node = -1;          // the node that holds the mesh: its weights drive the morph targets
+  int skin = -1;          // Scene::skins; -1: morph targets only (the node's transform applies)
+  uint32_t first_vertex = 0, vertex_count = 0;
+  uint32_t influence_sets = 0;  // JOINTS_n/WEIGHTS_n pairs per vertex (a primitive with fewer has zero weights)
+  uint32_t target_count = 0;    // morph targets per vertex (every primitive of a mesh has the same number)
+  std::vector<glm::uvec4> joints;   // [vertex * influence_sets + set]: indices into the skin's joints
+  std::vector<glm::vec4> weights;   // [vertex * influence_sets + set]
+  // [(vertex * target_count + target) * 3 + k]: the POSITION (k 0), NORMAL (1) and TANGENT (2) delta
+  std::vector<glm::vec4> deltas;
+  std::vector<uint8_t> flat_primitive;  // per primitive of the mesh: the file gave no normals (shaded flat)
 };
 
 // A punctual light (KHR_lights_punctual) as its file defines it, apart from the node that places
@@ -176,6 +207,8 @@ struct Scene {
   std::vector<LightSource> light_sources;  // where not empty, one per punctual_lights entry, in the same order
   int camera_node = -1;                    // the node of the chosen camera; -1: none (the camera frames the bounds)
   std::vector<Animation> animations;       // the file's, in its order (engine/scene/animation.h poses them)
+  std::vector<Skin> skins;
+  std::vector<Deformation> deformations;   // one per instance whose mesh a skin or morph targets move
 
   // Recomputes every reached node's world matrix from the node locals, then from them the
   // transforms of the instances that have a node, the punctual lights, the bounds (over all
@@ -185,6 +218,14 @@ struct Scene {
   // that leaves a camera or light without a direction or a position non-finite, and
   // std::logic_error for a hierarchy that is not a set of trees.
   void update_world();
+
+  // The blended joint matrices of a skinned deformation (the skin's joints' world matrices times
+  // their inverse bind matrices), as the device's deform pass reads them.
+  std::vector<glm::mat4> joint_matrices(const Deformation& d) const;
+  // The posed positions of a deformation's vertices, in the space its instance transform maps to
+  // world (world space for a skinned one): the device computes the whole vertex; the host needs
+  // positions for the bounds.
+  std::vector<glm::vec3> deformed_positions(const Deformation& d) const;
 
   size_t triangle_count() const;
   // RFPT_FEATURE_* bits this scene needs in its shaders.

@@ -9,7 +9,7 @@
 namespace rfpt::vk {
 
 namespace {
-std::atomic<uint64_t> build_count{0}, blas_build_count{0}, tlas_rebuild_count{0};
+std::atomic<uint64_t> build_count{0}, blas_build_count{0}, tlas_rebuild_count{0}, blas_refit_count{0};
 }  // namespace
 
 // A one-query pool for a structure's compacted size.
@@ -57,15 +57,17 @@ static CompactionDispatch compaction_dispatch(const Context& ctx) {
 
 AccelerationStructure AccelerationStructure::build(const Context& ctx, VkAccelerationStructureTypeKHR type,
                                                    const std::vector<VkAccelerationStructureGeometryKHR>& geoms,
-                                                   const std::vector<uint32_t>& counts, bool compact, BuildInfo* build_info) {
+                                                   const std::vector<uint32_t>& counts, bool compact, BuildInfo* build_info, bool refittable) {
   const Dispatch& ext = ctx.ext();
   VkDevice dev = ctx.device();
+  if (refittable) compact = false;
   CompactionDispatch cd = compact ? compaction_dispatch(ctx) : CompactionDispatch{};
   if (!cd.write_properties || !cd.copy) compact = false;
   VkAccelerationStructureBuildGeometryInfoKHR info{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_GEOMETRY_INFO_KHR};
   info.type = type;
   info.flags = VK_BUILD_ACCELERATION_STRUCTURE_PREFER_FAST_TRACE_BIT_KHR;
   if (compact) info.flags |= VK_BUILD_ACCELERATION_STRUCTURE_ALLOW_COMPACTION_BIT_KHR;
+  if (refittable) info.flags |= VK_BUILD_ACCELERATION_STRUCTURE_ALLOW_UPDATE_BIT_KHR;
   info.mode = VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR;
   info.geometryCount = (uint32_t)geoms.size();
   info.pGeometries = geoms.data();
@@ -121,6 +123,11 @@ AccelerationStructure AccelerationStructure::build(const Context& ctx, VkAcceler
     }
   }
   as.compacted_build_ = compact;
+  if (refittable) {
+    as.refit_geometries_ = geoms;
+    as.refit_counts_ = counts;
+    as.refit_scratch_size_ = std::max<VkDeviceSize>(sizes.updateScratchSize, 1);
+  }
   if (build_info) *build_info = bi;
   build_count.fetch_add(1, std::memory_order_relaxed);
   if (type == VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR) blas_build_count.fetch_add(1, std::memory_order_relaxed);
@@ -130,9 +137,10 @@ AccelerationStructure AccelerationStructure::build(const Context& ctx, VkAcceler
 uint64_t AccelerationStructure::builds_so_far() { return build_count.load(std::memory_order_relaxed); }
 uint64_t AccelerationStructure::blas_builds_so_far() { return blas_build_count.load(std::memory_order_relaxed); }
 uint64_t AccelerationStructure::tlas_rebuilds_so_far() { return tlas_rebuild_count.load(std::memory_order_relaxed); }
+uint64_t AccelerationStructure::blas_refits_so_far() { return blas_refit_count.load(std::memory_order_relaxed); }
 
 AccelerationStructure AccelerationStructure::build_blas(const Context& ctx, const std::vector<TriangleGeometry>& geometries, bool compact,
-                                                        BuildInfo* info) {
+                                                        BuildInfo* info, bool refittable) {
   std::vector<VkAccelerationStructureGeometryKHR> geoms;
   std::vector<uint32_t> counts;
   for (auto& g : geometries) {
@@ -151,7 +159,26 @@ AccelerationStructure AccelerationStructure::build_blas(const Context& ctx, cons
     geoms.push_back(geom);
     counts.push_back(g.triangle_count);
   }
-  return build(ctx, VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR, geoms, counts, compact, info);
+  return build(ctx, VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR, geoms, counts, compact, info, refittable);
+}
+
+void AccelerationStructure::record_refit(const Context& ctx, VkCommandBuffer cmd, VkDeviceAddress scratch) const {
+  if (!refittable()) throw std::logic_error("AccelerationStructure::record_refit: not built refittable");
+  VkAccelerationStructureBuildGeometryInfoKHR info{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_GEOMETRY_INFO_KHR};
+  info.type = VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR;
+  info.flags = VK_BUILD_ACCELERATION_STRUCTURE_PREFER_FAST_TRACE_BIT_KHR | VK_BUILD_ACCELERATION_STRUCTURE_ALLOW_UPDATE_BIT_KHR;
+  info.mode = VK_BUILD_ACCELERATION_STRUCTURE_MODE_UPDATE_KHR;
+  info.srcAccelerationStructure = handle_.get();
+  info.dstAccelerationStructure = handle_.get();
+  info.geometryCount = (uint32_t)refit_geometries_.size();
+  info.pGeometries = refit_geometries_.data();
+  info.scratchData.deviceAddress = scratch;
+  std::vector<VkAccelerationStructureBuildRangeInfoKHR> ranges(refit_counts_.size());
+  for (size_t i = 0; i < ranges.size(); ++i) ranges[i] = {refit_counts_[i], 0, 0, 0};
+  const VkAccelerationStructureBuildRangeInfoKHR* range_ptr = ranges.data();
+  ctx.ext().cmdBuildAS(cmd, 1, &info, &range_ptr);
+  build_count.fetch_add(1, std::memory_order_relaxed);
+  blas_refit_count.fetch_add(1, std::memory_order_relaxed);
 }
 
 VkAccelerationStructureGeometryKHR AccelerationStructure::instance_geometry(VkDeviceAddress instances) {

@@ -28,8 +28,18 @@ class AccelerationStructure {
   };
   // compact: build with ALLOW_COMPACTION, query the compacted size and copy into a structure of
   // that size (VK_COPY_ACCELERATION_STRUCTURE_MODE_COMPACT_KHR); the original is freed.
+  // refittable: build with ALLOW_UPDATE (and without compaction) so record_refit() can move the
+  // structure with its vertices (a skinned or morphing mesh).
   static AccelerationStructure build_blas(const Context& ctx, const std::vector<TriangleGeometry>& geometries, bool compact = false,
-                                          BuildInfo* info = nullptr);
+                                          BuildInfo* info = nullptr, bool refittable = false);
+  // A refittable BLAS: records an in-place update (VK_BUILD_ACCELERATION_STRUCTURE_MODE_UPDATE_KHR)
+  // from the geometry it was built with, whose vertices have moved (same triangles, same counts):
+  // the tree keeps its topology and its boxes follow the vertices. `scratch` holds at least
+  // refit_scratch_size() bytes aligned to the device's scratch alignment; the caller orders the
+  // vertex writes before and the scratch reuse after (one refit at a time per scratch buffer).
+  void record_refit(const Context& ctx, VkCommandBuffer cmd, VkDeviceAddress scratch) const;
+  VkDeviceSize refit_scratch_size() const { return refit_scratch_size_; }
+  bool refittable() const { return !refit_geometries_.empty(); }
   static AccelerationStructure build_tlas(const Context& ctx, const std::vector<VkAccelerationStructureInstanceKHR>& instances,
                                           bool compact = false, BuildInfo* info = nullptr);
   // Builds this TLAS again, in place, from `instances` (as many as it holds; new transforms,
@@ -46,11 +56,12 @@ class AccelerationStructure {
   static uint64_t builds_so_far();
   static uint64_t blas_builds_so_far();
   static uint64_t tlas_rebuilds_so_far();  // rebuild_tlas() calls: a moving scene's TLAS, every structure kept
+  static uint64_t blas_refits_so_far();    // record_refit() calls: deforming meshes
 
  private:
   static AccelerationStructure build(const Context& ctx, VkAccelerationStructureTypeKHR type,
                                      const std::vector<VkAccelerationStructureGeometryKHR>& geoms,
-                                     const std::vector<uint32_t>& primitive_counts, bool compact, BuildInfo* info);
+                                     const std::vector<uint32_t>& primitive_counts, bool compact, BuildInfo* info, bool refittable = false);
   static VkAccelerationStructureGeometryKHR instance_geometry(VkDeviceAddress instances);
   static AccelerationStructure create(const Context& ctx, VkAccelerationStructureTypeKHR type, VkDeviceSize size);
   Buffer storage_;
@@ -59,6 +70,10 @@ class AccelerationStructure {
   Buffer instance_buffer_;  // TLAS only: the instance array stays alive with the TLAS
   uint32_t instance_count_ = 0;
   bool compacted_build_ = false;  // built with ALLOW_COMPACTION
+  // A refittable BLAS: what it was built from, for record_refit().
+  std::vector<VkAccelerationStructureGeometryKHR> refit_geometries_;
+  std::vector<uint32_t> refit_counts_;
+  VkDeviceSize refit_scratch_size_ = 0;
 };
 
 }  // namespace rfpt::vk

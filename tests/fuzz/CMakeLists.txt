@@ -23,7 +23,7 @@ set(SAN -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-p
 # Everything load_scene runs: geometry and nodes, materials, lights, the default environment (its
 # image reader brings OpenEXR along, though a scene from memory never names an --env file).
 find_package(OpenEXR REQUIRED)
-set(RFPT_LOADER_SOURCES gltf_file.cpp gltf_loader.cpp gltf_materials.cpp gltf_lights.cpp gltf_animations.cpp animation.cpp
+set(RFPT_LOADER_SOURCES gltf_file.cpp gltf_loader.cpp gltf_materials.cpp gltf_lights.cpp gltf_animations.cpp gltf_deform.cpp animation.cpp
   environment.cpp scene.cpp)
 list(TRANSFORM RFPT_LOADER_SOURCES PREPEND ${RFPT_ROOT}/engine/scene/)
 add_executable(fuzz_gltf_loader
