@@ -308,23 +308,181 @@ TEST(Animation, SelectionByNameIndexAllAndNone) {
   }
 }
 
-TEST(Animation, WeightsAndSkinsLoadWithOneWarning) {
-  AnimatedFile f;
-  f.w.root(f.w.node("{\"mesh\":0}"));
-  const int keys = f.times({0.0f, 1.0f});
-  const int weights = f.times({0.0f, 1.0f, 1.0f, 0.0f});  // two targets
-  f.animation("morph", {f.sampler(keys, weights, "LINEAR")}, {AnimatedFile::channel(0, 0, "weights")});
-  f.animation("more", {f.sampler(keys, weights, "STEP")}, {AnimatedFile::channel(0, 0, "weights")});
-  const std::vector<float> identity = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  const int bind = f.w.accessor(f.w.view(identity), kFloat, 1, "MAT4");
-  f.w.skins.push_back("{\"joints\":[0],\"inverseBindMatrices\":" + std::to_string(bind) + "}");
-  Scene scene = f.load("anim_weights");
-  size_t warnings = 0;
-  for (const std::string& w : scene.warnings) warnings += w.find("not applied yet") != std::string::npos;
-  EXPECT_EQ(warnings, 1u);
-  apply_animations(scene, AnimationSelection{}, 0.5);
-  EXPECT_EQ(scene.instances[0].transform, glm::mat4(1.0f));
+// ---------------------------------------------------------------------------------------------
+// Morph targets and skins (spec 3.7.2.2, 3.7.3), posed on the host (the bounds) as the spec says.
+
+// A quad of four vertices at x = +-0.5, y = +-0.5 with two morph targets (target 0 moves every
+// vertex by +1 in x, target 1 vertex 2 by +2 in y) and, where `joints` is given, skinned to two
+// joints: vertices 0 and 1 on the first, 2 and 3 on the second.
+struct DeformFile : AnimatedFile {
+  int morph_mesh = -1;
+  int skinned_mesh = -1;
+  DeformFile() {
+    const int pos = w.vec3s({{-0.5f, -0.5f, 0}, {0.5f, -0.5f, 0}, {0.5f, 0.5f, 0}, {-0.5f, 0.5f, 0}});
+    const int nrm = w.vec3s({{0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}});
+    const int idx = w.indices({0, 1, 2, 0, 2, 3});
+    const int t0 = w.vec3s({{1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {1, 0, 0}});
+    const int t1 = w.vec3s({{0, 0, 0}, {0, 0, 0}, {0, 2, 0}, {0, 0, 0}});
+    std::string prim = primitive({{"POSITION", pos}, {"NORMAL", nrm}}, idx, 0);
+    prim.pop_back();
+    morph_mesh = w.mesh(prim + ",\"targets\":[{\"POSITION\":" + std::to_string(t0) + "},{\"POSITION\":" + std::to_string(t1) + "}]}", "morph");
+    const std::vector<uint8_t> joints = {0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+    const int j = w.accessor(w.view(joints), kUByte, 4, "VEC4");
+    const int wt = w.vec4s({{1, 0, 0, 0}, {1, 0, 0, 0}, {1, 0, 0, 0}, {1, 0, 0, 0}});
+    skinned_mesh = w.mesh(primitive({{"POSITION", pos}, {"NORMAL", nrm}, {"JOINTS_0", j}, {"WEIGHTS_0", wt}}, idx, 0), "skinned");
+  }
+  // Two joint nodes under the root, the second at `joint1` with inverse bind matrices that undo
+  // their rest translations; returns the first joint's node index.
+  int add_skin(glm::vec3 joint0, glm::vec3 joint1) {
+    const int a = w.node("{\"translation\":" + json_floats({joint0.x, joint0.y, joint0.z}) + "}");
+    const int b = w.node("{\"translation\":" + json_floats({joint1.x, joint1.y, joint1.z}) + "}");
+    w.root(a);
+    w.root(b);
+    std::vector<float> ibm;
+    for (glm::vec3 t : {joint0, joint1}) {
+      glm::mat4 m = glm::translate(glm::mat4(1.0f), -t);
+      for (int k = 0; k < 16; ++k) ibm.push_back(m[k / 4][k % 4]);
+    }
+    const int bind = w.accessor(w.view(ibm), kFloat, 2, "MAT4");
+    w.skins.push_back("{\"name\":\"rig\",\"joints\":[" + std::to_string(a) + "," + std::to_string(b) + "],\"inverseBindMatrices\":" + std::to_string(bind) + "}");
+    return a;
+  }
+};
+
+void expect_positions(const std::vector<glm::vec3>& got, const std::vector<glm::vec3>& want, const std::string& what) {
+  ASSERT_EQ(got.size(), want.size()) << what;
+  for (size_t i = 0; i < got.size(); ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[i][c], want[i][c], 1e-5) << what << " vertex " << i << " component " << c;
 }
+
+std::vector<glm::vec3> quad_with_weights(double w0, double w1) {
+  std::vector<glm::vec3> q = {{-0.5f, -0.5f, 0}, {0.5f, -0.5f, 0}, {0.5f, 0.5f, 0}, {-0.5f, 0.5f, 0}};
+  for (glm::vec3& v : q) v.x += float(w0);
+  q[2].y += float(2.0 * w1);
+  return q;
+}
+
+class MorphWeights : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(MorphWeights, FollowTheSamplerAndMoveTheVertices) {
+  const std::string interpolation = GetParam();
+  DeformFile f;
+  f.w.root(f.w.node("{\"mesh\":" + std::to_string(f.morph_mesh) + ",\"translation\":[0,0,-1]}"));
+  std::vector<Value> values = {{0.0, 1.0}, {1.0, 0.5}, {0.25, -0.5}};
+  if (interpolation == "CUBICSPLINE") values = {{0.1, 0.0}, {0.0, 1.0}, {-0.3, 0.2}, {0.4, 0.1}, {1.0, 0.5}, {0.2, 0.3}, {0.0, 0.5}, {0.25, -0.5}, {-1.0, 0.0}};
+  std::vector<float> flat;
+  for (const Value& v : values) flat.insert(flat.end(), {float(v[0]), float(v[1])});
+  const int out = f.w.accessor(f.w.view(flat), kFloat, flat.size(), "SCALAR");
+  f.animation("morph", {f.sampler(f.times(kKeys), out, interpolation)}, {AnimatedFile::channel(0, 0, "weights")});
+  Scene scene = f.load("anim_weights_" + interpolation);
+  ASSERT_EQ(scene.deformations.size(), 1u);
+  EXPECT_EQ(scene.deformations[0].target_count, 2u);
+  // The quad's material emits: light sampling keeps the rest shape, and the loader says so once.
+  ASSERT_EQ(scene.warnings.size(), 1u);
+  EXPECT_NE(scene.warnings[0].find("emits light and deforms"), std::string::npos) << scene.warnings[0];
+  RefSampler ref{interpolation, {}, values, false};
+  for (float k : kKeys) ref.times.push_back(k);
+  for (double t : kTimes) {
+    apply_animations(scene, AnimationSelection{}, t);
+    const Value want = reference(ref, t);
+    const std::string what = interpolation + " at t=" + std::to_string(t);
+    ASSERT_EQ(scene.nodes[0].weights.size(), 2u);
+    EXPECT_NEAR(scene.nodes[0].weights[0], want[0], 2e-5) << what;
+    EXPECT_NEAR(scene.nodes[0].weights[1], want[1], 2e-5) << what;
+    expect_positions(scene.deformed_positions(scene.deformations[0]), quad_with_weights(want[0], want[1]), what);
+    // Without a skin the node's transform still places the morphed mesh.
+    EXPECT_EQ(scene.instances[0].transform[3], glm::vec4(0, 0, -1, 1)) << what;
+  }
+  apply_animations(scene, AnimationSelection::none(), 0.7);
+  EXPECT_EQ(scene.nodes[0].weights, std::vector<float>({0.0f, 0.0f})) << "no animation: the rest weights (zeros)";
+}
+
+INSTANTIATE_TEST_SUITE_P(Interpolations, MorphWeights, ::testing::Values("STEP", "LINEAR", "CUBICSPLINE"));
+
+TEST(Morph, RestWeightsComeFromTheNodeElseTheMesh) {
+  for (int from_node = 0; from_node < 2; ++from_node) {
+    DeformFile f;
+    f.w.meshes[f.morph_mesh].insert(1, "\"weights\":[0.5,0.25],");
+    f.w.root(f.w.node("{\"mesh\":" + std::to_string(f.morph_mesh) + (from_node ? ",\"weights\":[1,0]" : "") + "}"));
+    Scene scene = f.load(from_node ? "morph_node_weights" : "morph_mesh_weights");
+    const std::vector<float> want = from_node ? std::vector<float>{1.0f, 0.0f} : std::vector<float>{0.5f, 0.25f};
+    EXPECT_EQ(scene.nodes[0].weights, want);
+    expect_positions(scene.deformed_positions(scene.deformations[0]), quad_with_weights(want[0], want[1]), from_node ? "node" : "mesh");
+  }
+}
+
+TEST(Skin, JointsMoveTheirVerticesAndTheMeshNodeTransformIsIgnored) {
+  DeformFile f;
+  const int joint0 = f.add_skin({0, 0, 0}, {0, 1, 0});
+  f.w.root(f.w.node("{\"mesh\":" + std::to_string(f.skinned_mesh) + ",\"skin\":0,\"translation\":[5,5,5],\"scale\":[3,3,3]}"));
+  // The second joint turns 90 degrees about z over a second, about its own origin (0, 1, 0).
+  const float h = std::sqrt(0.5f);
+  f.animation("bend", {f.sampler(f.times({0.0f, 1.0f}), f.values({{0, 0, 0, 1}, {0, 0, h, h}}), "LINEAR")},
+              {AnimatedFile::channel(0, joint0 + 1, "rotation")});
+  Scene scene = f.load("skin_bend");
+  ASSERT_EQ(scene.deformations.size(), 1u);
+  ASSERT_EQ(scene.skins.size(), 1u);
+  EXPECT_EQ(scene.skins[0].label, "skin 0 'rig'");
+  const Deformation& d = scene.deformations[0];
+  const std::vector<glm::vec3> rest = {{-0.5f, -0.5f, 0}, {0.5f, -0.5f, 0}, {0.5f, 0.5f, 0}, {-0.5f, 0.5f, 0}};
+  apply_animations(scene, AnimationSelection{}, 0.0);
+  expect_positions(scene.deformed_positions(d), rest, "rest");
+  EXPECT_EQ(scene.instances[d.instance].transform, glm::mat4(1.0f));
+  apply_animations(scene, AnimationSelection{}, 1.0);
+  // Vertices 2 and 3 turn about (0, 1, 0): (x, y) -> (-(y - 1), x) + (0, 1).
+  expect_positions(scene.deformed_positions(d), {rest[0], rest[1], {0.5f, 1.5f, 0}, {0.5f, 0.5f, 0}}, "bent");
+  EXPECT_NEAR(scene.bounds_max.y, 1.5f, 1e-5) << "the bounds follow the posed vertices";
+}
+
+struct DeformBadCase {
+  const char* name;
+  const char* expect;  // in the message
+  void (*build)(DeformFile&);
+};
+
+const DeformBadCase kDeformBadCases[] = {
+    {"joint_out_of_range", "names joint 1 of skin 0 'rig', which has 1", [](DeformFile& f) {
+       const std::vector<float> identity = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+       f.w.skins.push_back("{\"name\":\"rig\",\"joints\":[0],\"inverseBindMatrices\":" + std::to_string(f.w.accessor(f.w.view(identity), kFloat, 1, "MAT4")) + "}");
+       f.w.root(f.w.node("{\"mesh\":" + std::to_string(f.skinned_mesh) + ",\"skin\":0}"));
+     }},
+    {"weights_of_wrong_count", "animation 0 'bad' sampler 0: 3 output weights", [](DeformFile& f) {
+       f.w.root(f.w.node("{\"mesh\":" + std::to_string(f.morph_mesh) + "}"));
+       f.animation("bad", {f.sampler(f.times({0, 1}), f.times({0, 1, 1}), "LINEAR")}, {AnimatedFile::channel(0, 0, "weights")});
+     }},
+    {"weights_without_targets", "animation 0 'bad' channel 0: animates the weights of node 0", [](DeformFile& f) {
+       f.w.root(f.w.node("{\"mesh\":0}"));
+       f.animation("bad", {f.sampler(f.times({0, 1}), f.times({0, 1}), "LINEAR")}, {AnimatedFile::channel(0, 0, "weights")});
+     }},
+    {"node_weights_count", "node 0 has 3 weights for mesh 'morph' of 2 morph targets", [](DeformFile& f) {
+       f.w.root(f.w.node("{\"mesh\":" + std::to_string(f.morph_mesh) + ",\"weights\":[1,0,0]}"));
+     }},
+    {"skin_joint_missing", "skin 0: joint node 9 does not exist", [](DeformFile& f) {
+       const std::vector<float> identity = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+       f.w.skins.push_back("{\"joints\":[9],\"inverseBindMatrices\":" + std::to_string(f.w.accessor(f.w.view(identity), kFloat, 1, "MAT4")) + "}");
+       f.w.root(f.w.node("{\"mesh\":" + std::to_string(f.skinned_mesh) + ",\"skin\":0}"));
+     }},
+};
+
+class DeformBadInput : public ::testing::TestWithParam<DeformBadCase> {};
+
+TEST_P(DeformBadInput, IsOneInputErrorNamingTheFile) {
+  DeformFile f;
+  GetParam().build(f);
+  const std::string file = f.w.write_gltf(std::string("deform_bad_") + GetParam().name);
+  try {
+    load_scene(file);
+    ADD_FAILURE() << "loaded without an error";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind(file + ": ", 0), 0u) << m;
+    EXPECT_NE(m.find(GetParam().expect), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, DeformBadInput, ::testing::ValuesIn(kDeformBadCases),
+                         [](const ::testing::TestParamInfo<DeformBadCase>& i) { return std::string(i.param.name); });
 
 // ---------------------------------------------------------------------------------------------
 // Bad input: one InputError line naming the file and the animation.
