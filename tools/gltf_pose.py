@@ -586,6 +586,23 @@ def posed_document(g, pose, out_path):
     return doc, bytes(bb.data)
 
 
+def write_atomically(outputs):
+    """Every (path, bytes) written, or none: temporary files renamed into place at the end."""
+    temps = []
+    try:
+        for path, data in outputs:
+            tmp = path + ".tmp"
+            with open(tmp, "wb") as f:
+                f.write(data)
+            temps.append((tmp, path))
+        for tmp, path in temps:
+            os.replace(tmp, path)
+    finally:
+        for tmp, _ in temps:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("file")
@@ -613,16 +630,18 @@ def main(argv=None):
             print()
         if args.out:
             doc, blob = posed_document(g, pose, args.out)
+            outputs = []
             if args.bin:
                 bin_path = os.path.splitext(args.out)[0] + ".bin"
                 doc["buffers"][0]["uri"] = urllib.parse.quote(os.path.basename(bin_path))
-                with open(bin_path, "wb") as f:
-                    f.write(blob)
+                outputs.append((bin_path, blob))
             else:
                 doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(blob).decode("ascii")
-            text = json.dumps(doc, indent=1, sort_keys=False) + "\n"
-            with open(args.out, "w") as f:
-                f.write(text)
+            outputs.append((args.out, (json.dumps(doc, indent=1) + "\n").encode("utf-8")))
+            write_atomically(outputs)
+    except OSError as e:
+        print(f"gltf_pose: error: {args.out}: cannot write: {e.strerror}", file=sys.stderr)
+        return 2
     except InputError as e:
         print(f"gltf_pose: error: {args.file}: {e}", file=sys.stderr)
         return 2

@@ -6,6 +6,7 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 dir="$root/tests/reference/posed"
 cd "$root"
+python3 tools/test_gltf_pose.py 2>&1 | tail -1  # the reference's own checks first; set -e stops on a failure
 find "$dir" -maxdepth 1 -name '*.gltf' -delete
 n=0
 while read -r name source time; do
