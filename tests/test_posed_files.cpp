@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -42,6 +43,9 @@ struct PosedEntry {
   double time = 0;
   std::string time_text;
 };
+
+// Test names and failure messages show the entry's name, not its bytes.
+void PrintTo(const PosedEntry& e, std::ostream* os) { *os << e.name; }
 
 std::vector<PosedEntry> manifest() {
   std::vector<PosedEntry> out;
@@ -159,6 +163,8 @@ struct BadFile {
   const char* file;  // under tests/data/animation/bad/
   const char* names;  // what the line must name besides the file
 };
+
+void PrintTo(const BadFile& b, std::ostream* os) { *os << b.file; }
 
 class PosedBadInput : public ::testing::TestWithParam<BadFile> {};
 
