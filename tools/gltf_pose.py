@@ -14,6 +14,7 @@ Appendix C interpolation), in double precision, apart from the engine's code:
 * skins: joint matrix = world(joint) x inverseBindMatrix; JOINTS_n / WEIGHTS_n for every n;
   the skinned mesh node's own transform is ignored (3.7.3). Positions by the blended matrix,
   normals by its inverse transpose (renormalised), tangents by the blended matrix (xyz, w kept).
+  Skin weights are used as stored: the spec says their sum SHOULD be 1, and asks for no fixing.
 
 The output has no animations, skins or targets: deformed meshes are baked (skinned ones in world
 space under an identity root node, morph-only ones in their node's local space), rigid nodes
