@@ -137,5 +137,31 @@ class Skinning(unittest.TestCase):
         np.testing.assert_allclose(widths["animated_weights"], [1.15, 1.15], atol=1e-6)  # 0.35 each at t = 0.5
 
 
+class BadInput(unittest.TestCase):
+    def test_each_bad_file_is_one_line_exit_two_and_writes_nothing(self):
+        import contextlib
+        import io
+        import tempfile
+        cases = {"input_not_increasing": "animation 0 'falling_times'", "output_count_mismatch": "animation 0 'too_many_outputs'",
+                 "weights_wrong_count": "animation 0 'three_weights'", "joints_out_of_range": "(skin 0)"}
+        with tempfile.TemporaryDirectory() as tmp:
+            for name, names in cases.items():
+                path = os.path.join(ROOT, "tests", "data", "animation", "bad", name + ".gltf")
+                out = os.path.join(tmp, name + ".gltf")
+                err = io.StringIO()
+                with contextlib.redirect_stderr(err):
+                    rc = gltf_pose.main([path, "--time", "0.5", "--out", out])
+                self.assertEqual(rc, 2, name)
+                self.assertEqual(err.getvalue().count("\n"), 1, err.getvalue())
+                self.assertIn(path, err.getvalue())
+                self.assertIn(names, err.getvalue())
+                self.assertEqual(os.listdir(tmp), [], name)
+            err = io.StringIO()
+            with contextlib.redirect_stderr(err):
+                rc = gltf_pose.main([os.path.join(ROOT, "tests/data/animation/step.gltf"), "--animation", "walk", "--print-nodes"])
+            self.assertEqual(rc, 2)
+            self.assertIn("no animation 'walk'", err.getvalue())
+
+
 if __name__ == "__main__":
     unittest.main()
