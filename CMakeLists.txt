@@ -47,6 +47,8 @@ add_executable(rfpt_bench apps/bench.cpp)
 target_link_libraries(rfpt_bench PRIVATE rfpt_engine)
 add_executable(rfpt_bench_rf apps/bench_rf.cpp)
 target_link_libraries(rfpt_bench_rf PRIVATE rfpt_engine)
+add_executable(rfpt_bench_anim apps/bench_anim.cpp)
+target_link_libraries(rfpt_bench_anim PRIVATE rfpt_engine)
 add_executable(rfpt_bench_passes apps/bench_passes.cpp)
 target_link_libraries(rfpt_bench_passes PRIVATE rfpt_engine)
 
