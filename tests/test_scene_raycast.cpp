@@ -12,6 +12,7 @@
 
 #include "gltf_test_writer.h"
 #include "render/renderer.h"
+#include "scene/animation.h"
 #include "scene/scene_raycast.h"
 #include "subprocess.h"
 #include "test_support.h"
@@ -68,6 +69,48 @@ TEST(SceneRaycast, NearestHitInWorldUnits) {
   // A scale of 0 flattens an instance to nothing to hit, without NaN.
   scene.instances[1].transform = glm::scale(glm::mat4(1.0f), glm::vec3(0.0f));
   EXPECT_FALSE(raycast(scene, {0, 0, 2}, {0, 0, -1}));
+}
+
+// Skinned and morphed instances are cast against in their pose: rays from the camera over a
+// grid of the image hit the source file posed at t where they hit the spec reference's baked file
+// of that pose (tests/reference/posed/, written by tools/gltf_pose.py apart from the engine), at
+// the same distances; silhouette rays may differ by float rounding, a few of them.
+TEST(SceneRaycast, DeformedInstancesAreCastInTheirPose) {
+  struct Case {
+    const char* source;
+    double time;
+    const char* baked;
+  };
+  for (const Case c : {Case{"tests/data/khronos/RiggedSimple/RiggedSimple.gltf", 1.0, "RiggedSimple_t1"},
+                       Case{"tests/data/khronos/SimpleMorph/SimpleMorph.gltf", 1.5, "SimpleMorph_t1.5"},
+                       Case{"tests/data/animation/eight_influences.gltf", 1.2, "eight_influences_t1.2"}}) {
+    Scene posed = load_scene(source_path(c.source));
+    ASSERT_FALSE(posed.deformations.empty()) << c.source;
+    Scene rest = posed;
+    apply_animations(posed, AnimationSelection{}, c.time);
+    const Scene baked = load_scene(source_path(std::string("tests/reference/posed/") + c.baked + ".gltf"));
+    const Camera& cam = baked.camera;
+    const glm::vec3 f = glm::normalize(cam.forward), r = glm::normalize(glm::cross(f, cam.up)), u = glm::cross(r, f);
+    const float th = std::tan(0.5f * cam.yfov);
+    int hits = 0, differ = 0, rest_differ = 0;
+    const int n = 24;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const glm::vec3 d = f + th * ((2.0f * (x + 0.5f) / n - 1.0f) * r - (2.0f * (y + 0.5f) / n - 1.0f) * u);
+        const std::optional<RayHit> a = raycast(posed, cam.position, d), b = raycast(baked, cam.position, d), z = raycast(rest, cam.position, d);
+        hits += b.has_value();
+        auto same = [&](const std::optional<RayHit>& p) {
+          return p.has_value() == b.has_value() && (!p || std::fabs(p->distance - b->distance) <= 1e-3f * b->distance);
+        };
+        differ += !same(a);
+        rest_differ += !same(z);
+      }
+    std::printf("[ raycast ] %s at t=%g: %d of %d rays hit; %d differ from the baked pose (%d at the rest pose)\n", c.source, c.time, hits, n * n,
+                differ, rest_differ);
+    EXPECT_GT(hits, n * n / 20) << c.source << ": the camera sees too little to test anything";
+    EXPECT_LE(differ, n * n / 100 + 1) << c.source;
+    EXPECT_GT(rest_differ, 3 * (n * n / 100 + 1)) << c.source << ": the rest pose casts as the pose at t does: the test sees no motion";
+  }
 }
 
 TEST(LensDefaults, FocusIsThePrimaryHitAtTheImageCentreAndIsPrinted) {

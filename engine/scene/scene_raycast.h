@@ -1,8 +1,9 @@
 #pragma once
 // Host-side ray casts against a Scene's world-space triangles, for what must be decided before
 // anything is on the device (the thin lens's default focus distance). Every instance's
-// primitives count, from both sides; alpha masks and transmission are ignored (a glass pane or a
-// cut-out leaf stops the ray). Brute force: each call visits every triangle once (tens of ms per
+// primitives count, from both sides, in their pose: a skinned or morphed instance by its deformed
+// positions (Scene::deformed_positions, what the device's deform pass computes); alpha masks and
+// transmission are ignored (a glass pane or a cut-out leaf stops the ray). Brute force: each call visits every triangle once (tens of ms per
 // million triangles), fine for a few rays per render.
 #include <cstdint>
 #include <limits>
