@@ -8,4 +8,6 @@ int view_command(int argc, char** argv);
 const char* view_usage();
 int devices_command(int argc, char** argv);
 const char* devices_usage();
+int batch_command(int argc, char** argv);
+const char* batch_usage();
 }  // namespace rfpt

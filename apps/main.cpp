@@ -21,6 +21,8 @@ static const char* kUsage =
     "  render SCENE --out FILE.exr   render a glTF scene (.gltf/.glb) or builtin:cornell|furnace\n"
     "  view SCENE                    a window in which the scene converges progressively (camera, methods, AOVs)\n"
     "  diff A.exr B.exr              error metrics of A against the reference B (relmse, mse, smape, flip)\n"
+    "  batch SCENE [options]         render frame after frame of one scene from job lines on stdin, the\n"
+    "                                scene loaded and built once (what scripts/rfpt-farm's workers run)\n"
     "  devices                       the Vulkan devices, what each offers for tracing, and which rfpt uses\n"
     "  compare SCENE --out DIR       error against time of several methods, with a reference, plots and\n"
     "                                an HTML report (tools/rfpt_compare.py; needs python3 and tools/requirements.txt)\n"
@@ -80,6 +82,7 @@ int main(int argc, char** argv) {
   }
   std::string cmd = argv[1];
   if (cmd == "render") return rfpt::render_command(argc, argv);
+  if (cmd == "batch") return rfpt::batch_command(argc, argv);
   if (cmd == "devices") return rfpt::devices_command(argc, argv);
   if (cmd == "diff") return rfpt::diff_command(argc, argv);
   if (cmd == "view") return rfpt::view_command(argc, argv);

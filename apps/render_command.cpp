@@ -2,8 +2,6 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <filesystem>
-#include <sstream>
 
 #include "apps/args.h"
 #include "apps/backend_option.h"
@@ -11,6 +9,7 @@
 #include "apps/commands.h"
 #include "apps/host_memory_limit.h"
 #include "apps/render_options.h"
+#include "apps/render_request.h"
 #include "apps/scene_options.h"
 #include "camera/camera_path.h"
 #include "render/job_output.h"
@@ -89,40 +88,9 @@ struct Progress {
   }
 };
 
-void check_writable(const std::string& path, const char* what) {
-  // Checked before rendering, so that these fail fast with one line instead of after the render.
-  if (path.empty()) throw InputError(std::string(what) + " needs a file name");
-  std::filesystem::path p(path);
-  std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
-  std::error_code ec;
-  if (std::filesystem::is_directory(p, ec)) throw InputError(path + ": " + what + " is a directory, not a file");
-  if (!std::filesystem::is_directory(dir, ec)) throw InputError(path + ": " + what + " directory does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw InputError(path + ": " + what + " directory is not writable");
-}
-
-// "X,Y,W,H" within the width x height image, W and H at least 1.
-ImageRegion parse_region(const std::string& text, uint32_t width, uint32_t height) {
-  auto bad = [&]() { return InputError("--region must be X,Y,W,H (whole numbers, W and H >= 1), got '" + text + "'"); };
-  uint64_t v[4];
-  size_t pos = 0;
-  for (int k = 0; k < 4; ++k) {
-    size_t end = text.find(',', pos);
-    if ((k < 3) == (end == std::string::npos)) throw bad();
-    std::string part = text.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
-    if (part.empty() || part.size() > 6 || part.find_first_not_of("0123456789") != std::string::npos) throw bad();
-    v[k] = std::stoull(part);
-    pos = end + 1;
-  }
-  if (v[2] < 1 || v[3] < 1) throw bad();
-  if (v[0] + v[2] > width || v[1] + v[3] > height)
-    throw InputError("--region " + text + " does not lie within the " + std::to_string(width) + "x" + std::to_string(height) + " image of --size");
-  return ImageRegion{uint32_t(v[0]), uint32_t(v[1]), uint32_t(v[2]), uint32_t(v[3])};
-}
-
 int run(int argc, char** argv) {
-  std::set<std::string> value_options{"out", "png", "spp", "seconds", "stats", "max-depth", "aov", "tile", "camera-path", "path-frame", "region"};
-  std::set<std::string> flags;
-  add_common_options(&value_options, &flags);
+  std::set<std::string> value_options, flags;
+  add_render_options(&value_options, &flags);
   Args args(argc, argv, 2, value_options, flags);
   if (args.flag("help")) {
     std::fputs(render_usage(), stdout);
@@ -130,63 +98,20 @@ int run(int argc, char** argv) {
   }
   CommonRules rules;
   rules.command = "render";
-  CommonOptions common = parse_common_options(args, rules);
+  RenderRequest request = parse_render_request(args, rules);
+  const CommonOptions& common = request.common;
   const std::string& scene_path = common.scene_path;
-  if (!args.has("out")) throw InputError("render needs --out FILE.exr");
-  ImageFiles files;
-  files.exr = args.get("out");
-  files.png = args.get("png");
-  files.exposure = common.exposure;
-  std::string stats_path = args.get("stats");
-  check_writable(files.exr, "--out");
-  if (args.has("png")) check_writable(files.png, "--png");
-  if (args.has("stats")) check_writable(stats_path, "--stats");
-  RenderJob job;
-  RenderSettings& settings = job.settings;
-  settings = common.settings;
-  if (args.has("tile")) {
-    std::string t = args.get("tile");
-    if (t.find('x') == std::string::npos) t += "x" + t;
-    try {
-      parse_size(t, &job.tile_width, &job.tile_height);
-    } catch (const InputError&) {
-      throw InputError("--tile must be N or WxH with 1 <= N, W, H <= 16384, got '" + args.get("tile") + "'");
-    }
-  }
-  if (args.has("region")) job.region = parse_region(args.get("region"), settings.width, settings.height);
-  if (args.has("spp") && args.has("seconds")) throw InputError("--spp and --seconds exclude each other");
-  job.budget.spp = (uint32_t)args.count("spp", 64, 1, 1u << 24);
-  double seconds = args.number("seconds", 0.0);
-  if (args.has("seconds") && !(seconds > 0.0)) throw InputError("--seconds must be positive");
-  job.budget.seconds = args.has("seconds") ? seconds : 0.0;
-  settings.max_depth = (uint32_t)args.count("max-depth", 64, 32, 1024);
-  if (args.has("aov")) {
-    std::stringstream ss(args.get("aov"));
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      Aov a;
-      if (!parse_aov(item, &a)) throw InputError("--aov: unknown layer '" + item + "' (have: " + aov_names() + ")");
-      files.aovs.insert(a);
-    }
-  }
-  for (Aov a : files.aovs)
-    if (aov_needs_rf(a) && settings.method != Method::RadianceFiltering) throw InputError("--aov radius, gathered and rfvariance need --method rf");
-  job.aovs = files.aovs;
-  job.keep_rf_layers = !stats_path.empty();  // the stats' kernel radii
-  job.output_bytes_per_pixel = files.png.empty() ? 0 : 3;
-  if (args.has("path-frame") && !args.has("camera-path")) throw InputError("--path-frame needs --camera-path FILE");
-  if (args.has("camera-path") && !args.has("path-frame")) throw InputError("--camera-path needs --path-frame K (the frame whose camera to render)");
-  const uint32_t path_frame = (uint32_t)args.count("path-frame", 0, 0, 100000000);
+  const RenderJob& job = request.job;
+  const RenderSettings& settings = job.settings;
+  const ImageFiles& files = request.files;
+  const std::string& stats_path = request.stats_path;
   CameraPath path;
-  if (args.has("camera-path")) path = load_camera_path(args.get("camera-path"));
+  if (!request.camera_path_file.empty()) path = load_camera_path(request.camera_path_file);
   bool quiet = common.quiet;
 
   Scene scene = load_scene(scene_path, common.load);
   pose_scene(scene, common);
-  // Home is the scene camera after --camera and --scale, as in the viewer; resize, method and the
-  // other events are the viewer's and mean nothing to a still render.
-  if (args.has("camera-path")) job.camera = path.camera_at(path_frame, scene.camera);
-  if (common.aperture > 0.0f) job.camera = with_lens(job.camera.value_or(scene.camera), scene, common);
+  resolve_camera(request, scene, request.camera_path_file.empty() ? nullptr : &path);
   if (!quiet) std::fprintf(stderr, "rfpt: %s: lights: %s\n", scene_path.c_str(), describe_lights(scene).c_str());
   if (!quiet)
     for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());

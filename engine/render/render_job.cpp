@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 namespace rfpt {
 
@@ -48,7 +49,26 @@ RenderSession::RenderSession(const vk::Context& ctx, std::shared_ptr<const Scene
 }
 
 RenderSession::RenderSession(const vk::Context& ctx, Scene scene, SessionOptions options)
-    : RenderSession(ctx, std::make_shared<const Scene>(std::move(scene)), std::move(options)) {}
+    : RenderSession(ctx, std::make_shared<const Scene>(), std::move(options)) {
+  own_scene_ = std::make_shared<Scene>(std::move(scene));
+  scene_ = own_scene_;
+}
+
+void RenderSession::move_scene(const std::function<void(Scene&)>& move) {
+  if (!own_scene_) {
+    own_scene_ = std::make_shared<Scene>(*scene_);
+    scene_ = own_scene_;
+  }
+  move(*own_scene_);
+  if (!gpu_scene_) return;
+  // Every GpuScene of a session is made non-const (here and by make_renderer()); the session
+  // hands out const views only, and update() waits for the device to go idle.
+  try {
+    std::const_pointer_cast<GpuScene>(gpu_scene_)->update(*own_scene_);
+  } catch (const std::logic_error&) {
+    gpu_scene_.reset();
+  }
+}
 
 std::unique_ptr<Renderer> RenderSession::make_renderer(const RenderSettings& settings, const BenchHooks& hooks) {
   if (gpu_scene_) return std::make_unique<Renderer>(ctx_, gpu_scene_, settings, hooks);
@@ -58,7 +78,7 @@ std::unique_ptr<Renderer> RenderSession::make_renderer(const RenderSettings& set
 }
 
 const std::shared_ptr<const GpuScene>& RenderSession::gpu_scene() {
-  if (!gpu_scene_) gpu_scene_ = std::make_shared<const GpuScene>(ctx_, *scene_);
+  if (!gpu_scene_) gpu_scene_ = std::make_shared<GpuScene>(ctx_, *scene_);
   return gpu_scene_;
 }
 

@@ -12,6 +12,7 @@
 //   job.camera = some_other_camera;
 //   JobResult b = session.render(job);  // renders from the same GpuScene
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <set>
@@ -97,6 +98,13 @@ class RenderSession {
   const std::shared_ptr<const GpuScene>& gpu_scene();  // builds it if no job has yet
   bool has_gpu_scene() const { return gpu_scene_ != nullptr; }
 
+  // Moves the session's scene for the jobs after this: `move` changes its node locals (poses it:
+  // apply_animations()) and calls Scene::update_world(). A GpuScene already built follows by
+  // GpuScene::update(), rebuilding no BLAS, so a job renders what a session made for the moved scene
+  // would; where update() refuses the motion (an instance baked into world space moved), the next
+  // job builds a fresh GpuScene. A scene the caller shares with the session is copied first.
+  void move_scene(const std::function<void(Scene&)>& move);
+
   const vk::Context& context() const { return ctx_; }
   const Scene& scene() const { return *scene_; }
   const SessionOptions& options() const { return options_; }
@@ -104,10 +112,10 @@ class RenderSession {
  private:
   const vk::Context& ctx_;
   std::shared_ptr<const Scene> scene_;
+  std::shared_ptr<Scene> own_scene_;  // scene_ where only the session holds it, which move_scene() may change
   SessionOptions options_;
   // Built by the first Renderer, so that its trace pipeline compiles meanwhile (make_renderer()).
-  // One per session while scenes are static; a scene animated over time would keep one per time
-  // its jobs ask for.
+  // One per session: move_scene() updates it in place.
   std::shared_ptr<const GpuScene> gpu_scene_;
 };
 

@@ -296,7 +296,8 @@ std::unique_ptr<Renderer> make_renderer(const vk::Context& ctx, const Scene& sce
   std::future<TracePipeline> pending = std::async(std::launch::async, [&ctx, shader = hooks.trace_shader, textures, guessed, backend] {
     return TracePipeline::make(ctx, shader, textures, guessed, backend);
   });
-  auto gpu_scene = std::make_shared<const GpuScene>(ctx, scene);
+  // Not a const object: a RenderSession that moves its scene updates it in place.
+  std::shared_ptr<const GpuScene> gpu_scene = std::make_shared<GpuScene>(ctx, scene);
   return std::make_unique<Renderer>(ctx, std::move(gpu_scene), settings, hooks, pending.get());
 }
 
