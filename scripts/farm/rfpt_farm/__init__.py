@@ -1,0 +1,1 @@
+"""rfpt-farm: renders the frames (or tiles) of one rfpt job on a Ray cluster."""
