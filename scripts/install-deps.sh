@@ -10,7 +10,7 @@ export DEBIAN_FRONTEND=noninteractive
 
 PKGS=(libvulkan-dev vulkan-validationlayers vulkan-tools glslang-tools libglm-dev libglfw3-dev
       libtinygltf-dev libopenexr-dev libstb-dev googletest cmake ninja-build g++ pkg-config
-      xvfb xauth python3 python3-numpy
+      xvfb xauth python3 python3-numpy python3-venv
       clang-14 libclang-rt-14-dev nlohmann-json3-dev)  # the last three: the fuzz target (tests/fuzz/)
 
 have_backports() {

@@ -35,6 +35,12 @@ gtest_discover_tests(rfpt_tests
   DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 600)
 
+# The render farm's tests (scripts/farm/tests: a local Ray cluster, rfpt batch workers) run by
+# .venv's Python, which `scripts/setup.sh --venv-only` makes (scripts/test.sh does so first). A
+# missing .venv fails the test: it is not skipped.
+add_test(NAME farm COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest discover -v -s ${CMAKE_SOURCE_DIR}/scripts/farm/tests)
+set_tests_properties(farm PROPERTIES ENVIRONMENT "RFPT_BINARY=$<TARGET_FILE:rfpt>" TIMEOUT 900)
+
 # The glTF loader's libFuzzer target (tests/fuzz/, its own CMake project because it needs clang;
 # the main build uses g++), built as an ExternalProject in build/fuzz, and a short run of it as a
 # CTest test: a sanitizer finding fails the suite. scripts/install-deps.sh installs what it needs.
