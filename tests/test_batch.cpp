@@ -108,6 +108,28 @@ TEST(Batch, CameraPathFramesAreTheRenderCommandsFiles) {
   EXPECT_NE(slurp(output_path("batch_path_f0.exr")), slurp(output_path("batch_path_f63.exr"))) << "the camera path did not move the camera";
 }
 
+// Radiance filtering keeps the most state in a Renderer (its kernel's buffers): frames that reuse
+// one, restarted, must still be a fresh render's.
+TEST(Batch, RadianceFilteringFramesAreTheRenderCommandsFiles) {
+  const std::string path = std::string(RFPT_SOURCE_DIR) + "/assets/paths/orbit.path";
+  const std::vector<std::string> base{"builtin:cornell", "--size", "20x20", "--spp", "2", "--method", "rf", "--camera-path", path, "--validate", "--quiet"};
+  const std::vector<std::string> frames = {"10", "40", "10"};
+  std::vector<std::string> jobs;
+  for (size_t i = 0; i < frames.size(); ++i) jobs.push_back("--path-frame " + frames[i] + " --out " + output_path("batch_rf_" + std::to_string(i) + ".exr"));
+  RunResult b = run_batch("batch_rf", base, jobs);
+  ASSERT_EQ(b.exit_code, 0) << b;
+  expect_answers(b, frames.size());
+  for (size_t i = 0; i < 2; ++i) {
+    const std::string name = "batch_rf_" + std::to_string(i);
+    RunResult r = render(with(base, {"--path-frame", frames[i], "--out", output_path(name + "_render.exr")}));
+    ASSERT_EQ(r.exit_code, 0) << r;
+    const std::string got = slurp(output_path(name + ".exr"));
+    ASSERT_FALSE(got.empty()) << name;
+    EXPECT_EQ(got, slurp(output_path(name + "_render.exr"))) << name << ": the batch's frame differs from rfpt render's";
+  }
+  EXPECT_EQ(slurp(output_path("batch_rf_2.exr")), slurp(output_path("batch_rf_0.exr"))) << "frame 10 again, after frame 40, differs";
+}
+
 // An emissive quad sliding along x in front of a diffuse wall that it lights.
 std::string sliding_light_scene() {
   GltfWriter w;

@@ -2,7 +2,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
+#include <type_traits>
 
 namespace rfpt {
 
@@ -66,6 +68,7 @@ void RenderSession::move_scene(const std::function<void(Scene&)>& move) {
   try {
     std::const_pointer_cast<GpuScene>(gpu_scene_)->update(*own_scene_);
   } catch (const std::logic_error&) {
+    spare_.reset();
     gpu_scene_.reset();
   }
 }
@@ -133,9 +136,23 @@ JobResult RenderSession::render(const JobPlan& plan, const ProgressFn& progress)
   res.tiles = plan.tiles;
   res.backend = vk::resolve_backend(ctx_, job.settings.backend);
   auto t0 = std::chrono::steady_clock::now();
-  RendererFactory make = [&](const RenderSettings& s) {
-    std::unique_ptr<Renderer> r = make_renderer(s);
+  RendererFactory make = [&](const RenderSettings& s) -> std::shared_ptr<Renderer> {
+    // Equal bytes are equal settings; unequal bytes (padding, say) only cost the reuse. Temporal
+    // reuse keeps history across set_camera(), so such Renderers are never handed out again.
+    if (spare_ && gpu_scene_ && &spare_->gpu_scene() == gpu_scene_.get() && !s.temporal.enabled &&
+        std::memcmp(&s, &spare_settings_, sizeof s) == 0) {
+      spare_->set_camera(job.camera.value_or(gpu_scene_->camera()));
+      spare_->reset();
+      return spare_;
+    }
+    spare_.reset();  // its buffers go before the new Renderer's are allocated
+    std::shared_ptr<Renderer> r = make_renderer(s);
     if (job.camera) r->set_camera(*job.camera);
+    if (!s.temporal.enabled) {
+      static_assert(std::is_trivially_copyable_v<RenderSettings>);
+      spare_ = r;
+      std::memcpy(&spare_settings_, &s, sizeof s);  // the bytes the next job's are compared with
+    }
     return r;
   };
   res.image = render_tiled(make, job.settings, plan.tiles, job.budget, plan.layers, &res.stats, progress);

@@ -114,6 +114,11 @@ class RenderSession {
   std::shared_ptr<const Scene> scene_;
   std::shared_ptr<Scene> own_scene_;  // scene_ where only the session holds it, which move_scene() may change
   SessionOptions options_;
+  // The last job's Renderer and the settings it was made for: a job of the same settings renders
+  // with it again, restarted, instead of building its pipelines and buffers anew (most of a small
+  // frame's time on lavapipe). Restarted, a Renderer renders what a new one would, bit for bit.
+  std::shared_ptr<Renderer> spare_;
+  RenderSettings spare_settings_;
   // Built by the first Renderer, so that its trace pipeline compiles meanwhile (make_renderer()).
   // One per session: move_scene() updates it in place.
   std::shared_ptr<const GpuScene> gpu_scene_;

@@ -255,7 +255,7 @@ FrameImage render_tiled(const RendererFactory& make_renderer, const RenderSettin
     throw std::invalid_argument("render_tiled: the plan is not one of these settings' image");
   if (!plan.tiled()) {
     // Untiled: exactly the single Renderer of before.
-    std::unique_ptr<Renderer> r = make_renderer(settings);
+    std::shared_ptr<Renderer> r = make_renderer(settings);
     render_frames(*r, budget.spp, budget.seconds, progress);
     FrameImage img = r->resolve();  // runs the method's image filter, if any, whose time lands in the stats
     if (stats) *stats = r->stats();
@@ -269,7 +269,7 @@ FrameImage render_tiled(const RendererFactory& make_renderer, const RenderSettin
   rs.width = plan.capacity_width();
   rs.height = plan.capacity_height();
   rs.tile_x = rs.tile_y = 0;
-  std::unique_ptr<Renderer> renderer = make_renderer(rs);
+  std::shared_ptr<Renderer> renderer = make_renderer(rs);
   Renderer& r = *renderer;
 
   FrameImage img;

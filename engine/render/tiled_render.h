@@ -94,8 +94,9 @@ using ProgressFn = std::function<void(double fraction, uint32_t spp)>;
 
 // Makes the one Renderer a render_tiled() call renders with, for the settings it is handed (the
 // plan's largest rendered region, within the whole image): RenderSession's shares its GpuScene
-// between calls and sets the job's camera.
-using RendererFactory = std::function<std::unique_ptr<Renderer>(const RenderSettings&)>;
+// between calls, sets the job's camera, and may hand out again a Renderer of an earlier call
+// (shared: the factory keeps it) with the same settings, restarted.
+using RendererFactory = std::function<std::shared_ptr<Renderer>(const RenderSettings&)>;
 
 // Renders the plan's tiles with one Renderer and assembles the image of the plan's region (layers
 // as asked; an untiled plan returns the Renderer's resolve() as it is). `stats` sums rays, dropped
