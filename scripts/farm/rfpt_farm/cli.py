@@ -372,7 +372,12 @@ def render_frames(ray, job, todo, out_dir, manifest, manifest_path, log):
     # An actor that dies (its process, its node) is restarted by Ray wherever there is room.
     Actor = ray.remote(RenderWorker).options(num_cpus=per_cpu, num_gpus=1 if gpus >= n_workers and gpus > 0 else 0,
                                             max_restarts=-1, max_task_retries=0, scheduling_strategy="SPREAD")
+    t_actors = time.monotonic()
     actors = [Actor.remote(f"worker-{i}", job.binary, job.scene, job.batch_options(), pid_dir) for i in range(n_workers)]
+    # Their Python processes start before the first frame is timed (seconds on a busy machine, once
+    # per run); each one's rfpt batch process starts with its first frame, inside the timing.
+    ray.get([a.info.remote() for a in actors])
+    actors_ready = time.monotonic() - t_actors
     manifest["ray"]["workers"] = n_workers
     write_json_atomically(manifest_path, manifest)
 
@@ -382,6 +387,7 @@ def render_frames(ray, job, todo, out_dir, manifest, manifest_path, log):
     per_frame = collections.defaultdict(lambda: {"attempts": 0, "seconds": 0.0, "workers": set(), "nodes": set()})
     idle = list(range(n_workers))
     running = {}
+    recovering = {}  # a ping of an actor being restarted -> the actor
     done, failed = set(), {}
     overheads = []
     bar = ProgressBar(len(todo), args.quiet)
@@ -409,15 +415,27 @@ def render_frames(ray, job, todo, out_dir, manifest, manifest_path, log):
             per_frame[t.frame]["attempts"] += 1
             ref = actors[a].render.remote(t.key, t.options, args.png)
             running[ref] = (a, t, time.perf_counter())
-        ready, _ = ray.wait(list(running), num_returns=1, timeout=0.25)
+        ready, _ = ray.wait(list(running) + list(recovering), num_returns=1, timeout=0.25)
         for ref in ready:
+            if ref in recovering:
+                a = recovering.pop(ref)
+                try:
+                    ray.get(ref)
+                    idle.append(a)
+                except RayError:
+                    recovering[actors[a].info.remote()] = a
+                continue
             a, t, t_sent = running.pop(ref)
-            idle.append(a)
             try:
                 r = ray.get(ref)
+                idle.append(a)
             except RayActorError as e:
+                # Lost with its node or its process: Ray restarts it where there is room; it gets
+                # work again once it answers, and its frame goes to whichever worker is free.
                 r = {"ok": False, "error": f"worker-{a} was lost ({type(e).__name__}); Ray restarts it"}
+                recovering[actors[a].info.remote()] = a
             except RayError as e:
+                idle.append(a)
                 r = {"ok": False, "error": f"worker-{a}: {type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"}
             if r.get("ok"):
                 overheads.append(time.perf_counter() - t_sent - r["seconds_in_actor"])
@@ -455,6 +473,7 @@ def render_frames(ray, job, todo, out_dir, manifest, manifest_path, log):
             pass
         ray.kill(actor, no_restart=True)
     manifest["last_run"] = {"frames_rendered": len(done), "seconds": round(elapsed, 3), "workers": n_workers,
+                            "actors_start_seconds": round(actors_ready, 3),
                             "ray_overhead_ms_per_task": round(1000 * sum(overheads) / len(overheads), 3) if overheads else None}
     write_json_atomically(manifest_path, manifest)
     if failed:
