@@ -3,7 +3,7 @@ keeps one RenderWorker actor per worker slot, hands out frames (or tiles) as wor
 retries failures on any worker, and writes the frames and manifest.json atomically as they finish.
 
 Exit codes: 0 every frame done; 1 frames failed after their retries (named on stderr); 2 bad input,
-found before any worker starts, with nothing written."""
+found before any worker starts, with nothing written; 3 Ray could not start or join the cluster."""
 import argparse
 import collections
 import os
@@ -25,6 +25,10 @@ class InputProblem(Exception):
     """Bad input: one line, exit 2, nothing written."""
 
 
+class ClusterProblem(Exception):
+    """The cluster could not be started or joined: one line, exit 3."""
+
+
 def usage_parser():
     p = argparse.ArgumentParser(
         prog="rfpt-farm",
@@ -34,7 +38,8 @@ def usage_parser():
         description="Renders the frames of an animation or a camera path on a Ray cluster (a local one by default): "
         "frame k of a camera path is `rfpt render SCENE RENDER_OPTIONS --camera-path FILE --path-frame k`, "
         "frame k of an animation `rfpt render SCENE RENDER_OPTIONS --time k/F`, bit for bit.",
-        epilog="exit codes: 0 every frame done, 1 frames failed after their retries, 2 bad input (nothing written)")
+        epilog="exit codes: 0 every frame done, 1 frames failed after their retries, 2 bad input (nothing written), "
+        "3 Ray could not start or join the cluster")
     p.add_argument("scene", metavar="SCENE", help="a .gltf/.glb path or builtin:NAME")
     p.add_argument("--out-dir", required=True, metavar="DIR", help="DIR/frame_%%04d.exr (.png), DIR/manifest.json")
     p.add_argument("--frames", required=True, metavar="A-B", help="the frames to render, A to B inclusive (or one frame K)")
@@ -348,7 +353,10 @@ def run(args, render_options, log):
         log(f"rfpt-farm: all {len(job.frames)} frames are done already ({manifest_path})")
         return 0
 
-    ray, started = start_ray(args.address)
+    try:
+        ray, started = start_ray(args.address)
+    except Exception as e:  # Ray's own errors: no cluster at that address, no room for its object store, ...
+        raise ClusterProblem(f"Ray did not start{' at ' + args.address if args.address else ''}: {str(e).splitlines()[0] if str(e) else type(e).__name__}")
     try:
         return render_frames(ray, job, todo, out_dir, manifest, manifest_path, log)
     finally:
@@ -504,6 +512,9 @@ def main(argv, log=None):
     except InputProblem as e:
         log(f"rfpt-farm: error: {e}")
         return 2
+    except ClusterProblem as e:
+        log(f"rfpt-farm: error: {e}")
+        return 3
     except KeyboardInterrupt:
         log("rfpt-farm: interrupted; rerun the same command to resume")
         return 130

@@ -158,6 +158,40 @@ class Farm(unittest.TestCase):
                 self.assertTrue(np.array_equal(got[name], want[name]), f"frame {k}, channel {name}: tiles differ from the untiled frame")
         self.assertEqual(manifest(out)["job"]["tiles"], 4)
 
+    def test_a_frame_that_always_crashes_fails_alone_with_exit_1(self):
+        # A binary whose render process dies whenever it is handed frame 2 (and only then).
+        wrapper = os.path.join(self.tmp, "crashes_on_frame_2")
+        with open(wrapper, "w") as f:
+            f.write(f"""#!{sys.executable}
+import subprocess, sys
+real, args = {BINARY!r}, sys.argv[1:]
+if args[:1] != ["batch"] or "--check" in args:
+    sys.exit(subprocess.call([real] + args))
+p = subprocess.Popen([real] + args, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, bufsize=1)
+print(p.stdout.readline(), end="", flush=True)
+for line in sys.stdin:
+    if "--path-frame 2 " in line:
+        p.kill()
+        sys.exit(1)
+    p.stdin.write(line)
+    p.stdin.flush()
+    print(p.stdout.readline(), end="", flush=True)
+""")
+        os.chmod(wrapper, 0o755)
+        out = os.path.join(self.tmp, "crash")
+        messages = []
+        rc = cli.main(["builtin:cornell", "--out-dir", out, "--camera-path", PATH, "--frames", "0-3", "--workers", "2", "--retries", "2",
+                       "--binary", wrapper, "--quiet", "--", *OPTIONS], log=messages.append)
+        self.assertEqual(rc, 1, messages)
+        self.assertTrue(messages[-1].startswith("rfpt-farm: error: 1 frame(s) failed after 3 attempts: 2 "), messages)
+        m = manifest(out)
+        self.assertEqual(m["frames"]["2"]["status"], "failed")
+        self.assertEqual(m["frames"]["2"]["attempts"], 3)
+        self.assertFalse(os.path.exists(os.path.join(out, "frame_0002.exr")))
+        for k in (0, 1, 3):
+            self.assertEqual(m["frames"][str(k)]["status"], "done")
+            self.assertTrue(os.path.isfile(os.path.join(out, f"frame_{k:04d}.exr")))
+
     def test_bad_input_exits_2_and_writes_nothing(self):
         script = os.path.join(ROOT, "scripts", "rfpt-farm")
         for name, argv, why in [
