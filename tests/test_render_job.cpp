@@ -11,6 +11,9 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <tuple>
+
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "io/image_io.h"
 #include "render/job_output.h"
@@ -128,6 +131,63 @@ TEST_F(RenderJobTest, SessionBuildsItsAccelerationStructuresOnce) {
   RenderSession fresh(ctx(), cornell());
   expect_same(fresh.render(b).image, rb.image, "second job");
   expect_same(fresh.render(a).image, ra.image, "first job");
+}
+
+// A session hands a job of the same settings the last job's Renderer, restarted: every job must
+// still render what a fresh session renders for it alone, whatever came before.
+TEST_F(RenderJobTest, JobsAfterJobsRenderAFreshSessionsImage) {
+  for (Method m : {Method::PathTracing, Method::RadianceFiltering, Method::Atrous}) {
+    const std::string label = std::string("method ") + std::to_string(int(m));
+    Scene scene = cornell();
+    Camera other = scene.camera;
+    other.position += glm::vec3(0.3f, -0.2f, 0.1f);
+    RenderSession session(ctx(), std::move(scene));
+    RenderJob a = small_job(m, 3), b = a, window = a;
+    b.camera = other;
+    window.region = ImageRegion{5, 4, 20, 16};
+    const JobResult ra = session.render(a), rb = session.render(b), ra2 = session.render(a), rw = session.render(window);
+    const JobResult rb2 = session.render(b);
+    EXPECT_FALSE(same_mean(ra.image, rb.image)) << label << ": the camera did not move";
+    for (const auto& [job, result, what] : {std::tuple<const RenderJob&, const JobResult&, const char*>{a, ra2, "the first job again"},
+                                            {b, rb2, "another camera after a window"}, {window, rw, "a window"}}) {
+      RenderSession fresh(ctx(), cornell());
+      JobResult want = fresh.render(job);
+      EXPECT_EQ(result.stats.frames, want.stats.frames) << label << ": " << what;
+      expect_same(want.image, result.image, label + ": " + what);
+    }
+  }
+}
+
+// move_scene() moves the session's scene for later jobs through GpuScene::update(): no BLAS is
+// built again, and a job renders what a session of the moved scene renders.
+TEST_F(RenderJobTest, MovedSceneRendersWhatASessionOfTheMovedSceneRenders) {
+  auto move = [](Scene& s) {
+    ASSERT_FALSE(s.instances.empty());
+    const int node = s.instances[0].node;
+    if (node >= 0 && !s.nodes[node].local.has_matrix) {
+      s.nodes[node].local.translation += glm::vec3(0.15f, 0.1f, -0.05f);
+    } else {
+      for (Node& n : s.nodes) n.local = n.rest;  // nodes stay as loaded; the instance moves itself
+      s.instances[0].transform = glm::translate(glm::mat4(1.0f), glm::vec3(0.15f, 0.1f, -0.05f)) * s.instances[0].transform;
+    }
+    s.update_world();
+  };
+  RenderSession session(ctx(), cornell());
+  const RenderJob job = small_job(Method::RadianceFiltering, 3);
+  const JobResult before = session.render(job);
+  const GpuScene* gpu = session.gpu_scene().get();
+  const uint64_t blas = vk::AccelerationStructure::blas_builds_so_far();
+  session.move_scene(move);
+  const JobResult after = session.render(job);
+  EXPECT_EQ(vk::AccelerationStructure::blas_builds_so_far(), blas) << "moving the scene rebuilt a BLAS";
+  EXPECT_EQ(session.gpu_scene().get(), gpu) << "moving the scene built a new GpuScene";
+  EXPECT_GE(gpu->version(), 1u);
+  Scene moved = cornell();
+  move(moved);
+  RenderSession fresh(ctx(), std::move(moved));
+  const JobResult want = fresh.render(job);
+  EXPECT_FALSE(same_mean(before.image, want.image)) << "the move did not change the image";
+  expect_same(want.image, after.image, "moved by move_scene()");
 }
 
 TEST_F(RenderJobTest, CameraOverrideIsTheSceneWithThatCamera) {
