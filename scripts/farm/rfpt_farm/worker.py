@@ -28,11 +28,9 @@ def _tail(path, n=400):
 
 
 class RenderWorker:
-    def __init__(self, name, binary, scene, options, pid_dir=None, device=None):
+    def __init__(self, name, binary, scene, options, pid_dir=None):
         self.name = name
         self.command = [binary, "batch", scene, *options, "--quiet"]
-        if device is not None:
-            self.command += ["--device", str(device)]
         self.pid_dir = pid_dir
         self.tmp = tempfile.mkdtemp(prefix="rfpt-farm-")
         self.err_path = os.path.join(self.tmp, "rfpt.stderr")
