@@ -2,6 +2,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <type_traits>
 
 namespace rfpt {
 
@@ -48,7 +51,27 @@ RenderSession::RenderSession(const vk::Context& ctx, std::shared_ptr<const Scene
 }
 
 RenderSession::RenderSession(const vk::Context& ctx, Scene scene, SessionOptions options)
-    : RenderSession(ctx, std::make_shared<const Scene>(std::move(scene)), std::move(options)) {}
+    : RenderSession(ctx, std::make_shared<const Scene>(), std::move(options)) {
+  own_scene_ = std::make_shared<Scene>(std::move(scene));
+  scene_ = own_scene_;
+}
+
+void RenderSession::move_scene(const std::function<void(Scene&)>& move) {
+  if (!own_scene_) {
+    own_scene_ = std::make_shared<Scene>(*scene_);
+    scene_ = own_scene_;
+  }
+  move(*own_scene_);
+  if (!gpu_scene_) return;
+  // Every GpuScene of a session is made non-const (here and by make_renderer()); the session
+  // hands out const views only, and update() waits for the device to go idle.
+  try {
+    std::const_pointer_cast<GpuScene>(gpu_scene_)->update(*own_scene_);
+  } catch (const std::logic_error&) {
+    spare_.reset();
+    gpu_scene_.reset();
+  }
+}
 
 std::unique_ptr<Renderer> RenderSession::make_renderer(const RenderSettings& settings, const BenchHooks& hooks) {
   if (gpu_scene_) return std::make_unique<Renderer>(ctx_, gpu_scene_, settings, hooks);
@@ -58,7 +81,7 @@ std::unique_ptr<Renderer> RenderSession::make_renderer(const RenderSettings& set
 }
 
 const std::shared_ptr<const GpuScene>& RenderSession::gpu_scene() {
-  if (!gpu_scene_) gpu_scene_ = std::make_shared<const GpuScene>(ctx_, *scene_);
+  if (!gpu_scene_) gpu_scene_ = std::make_shared<GpuScene>(ctx_, *scene_);
   return gpu_scene_;
 }
 
@@ -148,9 +171,29 @@ JobResult RenderSession::render(const JobPlan& plan, const ProgressFn& progress)
     posed_valid_ = false;  // this job may play other animations
     before_frame = [&](Renderer& r, uint32_t frame) { pose_at(job, frame, r); };
   }
-  RendererFactory make = [&](const RenderSettings& s) {
-    std::unique_ptr<Renderer> r = job.shutter ? std::make_unique<Renderer>(ctx_, moving_gpu_, s) : make_renderer(s);
+  RendererFactory make = [&](const RenderSettings& s) -> std::shared_ptr<Renderer> {
+    if (job.shutter) {
+      // Over the moving copy of the scene, never kept for reuse by still jobs.
+      std::shared_ptr<Renderer> r = std::make_shared<Renderer>(ctx_, moving_gpu_, s);
+      if (job.camera) r->set_camera(*job.camera);
+      return r;
+    }
+    // Equal bytes are equal settings; unequal bytes (padding, say) only cost the reuse. Temporal
+    // reuse keeps history across set_camera(), so such Renderers are never handed out again.
+    if (spare_ && gpu_scene_ && &spare_->gpu_scene() == gpu_scene_.get() && !s.temporal.enabled &&
+        std::memcmp(&s, &spare_settings_, sizeof s) == 0) {
+      spare_->set_camera(job.camera.value_or(gpu_scene_->camera()));
+      spare_->reset();
+      return spare_;
+    }
+    spare_.reset();  // its buffers go before the new Renderer's are allocated
+    std::shared_ptr<Renderer> r = make_renderer(s);
     if (job.camera) r->set_camera(*job.camera);
+    if (!s.temporal.enabled) {
+      static_assert(std::is_trivially_copyable_v<RenderSettings>);
+      spare_ = r;
+      std::memcpy(&spare_settings_, &s, sizeof s);  // the bytes the next job's are compared with
+    }
     return r;
   };
   res.image = render_tiled(make, job.settings, plan.tiles, job.budget, plan.layers, &res.stats, progress, before_frame);

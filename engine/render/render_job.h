@@ -12,6 +12,7 @@
 //   job.camera = some_other_camera;
 //   JobResult b = session.render(job);  // renders from the same GpuScene
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <set>
@@ -105,6 +106,13 @@ class RenderSession {
   const std::shared_ptr<const GpuScene>& gpu_scene();  // builds it if no job has yet
   bool has_gpu_scene() const { return gpu_scene_ != nullptr; }
 
+  // Moves the session's scene for the jobs after this: `move` changes its node locals (poses it:
+  // apply_animations()) and calls Scene::update_world(). A GpuScene already built follows by
+  // GpuScene::update(), rebuilding no BLAS, so a job renders what a session made for the moved scene
+  // would; where update() refuses the motion (an instance baked into world space moved), the next
+  // job builds a fresh GpuScene. A scene the caller shares with the session is copied first.
+  void move_scene(const std::function<void(Scene&)>& move);
+
   const vk::Context& context() const { return ctx_; }
   const Scene& scene() const { return *scene_; }
   const SessionOptions& options() const { return options_; }
@@ -112,9 +120,15 @@ class RenderSession {
  private:
   const vk::Context& ctx_;
   std::shared_ptr<const Scene> scene_;
+  std::shared_ptr<Scene> own_scene_;  // scene_ where only the session holds it, which move_scene() may change
   SessionOptions options_;
+  // The last job's Renderer and the settings it was made for: a job of the same settings renders
+  // with it again, restarted, instead of building its pipelines and buffers anew (most of a small
+  // frame's time on lavapipe). Restarted, a Renderer renders what a new one would, bit for bit.
+  std::shared_ptr<Renderer> spare_;
+  RenderSettings spare_settings_;
   // Built by the first Renderer, so that its trace pipeline compiles meanwhile (make_renderer()).
-  // It stays as the session's scene is.
+  // One per session: move_scene() updates it in place; motion-blurred jobs leave it alone.
   std::shared_ptr<const GpuScene> gpu_scene_;
   // Motion-blurred jobs pose a copy of the scene frame by frame and update a GpuScene of their
   // own (built by the first such job), so that gpu_scene_ never moves under a still job.

@@ -94,8 +94,9 @@ using ProgressFn = std::function<void(double fraction, uint32_t spp)>;
 
 // Makes the one Renderer a render_tiled() call renders with, for the settings it is handed (the
 // plan's largest rendered region, within the whole image): RenderSession's shares its GpuScene
-// between calls and sets the job's camera.
-using RendererFactory = std::function<std::unique_ptr<Renderer>(const RenderSettings&)>;
+// between calls, sets the job's camera, and may hand out again a Renderer of an earlier call
+// (shared: the factory keeps it) with the same settings, restarted.
+using RendererFactory = std::function<std::shared_ptr<Renderer>(const RenderSettings&)>;
 // Called before each frame of each tile with the frame's index in that tile's accumulation
 // (motion blur poses the scene there); with one, frames render one per submit.
 using FrameHook = std::function<void(Renderer&, uint32_t frame)>;
