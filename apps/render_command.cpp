@@ -57,12 +57,14 @@ const char* render_usage() {
          RFPT_ENV_OPTIONS_USAGE
          RFPT_ANIMATION_OPTIONS_USAGE +
          help_entry("  --shutter OPEN,CLOSE",
-                    "motion blur over [OPEN, CLOSE], animation seconds: each frame (one path per pixel)\n"
-                    "is posed at its own instant t_i, a radical inverse of the frame index shifted by --seed,\n"
-                    "so any N spp take N distinct times stratified over the shutter and the image is the\n"
-                    "time integral in expectation; the camera is the (animated) scene camera at t_i, so its\n"
-                    "motion blurs too. OPEN == CLOSE renders the still at OPEN. Excludes --time; the default\n"
-                    "focus distance is taken at the shutter's middle. Each frame rebuilds the TLAS") +
+                    "motion blur over [OPEN, CLOSE], animation seconds: each frame (one path\n"
+                    "per pixel) is posed at its own instant t_i, a radical inverse of the frame\n"
+                    "index shifted by --seed, so N spp take N distinct times stratified over the\n"
+                    "shutter and the image is the time integral in expectation; the camera is the\n"
+                    "(animated) scene camera at t_i, so its motion blurs too. OPEN == CLOSE is the\n"
+                    "still at OPEN. Excludes --time; the default focus distance is taken at the\n"
+                    "shutter's middle. Each frame updates the scene on the device (the TLAS; the\n"
+                    "deform pass for skinned and morphed meshes)") +
          RFPT_LENS_OPTIONS_USAGE
          "  --max-depth N        bounce cap, a guard only: Russian roulette ends paths (default 64, min 32)\n"
          "  --aov LIST           extra EXR layers, comma-separated: variance (of the mean, RGB), count,\n"
