@@ -1,6 +1,6 @@
 // End-to-end tests of `rfpt batch`: one process, job lines on stdin, one JSON answer per line. Each
 // frame must be the file `rfpt render` writes for the same command line, byte for byte, including
-// frames of an animated scene posed by --time (the device scene updated, not rebuilt), and a bad
+// frames of animated and skinned scenes posed by --time (the device scene updated, not rebuilt), and a bad
 // line must be answered and skipped, not end the process.
 #include <gtest/gtest.h>
 
@@ -148,29 +148,40 @@ std::string sliding_light_scene() {
   return w.write_gltf("batch_sliding_light");
 }
 
-TEST(Batch, AnimatedFramesAreTheRenderCommandsFilesAtEachTime) {
-  const std::string scene = sliding_light_scene();
-  const std::vector<std::string> base{scene, "--size", "24x16", "--spp", "2", "--env", "none", "--validate", "--quiet"};
-  // Out of order and back to the rest pose (no --time) in between: each line poses the scene anew.
-  const std::vector<std::vector<std::string>> frames = {{"--time", "0.75"}, {"--time", "0"}, {}, {"--time", "0.25", "--seed", "2"}, {"--time", "1"}};
+// Each job line of `frames` through one batch process against `rfpt render` of the same options.
+void expect_frames_are_renders(const std::string& stem, const std::vector<std::string>& base, const std::vector<std::vector<std::string>>& frames) {
   std::vector<std::string> jobs;
   for (size_t i = 0; i < frames.size(); ++i) {
     std::string line;
     for (const std::string& o : frames[i]) line += o + " ";
-    jobs.push_back(line + "--out=" + output_path("batch_anim_" + std::to_string(i) + ".exr"));
+    jobs.push_back(line + "--out=" + output_path(stem + "_" + std::to_string(i) + ".exr"));
   }
-  RunResult b = run_batch("batch_anim", base, jobs);
+  RunResult b = run_batch(stem, base, jobs);
   ASSERT_EQ(b.exit_code, 0) << b;
   expect_answers(b, frames.size());
   for (size_t i = 0; i < frames.size(); ++i) {
-    const std::string name = "batch_anim_" + std::to_string(i);
+    const std::string name = stem + "_" + std::to_string(i);
     RunResult r = render(with(with(base, frames[i]), {"--out", output_path(name + "_render.exr")}));
     ASSERT_EQ(r.exit_code, 0) << r;
     const std::string got = slurp(output_path(name + ".exr"));
     ASSERT_FALSE(got.empty()) << name;
     EXPECT_EQ(got, slurp(output_path(name + "_render.exr"))) << name << ": the batch's frame differs from rfpt render's";
   }
+}
+
+TEST(Batch, AnimatedFramesAreTheRenderCommandsFilesAtEachTime) {
+  const std::vector<std::string> base{sliding_light_scene(), "--size", "24x16", "--spp", "2", "--env", "none", "--validate", "--quiet"};
+  // Out of order and back to the rest pose (no --time) in between: each line poses the scene anew.
+  expect_frames_are_renders("batch_anim", base, {{"--time", "0.75"}, {"--time", "0"}, {}, {"--time", "0.25", "--seed", "2"}, {"--time", "1"}});
   EXPECT_NE(slurp(output_path("batch_anim_1.exr")), slurp(output_path("batch_anim_4.exr"))) << "--time did not move the light";
+}
+
+// A skinned mesh: posed by the deform pass, its BLAS refitted, not rebuilt, from frame to frame.
+TEST(Batch, SkinnedFramesAreTheRenderCommandsFiles) {
+  const std::string scene = std::string(RFPT_SOURCE_DIR) + "/tests/data/khronos/RiggedSimple/RiggedSimple.gltf";
+  expect_frames_are_renders("batch_skin", {scene, "--size", "24x24", "--spp", "2", "--validate", "--quiet"},
+                            {{"--time", "0.5"}, {"--time", "1"}, {"--time", "0.2"}});
+  EXPECT_NE(slurp(output_path("batch_skin_0.exr")), slurp(output_path("batch_skin_1.exr"))) << "--time did not move the skin";
 }
 
 TEST(Batch, BadLinesAreAnsweredAndTheNextLineRenders) {
