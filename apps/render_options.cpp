@@ -58,12 +58,17 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
   o.animation = args.get("animation", "all");
   o.time = args.number("time", 0.0);
   o.pose = args.has("animation") || args.has("time");
-  o.aperture = (float)args.number("aperture", 0.0);
-  if (!(o.aperture >= 0.0f) || !std::isfinite(o.aperture)) throw InputError("--aperture must be a radius >= 0, got '" + args.get("aperture") + "'");
+  // --aperture-radius is the name; --aperture, its first name, stays as an alias.
+  if (args.has("aperture-radius") && args.has("aperture")) throw InputError("give --aperture-radius or its alias --aperture, not both");
+  const std::string aperture_name = args.has("aperture") ? "aperture" : "aperture-radius";
+  o.aperture = (float)args.number(aperture_name, 0.0);
+  if (!(o.aperture >= 0.0f) || !std::isfinite(o.aperture))
+    throw InputError("--" + aperture_name + " must be a radius >= 0, got '" + args.get(aperture_name) + "'");
   o.focus_distance = (float)args.number("focus-distance", 0.0);
   if (args.has("focus-distance") && !(o.focus_distance > 0.0f && std::isfinite(o.focus_distance)))
     throw InputError("--focus-distance must be positive, got '" + args.get("focus-distance") + "'");
-  if (args.has("focus-distance") && !(o.aperture > 0.0f)) throw InputError("--focus-distance needs --aperture R (a pinhole is sharp everywhere)");
+  if (args.has("focus-distance") && !(o.aperture > 0.0f))
+    throw InputError("--focus-distance needs --aperture-radius R (a pinhole is sharp everywhere)");
   if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
   return o;
 }

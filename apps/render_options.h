@@ -22,7 +22,7 @@ struct CommonOptions {
   std::string animation = "all";  // --animation
   double time = 0.0;              // --time, seconds
   bool pose = false;              // either was given: the scene is posed by its animations
-  float aperture = 0.0f;          // --aperture: the thin lens's radius (0: a pinhole)
+  float aperture = 0.0f;          // --aperture-radius (alias --aperture): the thin lens's radius (0: a pinhole)
   float focus_distance = 0.0f;    // --focus-distance (0: not given)
 };
 
@@ -44,7 +44,7 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules);
 // file without animations, the scene stays as loaded: the nodes' own transforms).
 // Throws InputError for an animation the scene does not have.
 void pose_scene(Scene& scene, const CommonOptions& options);
-// The lens of --aperture and --focus-distance on `camera` (a pinhole without --aperture); the
+// The lens of --aperture-radius and --focus-distance on `camera` (a pinhole without --aperture-radius); the
 // default focus is the distance along the view axis to the centre of `scene`'s bounds. Throws
 // InputError where that centre lies behind the camera and no --focus-distance was given.
 Camera with_lens(Camera camera, const Scene& scene, const CommonOptions& options);

@@ -20,7 +20,7 @@ inline BvhPrepOptions bvh_prep_from_environment() {
 
 inline const std::set<std::string>& scene_value_options() {
   static const std::set<std::string> names = {"camera", "scale", "env", "env-strength", "env-rotate", "env-color", "env-visible", "animation", "time",
-                                                 "aperture", "focus-distance"};
+                                                 "aperture-radius", "aperture", "focus-distance"};
   return names;
 }
 
@@ -35,8 +35,9 @@ inline const std::set<std::string>& scene_value_options() {
          "  --env-visible on|off camera rays that escape see the environment (on, default) or black\n"
 
 #define RFPT_LENS_OPTIONS_USAGE \
-         "  --aperture R         a thin lens of aperture radius R (scene units; default 0, a pinhole):\n" \
-         "                       depth of field, sharp on the plane at --focus-distance\n" \
+         "  --aperture-radius R  a thin lens of aperture radius R (scene units; default 0, a pinhole):\n" \
+         "                       depth of field, sharp on the plane at --focus-distance. --aperture R\n" \
+         "                       is the same option (its first name)\n" \
          "  --focus-distance D   distance along the view axis to the plane in focus (default: to the\n" \
          "                       centre of the scene's bounds)\n"
 

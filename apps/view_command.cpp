@@ -28,11 +28,14 @@
 #include "display/camera_controller.h"
 #include "display/display_pass.h"
 #include "display/overlay.h"
+#include "display/playback.h"
 #include "display/swapchain.h"
 #include "render/job_output.h"
 #include "render/renderer.h"
+#include "scene/animation.h"
 #include "scene/scene.h"
 #include "vk/context.h"
+#include "vk/resources.h"
 #include "vk/timer.h"
 
 namespace rfpt {
@@ -71,6 +74,12 @@ const char* view_usage() {
          "  --scale S            scale the whole scene, camera included (default 1)\n"
          RFPT_ENV_OPTIONS_USAGE
          RFPT_ANIMATION_OPTIONS_USAGE
+         "  --play               start playing the animations (Space plays and stops them). Playback\n"
+         "                       loops over the longest playing animation; an animated glTF camera\n"
+         "                       drives the view until you move the camera (R gives it back)\n"
+         "  --fps F              animation frames per second (default 30): [ ] step by 1/F, and a\n"
+         "                       scripted run (--frames) that plays moves by exactly 1/F per displayed\n"
+         "                       frame, whatever the wall clock, so --record is reproducible\n"
          RFPT_LENS_OPTIONS_USAGE
          "  --screenshot FILE    where screenshots go: FILE.exr (linear mean RGB + variance layer) and\n"
          "                       FILE.png (what the view shows, without the HUD); a .exr or .png suffix\n"
@@ -84,6 +93,9 @@ const char* view_usage() {
          "                         FRAME resize W H               resize the window (and render)\n"
          "                         FRAME method NAME              FRAME view V\n"
          "                         FRAME threshold T              FRAME exposure E\n"
+         "                         FRAME key [shift+]K            a key press: K a letter, a digit, one of\n"
+         "                                                        [ ] , . - = ; ' / or space\n"
+         "                         FRAME click X Y                a left click at window pixels (y down)\n"
          "                       '#' starts a comment; entries apply before their frame renders\n"
          "                       (`rfpt render --camera-path FILE --path-frame K` renders frame K's camera)\n"
          "  --record DIR         scripted (needs --frames): every displayed frame's linear image, the\n"
@@ -98,9 +110,14 @@ const char* view_usage() {
          "keys and mouse:\n"
          "  left drag: orbit   middle drag: pan   wheel: zoom   right drag: look, with W A S D (move),\n"
          "  Q E (down, up), Shift (4x faster): fly   F: frame the scene   R: back to the scene's camera\n"
-         "  M: next method (" + method_keys() + ")   [ ]: RF threshold / or x 1.5\n"
+         "  M: next method (" + method_keys() + ")   Shift+[ ]: RF threshold / or x 1.5\n"
          "  V / Shift+V: next / previous view   - =: exposure down / up half a stop\n"
-         "  P: screenshot (EXR + PNG)   H: heads-up display   Space: pause   Esc: quit\n"
+         "  P: screenshot (EXR + PNG)   H: heads-up display   Esc: quit\n"
+         "  Space: play / stop the animations (a scene without any: pause accumulation)\n"
+         "  [ ]: one animation frame (1/fps) back / on (a scene without animations: the RF threshold)\n"
+         "  Z X: aperture radius / or x 1.5 (Z from the smallest step: a pinhole; X from a pinhole: 1%\n"
+         "  of the scene's radius)   , .: focus distance / or x 1.1   left click (no drag): focus on\n"
+         "  the surface under the cursor (its distance along the view axis, from the primary hits)\n"
          "\n"
          "The summary line (stdout, at exit): view: N frames, X fps, M ms/frame, then the mean GPU ms per\n"
          "frame of every pass over the frames it ran in (path_trace, the method's, display).\n"
@@ -140,6 +157,13 @@ std::string format(const char* fmt, double v) {
   return b;
 }
 
+std::string lens_hud_text(float aperture, float focus) {
+  if (!(aperture > 0.0f)) return "pinhole (X: a lens)";
+  char b[96];
+  std::snprintf(b, sizeof b, "lens r %.3g, focus %.3g (Z X , . click)", aperture, focus);
+  return b;
+}
+
 void check_writable_dir(const std::string& stem) {
   std::filesystem::path p(stem);
   std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
@@ -160,17 +184,41 @@ struct Options {
   std::string record;      // directory; empty: no recording
   bool has_path = false;
   CameraPath path;
-  CommonOptions lens;  // --aperture and the focus distance, resolved at start
+  CommonOptions lens;  // --aperture-radius and the focus distance (resolved at start); keys and clicks change them
+  // Playback: which animations pose the scene, and from when (engine/display/playback.h).
+  AnimationSelection animations = AnimationSelection::none();
+  bool animated = false;  // a chosen animation exists: Space and [ ] act on playback
+  bool play = false;      // --play
+  double fps = 30.0, start_time = 0.0, duration = 0.0;
+  bool posed_at_start = false;  // pose_scene() posed the scene at start_time
 };
+
+// Whether an animation among the chosen ones moves the node or one of its ancestors.
+bool node_animated(const Scene& scene, const AnimationSelection& selection, int node) {
+  std::vector<bool> moved(scene.nodes.size(), false);
+  for (size_t a = 0; a < scene.animations.size(); ++a) {
+    if (!selection.all && std::find(selection.indices.begin(), selection.indices.end(), uint32_t(a)) == selection.indices.end()) continue;
+    for (const AnimationChannel& c : scene.animations[a].channels)
+      if (c.path != AnimationPath::Weights && c.node < moved.size()) moved[c.node] = true;
+  }
+  for (int n = node; n >= 0 && size_t(n) < scene.nodes.size(); n = scene.nodes[n].parent)
+    if (moved[n]) return true;
+  return false;
+}
+
+bool same_view(const Camera& a, const Camera& b) {
+  return a.position == b.position && a.forward == b.forward && a.up == b.up && a.yfov == b.yfov;
+}
 
 // Everything the window's callbacks change; the loop applies it once per frame.
 struct Viewer {
   const vk::Context& ctx;
-  const Scene& scene;
+  Scene& scene;  // posed by the playing animations
   Options& o;
   CameraController controller;
-  std::shared_ptr<const GpuScene> gpu_scene;
+  std::shared_ptr<GpuScene> gpu_scene;  // moved by GpuScene::update() as the animations play
   uint64_t scene_builds = 0;  // acceleration structures built by the time the GpuScene was
+  uint64_t scene_blas_builds = 0, scene_tlas_rebuilds = 0;  // the same, by kind
   std::unique_ptr<Renderer> renderer;
   std::unique_ptr<DisplayPass> pass;
   uint64_t camera_version = 0;
@@ -180,8 +228,99 @@ struct Viewer {
   std::map<std::string, double> ema_ms;  // per pass, smoothed for the HUD
   double ema_frame_ms = 0.0;
 
-  Viewer(const vk::Context& c, const Scene& s, Options& opts)
-      : ctx(c), scene(s), o(opts), controller(s.camera, s.bounds_min, s.bounds_max) {}
+  AnimationClock clock;
+  double posed_time = 0.0;  // the time the scene is posed at; NaN: not posed by the clock yet
+  uint32_t poses = 0;       // times the clock posed the scene
+  // An animated glTF camera drives the view until the user moves it (R hands it back).
+  bool camera_animated = false, follow_camera = false;
+  uint64_t followed_version = 0;  // the controller's version when the file's camera was last applied
+  bool lens_changed = false;
+  bool update_failed = false;  // GpuScene::update refused this motion: every pose rebuilds the GpuScene
+
+  Viewer(Scene& s, const vk::Context& c, Options& opts)
+      : ctx(c), scene(s), o(opts), controller(s.camera, s.bounds_min, s.bounds_max), clock(opts.start_time, opts.duration, opts.fps, opts.play) {
+    posed_time = o.posed_at_start || !o.play ? clock.time() : std::nan("");
+    camera_animated = o.animated && scene.camera_node >= 0 && node_animated(scene, o.animations, scene.camera_node);
+    follow_camera = camera_animated;
+  }
+
+  // Poses the scene at the clock's time, if it moved: the node locals, then the device's TLAS and
+  // tables (GpuScene::update keeps every handle; the Renderer restarts at its next frame), and the
+  // view where the file's camera drives it.
+  void pose() {
+    if (follow_camera && controller.version() != followed_version) follow_camera = false;  // the user moved the camera
+    const double t = clock.time();
+    if (!o.animated || t == posed_time) return;
+    apply_animations(scene, o.animations, t);
+    posed_time = t;
+    ++poses;
+    if (gpu_scene && !update_failed) {
+      try {
+        gpu_scene->update(scene);
+      } catch (const std::logic_error& e) {
+        // A motion that update() cannot express (an instance baked into world space, lights
+        // switching on or off): a fresh GpuScene per pose, slow but right.
+        if (!o.quiet) std::fprintf(stderr, "rfpt: view: warning: %s; rebuilding the scene for every pose\n", e.what());
+        update_failed = true;
+      }
+    }
+    if (update_failed) {
+      gpu_scene.reset();
+      rebuild = true;
+    }
+    if (follow_camera) follow_file_camera();
+  }
+
+  void follow_file_camera() {
+    if (!same_view(controller.camera(), scene.camera)) controller.set_camera(scene.camera);
+    followed_version = controller.version();
+  }
+
+  // The lens of o.lens on a view; a lens change restarts accumulation (history blurred by another
+  // lens is no history of this one).
+  Camera lens_camera(const Camera& view) const { return with_lens(view, scene, o.lens); }
+  void set_aperture(bool larger) {
+    const float first = 0.01f * controller.scene_radius();
+    float& r = o.lens.aperture;
+    if (larger) r = r > 0.0f ? std::min(r * 1.5f, 10.0f * controller.scene_radius()) : first;
+    else r = r > first * 1.001f ? r / 1.5f : 0.0f;
+    lens_changed = true;
+  }
+  void set_focus(float distance) {
+    if (!(distance > 0.0f) || !std::isfinite(distance)) return;
+    o.lens.focus_distance = distance;
+    lens_changed = true;
+  }
+
+  // Click-to-focus: the focus distance becomes the distance along the view axis to the primary
+  // hits' mean position at the clicked pixel, read from the renderer's AuxPixel sums (what the
+  // device hit, posed and deformed as rendered). x, y: window pixels, y down.
+  void click(double x, double y, int window_w, int window_h) {
+    if (!renderer || renderer->stats().frames == 0) {
+      if (!o.quiet) std::fprintf(stderr, "rfpt: view: click-to-focus: no image yet\n");
+      return;
+    }
+    const uint32_t w = renderer->settings().width, h = renderer->settings().height;
+    if (x < 0.0 || y < 0.0 || x >= window_w || y >= window_h) {
+      if (!o.quiet) std::fprintf(stderr, "rfpt: view: click-to-focus: (%.0f, %.0f) is outside the %dx%d window\n", x, y, window_w, window_h);
+      return;
+    }
+    const uint32_t px = std::min(w - 1, uint32_t(x * w / std::max(window_w, 1)));
+    const uint32_t py = std::min(h - 1, uint32_t(y * h / std::max(window_h, 1)));
+    std::vector<gpu::AuxPixel> aux(size_t(w) * h);
+    vk::download_buffer(ctx, renderer->aux_buffer(), aux.data(), aux.size() * sizeof(gpu::AuxPixel));
+    const gpu::AuxPixel& a = aux[size_t(py) * w + px];
+    if (!(a.normal.w > 0.0f)) {
+      if (!o.quiet) std::fprintf(stderr, "rfpt: view: click-to-focus: no surface at pixel %u, %u\n", px, py);
+      return;
+    }
+    const Camera& cam = renderer->camera();
+    const glm::vec3 hit = glm::vec3(a.position) / a.normal.w;
+    const float d = glm::dot(hit - cam.position, glm::normalize(cam.forward));
+    if (!(d > 0.0f)) return;
+    set_focus(d);
+    if (!o.quiet) std::fprintf(stderr, "rfpt: view: focus distance %.4g (the surface at pixel %u, %u)\n", d, px, py);
+  }
 
   // Renders at the window's size, or, where that passes the device's buffer limits (a large
   // window on lavapipe), at the largest size of the same shape that fits; the blit scales it up.
@@ -200,11 +339,12 @@ struct Viewer {
     if (gpu_scene) {
       renderer = std::make_unique<Renderer>(ctx, gpu_scene, o.settings);
     } else {
-      renderer = make_renderer(ctx, scene, o.settings);
-      gpu_scene = renderer->shared_gpu_scene();
+      renderer = make_renderer(ctx, scene, o.settings, &gpu_scene);
       scene_builds = vk::AccelerationStructure::builds_so_far();
+      scene_blas_builds = vk::AccelerationStructure::blas_builds_so_far();
+      scene_tlas_rebuilds = vk::AccelerationStructure::tlas_rebuilds_so_far();
     }
-    renderer->set_camera(with_lens(controller.camera(), scene, o.lens));
+    renderer->set_camera(lens_camera(controller.camera()));
     camera_version = controller.version();
     DisplaySources src;
     src.width = w;
@@ -243,7 +383,14 @@ struct Viewer {
     switch (key) {
       case GLFW_KEY_ESCAPE: quit = true; break;
       case GLFW_KEY_F: if (press) controller.frame_scene(); break;
-      case GLFW_KEY_R: if (press) controller.home(); break;
+      case GLFW_KEY_R:
+        if (press && camera_animated) {
+          follow_camera = true;
+          follow_file_camera();
+        } else if (press) {
+          controller.home();
+        }
+        break;
       case GLFW_KEY_M:
         if (press) {
           const auto& all = all_methods();
@@ -256,14 +403,27 @@ struct Viewer {
       case GLFW_KEY_6: case GLFW_KEY_7: case GLFW_KEY_8: case GLFW_KEY_9:
         if (size_t(key - GLFW_KEY_1) < all_methods().size()) set_method(all_methods()[key - GLFW_KEY_1]->id);
         break;
-      case GLFW_KEY_LEFT_BRACKET: set_threshold(o.settings.rf.threshold / 1.5f); break;
-      case GLFW_KEY_RIGHT_BRACKET: set_threshold(o.settings.rf.threshold * 1.5f); break;
+      case GLFW_KEY_LEFT_BRACKET:
+        if (o.animated && !(mods & GLFW_MOD_SHIFT)) clock.step(-1);
+        else set_threshold(o.settings.rf.threshold / 1.5f);
+        break;
+      case GLFW_KEY_RIGHT_BRACKET:
+        if (o.animated && !(mods & GLFW_MOD_SHIFT)) clock.step(1);
+        else set_threshold(o.settings.rf.threshold * 1.5f);
+        break;
+      case GLFW_KEY_Z: set_aperture(false); break;
+      case GLFW_KEY_X: set_aperture(true); break;
+      case GLFW_KEY_COMMA: set_focus(o.lens.focus_distance / 1.1f); break;
+      case GLFW_KEY_PERIOD: set_focus(o.lens.focus_distance * 1.1f); break;
       case GLFW_KEY_V: o.display.view = next_display_view(o.display.view, (mods & GLFW_MOD_SHIFT) ? -1 : 1); break;
       case GLFW_KEY_MINUS: case GLFW_KEY_KP_SUBTRACT: o.display.exposure /= std::sqrt(2.0f); break;
       case GLFW_KEY_EQUAL: case GLFW_KEY_KP_ADD: o.display.exposure *= std::sqrt(2.0f); break;
       case GLFW_KEY_P: if (press) screenshot = true; break;
       case GLFW_KEY_H: if (press) o.hud = !o.hud; break;
-      case GLFW_KEY_SPACE: if (press) paused = !paused; break;
+      case GLFW_KEY_SPACE:
+        if (press && o.animated) clock.toggle();
+        else if (press) paused = !paused;
+        break;
       default: break;
     }
   }
@@ -287,7 +447,12 @@ struct Viewer {
     if (o.display.view == DisplayView::History) l4[0] += format(" 0-%.0f frames", o.display.history_max);
     if (o.display.view == DisplayView::Variance) l4[0] += " 1e-6..1";
     if (o.display.view == DisplayView::Color) l4.push_back(format("exposure %.2f", o.display.exposure));
-    return {l1, l1b, l2, l3, l4};
+    std::vector<std::string> l5{lens_hud_text(o.lens.aperture, o.lens.focus_distance)};
+    if (o.animated) {
+      l5.push_back(playback_hud_text(clock));
+      if (camera_animated) l5.push_back(follow_camera ? "camera: the file's, animated" : "camera: yours (R: the file's)");
+    }
+    return {l1, l1b, l2, l3, l4, l5};
   }
 
   std::string next_screenshot_stem() {
@@ -317,6 +482,10 @@ struct Viewer {
 
 Viewer* viewer_of(GLFWwindow* w) { return static_cast<Viewer*>(glfwGetWindowUserPointer(w)); }
 
+// A left press and release this close together is a click (click-to-focus), not a drag.
+constexpr double kClickSlopPx = 3.0;
+double g_press_x = -1e9, g_press_y = -1e9;
+
 void install_input(GLFWwindow* window, Viewer* v) {
   glfwSetWindowUserPointer(window, v);
   glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int mods) { viewer_of(w)->on_key(key, action, mods); });
@@ -325,6 +494,15 @@ void install_input(GLFWwindow* window, Viewer* v) {
     glfwGetCursorPos(w, &x, &y);
     MouseButton b = button == GLFW_MOUSE_BUTTON_MIDDLE ? MouseButton::Middle : button == GLFW_MOUSE_BUTTON_RIGHT ? MouseButton::Right : MouseButton::Left;
     if (button <= GLFW_MOUSE_BUTTON_MIDDLE) viewer_of(w)->controller.mouse_button(b, action == GLFW_PRESS, x, y);
+    if (button != GLFW_MOUSE_BUTTON_LEFT) return;
+    if (action == GLFW_PRESS) {
+      g_press_x = x;
+      g_press_y = y;
+    } else if (std::abs(x - g_press_x) <= kClickSlopPx && std::abs(y - g_press_y) <= kClickSlopPx) {
+      int ww, wh;
+      glfwGetWindowSize(w, &ww, &wh);
+      viewer_of(w)->click(x, y, ww, wh);
+    }
   });
   glfwSetCursorPosCallback(window, [](GLFWwindow* w, double x, double y) { viewer_of(w)->controller.cursor(x, y); });
   glfwSetScrollCallback(window, [](GLFWwindow* w, double, double dy) { viewer_of(w)->controller.scroll(dy); });
@@ -348,14 +526,14 @@ void resize_window(GLFWwindow* window, uint32_t w, uint32_t h, bool quiet) {
   }
 }
 
-int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, Options& o) {
+int run_viewer(GLFWwindow* window, const vk::Context& ctx, Scene& scene, Options& o) {
   VkSurfaceKHR raw_surface;
   vk::check(glfwCreateWindowSurface(ctx.instance(), window, nullptr, &raw_surface), "glfwCreateWindowSurface");
   VkInstance instance = ctx.instance();
   vk::Unique<VkSurfaceKHR> surface(raw_surface, [instance](VkSurfaceKHR s) { vkDestroySurfaceKHR(instance, s, nullptr); });
   Swapchain swapchain(ctx, surface);
   vk::GpuTimer display_timer(ctx, 4);
-  Viewer v(ctx, scene, o);
+  Viewer v(scene, ctx, o);
   bool scripted = o.frames > 0;
   std::unique_ptr<FrameRecorder> recorder;
   if (!o.record.empty()) recorder = std::make_unique<FrameRecorder>(o.record);
@@ -367,7 +545,7 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
   double build_seconds = 0.0;  // renderer (re)builds: pipelines and acceleration structures, not frames
   double record_seconds = 0.0;
   auto clock = std::chrono::steady_clock::now;
-  auto t_start = clock(), t_last = clock(), t_title = clock();
+  auto t_start = clock(), t_last = clock(), t_title = clock(), t_anim = clock();
   while (!v.quit && !glfwWindowShouldClose(window)) {
     if (scripted) {
       if (frame >= o.frames) break;
@@ -384,18 +562,36 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
             case PathEvent::View: parse_display_view(e.word, &o.display.view); break;
             case PathEvent::Threshold: v.set_threshold(e.value); break;
             case PathEvent::Exposure: o.display.exposure = e.value; break;
+            case PathEvent::Key:
+              v.on_key(e.key, GLFW_PRESS, e.shift ? GLFW_MOD_SHIFT : 0);
+              v.on_key(e.key, GLFW_RELEASE, e.shift ? GLFW_MOD_SHIFT : 0);
+              break;
+            case PathEvent::Click: {
+              int ww, wh;
+              glfwGetWindowSize(window, &ww, &wh);
+              v.click(e.x, e.y, ww, wh);
+              break;
+            }
           }
         }
+      }
+      // Posed before the path's camera, so that its home (the file's camera) is this frame's.
+      v.pose();
+      if (o.has_path) {
         Camera want = o.path.camera_at(frame, scene.camera);
-        Camera have = v.controller.camera();
-        if (want.position != have.position || want.forward != have.forward || want.up != have.up || want.yfov != have.yfov)
-          v.controller.set_camera(want);
+        if (!same_view(want, v.controller.camera())) v.controller.set_camera(want);
       }
       glfwPollEvents();
-    } else if (v.paused || (o.max_spp && v.renderer && v.renderer->stats().frames >= o.max_spp)) {
-      glfwWaitEventsTimeout(0.1);  // nothing to accumulate: leave the CPU (lavapipe's device) alone
     } else {
-      glfwPollEvents();
+      if (!v.clock.playing() && (v.paused || (o.max_spp && v.renderer && v.renderer->stats().frames >= o.max_spp)))
+        glfwWaitEventsTimeout(0.1);  // nothing to accumulate: leave the CPU (lavapipe's device) alone
+      else
+        glfwPollEvents();
+      // Interactive playback runs on the wall clock.
+      auto now = clock();
+      v.clock.advance_seconds(std::chrono::duration<double>(now - t_anim).count());
+      t_anim = now;
+      v.pose();
     }
 
     int fw = 0, fh = 0;
@@ -431,13 +627,15 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
     v.controller.update(std::chrono::duration<double>(now - t_last).count());
     double frame_ms = std::chrono::duration<double, std::milli>(now - t_last).count();
     t_last = now;
-    if (v.controller.version() != v.camera_version) {
-      v.renderer->set_camera(with_lens(v.controller.camera(), scene, o.lens));
+    if (v.controller.version() != v.camera_version || v.lens_changed) {
+      v.renderer->set_camera(v.lens_camera(v.controller.camera()));
+      if (v.lens_changed) v.renderer->reset();
       v.camera_version = v.controller.version();
+      v.lens_changed = false;
     }
 
     std::map<std::string, double> pass_ms;
-    bool rendering = scripted || !(v.paused || (o.max_spp && v.renderer->stats().frames >= o.max_spp));
+    bool rendering = scripted || v.clock.playing() || !(v.paused || (o.max_spp && v.renderer->stats().frames >= o.max_spp));
     if (rendering) {
       std::map<std::string, double> before = v.renderer->stats().gpu_ms;
       v.renderer->render(1);
@@ -481,6 +679,7 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
       }
       if (frame_ms > 0.0 && frame > 0) v.ema_frame_ms = v.ema_frame_ms > 0.0 ? 0.8 * v.ema_frame_ms + 0.2 * frame_ms : frame_ms;
       ++frame;
+      if (scripted) v.clock.advance_frame();  // exactly 1/fps per displayed frame, whatever it took
     }
     if (v.screenshot) {
       v.screenshot = false;
@@ -511,14 +710,20 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
                std::to_string(swapchain.recreations()) + " swapchain recreations, " +
                std::to_string(vk::AccelerationStructure::builds_so_far() - v.scene_builds) + " acceleration structure rebuilds, " +
                format("%.2f s", build_seconds) + " of renderer builds not counted)";
+  if (o.animated)
+    summary += format("; animation at %.6g s", v.clock.time()) + " (" + std::to_string(v.poses) + " poses, " +
+               std::to_string(vk::AccelerationStructure::tlas_rebuilds_so_far() - v.scene_tlas_rebuilds) + " TLAS rebuilds, " +
+               std::to_string(vk::AccelerationStructure::blas_builds_so_far() - v.scene_blas_builds) + " BLAS builds" +
+               (v.camera_animated ? std::string(v.follow_camera ? ", the file's animated camera" : ", the user's camera") : std::string()) + ")";
+  if (o.lens.aperture > 0.0f) summary += "; lens: aperture radius " + format("%.6g", o.lens.aperture) + format(", focus distance %.6g", o.lens.focus_distance);
   std::printf("%s\n", summary.c_str());
   std::fflush(stdout);
   return kExitOk;
 }
 
 int run(int argc, char** argv) {
-  std::set<std::string> value_options{"view", "max-spp", "screenshot", "frames", "camera-path", "record"};
-  std::set<std::string> flags{"no-hud"};
+  std::set<std::string> value_options{"view", "max-spp", "screenshot", "frames", "camera-path", "record", "fps"};
+  std::set<std::string> flags{"no-hud", "play"};
   add_common_options(&value_options, &flags);
   add_temporal_options(&value_options);
   Args args(argc, argv, 2, value_options, flags);
@@ -561,11 +766,33 @@ int run(int argc, char** argv) {
     o.record = args.get("record");
     FrameRecorder::check(o.record);
   }
+  o.play = args.flag("play");
+  o.fps = args.number("fps", 30.0);
+  if (!(o.fps > 0.0 && o.fps <= 1000.0)) throw InputError("--fps must be in (0, 1000], got '" + args.get("fps") + "'");
   Scene scene = load_scene(o.scene_path, common.load);
   pose_scene(scene, common);
-  // The focus stays where it was at start while the view moves.
+  o.posed_at_start = common.pose;
+  o.start_time = common.time;
+  o.animations = scene.animations.empty() ? AnimationSelection::none() : select_animation(scene, common.animation);
+  for (size_t i = 0; i < scene.animations.size(); ++i)
+    if (o.animations.all || std::find(o.animations.indices.begin(), o.animations.indices.end(), uint32_t(i)) != o.animations.indices.end()) {
+      o.animated = true;
+      o.duration = std::max(o.duration, scene.animations[i].duration());
+    }
+  if (o.play && !o.animated)
+    throw InputError(o.scene_path + ": --play: " + (scene.animations.empty() ? "the scene has no animations" : "--animation none plays nothing"));
+  // The focus stays where it was at start while the view moves. Without a lens it is resolved
+  // too, for the aperture keys: the distance along the view axis to the centre of the bounds, or
+  // the scene's radius where that centre lies behind the camera.
   o.lens = common;
-  o.lens.focus_distance = with_lens(scene.camera, scene, common).focus_distance;
+  if (common.aperture > 0.0f) {
+    o.lens.focus_distance = with_lens(scene.camera, scene, common).focus_distance;
+  } else {
+    const glm::vec3 centre = 0.5f * (scene.bounds_min + scene.bounds_max);
+    const float along = glm::dot(centre - scene.camera.position, glm::normalize(scene.camera.forward));
+    const float radius = 0.5f * glm::length(scene.bounds_max - scene.bounds_min);
+    o.lens.focus_distance = along > 0.0f ? along : std::isfinite(radius) && radius > 0.0f ? radius : 1.0f;
+  }
   if (!o.quiet)
     for (auto& w : scene.warnings) std::fprintf(stderr, "rfpt: warning: %s\n", w.c_str());
 

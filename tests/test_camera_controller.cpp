@@ -204,6 +204,25 @@ TEST(CameraPath, ParsesKeysAndEventsAndInterpolates) {
   EXPECT_FLOAT_EQ(p.events_at(10)[0].value, 0.05f);
 }
 
+// Key and click events: a key by the code the window system gives it (its ASCII character, letters
+// upper case), with shift or not; a click at window pixels.
+TEST(CameraPath, KeyAndClickEvents) {
+  CameraPath p = parse_camera_path("1 key space\n2 key ]\n2 key shift+[\n3 key x\n3 key .\n4 click 16 12.5\n", "keys.path");
+  ASSERT_EQ(p.events.size(), 6u);
+  EXPECT_EQ(p.events_at(1)[0].kind, PathEvent::Key);
+  EXPECT_EQ(p.events_at(1)[0].key, ' ');
+  EXPECT_EQ(p.events_at(2)[0].key, ']');
+  EXPECT_FALSE(p.events_at(2)[0].shift);
+  EXPECT_EQ(p.events_at(2)[1].key, '[');
+  EXPECT_TRUE(p.events_at(2)[1].shift);
+  EXPECT_EQ(p.events_at(3)[0].key, 'X');
+  EXPECT_EQ(p.events_at(3)[1].key, '.');
+  EXPECT_EQ(p.events_at(4)[0].kind, PathEvent::Click);
+  EXPECT_FLOAT_EQ(p.events_at(4)[0].x, 16.0f);
+  EXPECT_FLOAT_EQ(p.events_at(4)[0].y, 12.5f);
+  EXPECT_TRUE(p.keys.empty());
+}
+
 TEST(CameraPath, MalformedLinesNameFileAndLine) {
   auto message = [](const std::string& text) {
     try {
@@ -222,6 +241,11 @@ TEST(CameraPath, MalformedLinesNameFileAndLine) {
   EXPECT_NE(message("0 0 0 1 0 0 0 200\n").find("field of view"), std::string::npos);
   EXPECT_NE(message("3 home\n3 0 0 1 0 0 0\n").find("two camera entries at frame 3"), std::string::npos);
   EXPECT_NE(message("0 threshold -1\n").find("positive"), std::string::npos);
+  EXPECT_NE(message("0 key escape\n").find("p.txt:1: key must be a letter"), std::string::npos) << message("0 key escape\n");
+  EXPECT_NE(message("0 key shift+\n").find("key must be"), std::string::npos);
+  EXPECT_NE(message("0 key a b\n").find("'key' takes 1 value(s)"), std::string::npos);
+  EXPECT_NE(message("0 click -1 3\n").find("click needs X Y"), std::string::npos);
+  EXPECT_NE(message("0 click 1\n").find("'click' takes 2 value(s)"), std::string::npos);
 }
 
 // The issue-12 benchmark paths (tools/make_camera_paths.py): 64 frames, the last 8 or more held, and

@@ -459,6 +459,29 @@ TEST_F(RenderCli, ApertureChangesTheImageAndBadLensOptionsAreUsageErrors) {
   }
 }
 
+// --aperture-radius is the lens option's name, --aperture its alias: the same image, bit for bit;
+// both at once is a usage error, and errors name the spelling given.
+TEST_F(RenderCli, ApertureRadiusIsTheNameAndApertureItsAlias) {
+  RunResult a = run_rfpt(tiny_render("radius_alias", {"--spp", "2", "--seed", "3", "--aperture", "0.3", "--focus-distance", "3.9"}));
+  RunResult b = run_rfpt(tiny_render("radius_name", {"--spp", "2", "--seed", "3", "--aperture-radius", "0.3", "--focus-distance", "3.9"}));
+  ASSERT_EQ(a.exit_code, 0) << a;
+  ASSERT_EQ(b.exit_code, 0) << b;
+  rfpt::RgbImage x = rfpt::read_exr(path("radius_alias.exr")), y = rfpt::read_exr(path("radius_name.exr"));
+  ASSERT_FALSE(x.rgb.empty());
+  ASSERT_EQ(x.rgb.size(), y.rgb.size());
+  EXPECT_EQ(std::memcmp(x.rgb.data(), y.rgb.data(), x.rgb.size() * sizeof(float)), 0) << "--aperture-radius and --aperture differ";
+  for (auto [args, message] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--aperture-radius", "-0.5"}, "--aperture-radius must be a radius >= 0"},
+           {{"--aperture-radius", "0.2", "--aperture", "0.2"}, "give --aperture-radius or its alias --aperture, not both"},
+           {{"--focus-distance", "2"}, "--focus-distance needs --aperture-radius R"}}) {
+    RunResult r = run_rfpt(tiny_render("bad_radius", args));
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r;
+  }
+  EXPECT_NE(run_rfpt({"render", "--help"}).out.find("--aperture-radius R"), std::string::npos);
+}
+
 TEST_F(RenderCli, SecondsBudgetRendersAtLeastOneSample) {
   auto t0 = std::chrono::steady_clock::now();
   RunResult r = run_rfpt(tiny_render("timed", {"--seconds", "1", "--stats", path("timed.json")}), {}, 60.0);

@@ -8,11 +8,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 
 #define STB_IMAGE_STATIC
@@ -24,6 +27,8 @@
 
 #include "apps/temporal_options.h"
 #include "display/display_pass.h"
+#include "display/playback.h"
+#include "gltf_test_writer.h"
 #include "io/image_io.h"
 #include "io/metrics.h"
 #include "test_support.h"
@@ -138,13 +143,61 @@ void expect_matches_render(const std::string& shot, const std::string& render_ar
   }
 }
 
+// A glTF of an emissive quad (node 1) before a white diffuse backdrop at z = 0 (node 2), seen by a
+// camera on node 0 at z = 2.5. Animation 0 ("move", 1 s, LINEAR) slides the quad along x from
+// -0.6 to 0.6, or, with camera_moves, the camera from x = -0.3 to 0.3 (the quad then stands still,
+// to the left of the centre).
+std::string write_animated_file(const std::string& name, bool camera_moves) {
+  GltfWriter w;
+  w.material("{\"pbrMetallicRoughness\":{\"baseColorFactor\":[0,0,0,1]},\"emissiveFactor\":[4,4,4]}");
+  w.material("{\"pbrMetallicRoughness\":{\"baseColorFactor\":[0.8,0.8,0.8,1],\"metallicFactor\":0}}");
+  int quad = quad_mesh(w, {0, 0, 0}, {0.3f, 0, 0}, {0, 0.3f, 0}, 0);
+  int backdrop = quad_mesh(w, {0, 0, 0}, {1.0f, 0, 0}, {0, 1.0f, 0}, 1);
+  w.camera("{\"type\":\"perspective\",\"perspective\":{\"yfov\":0.9,\"znear\":0.01}}");
+  w.root(w.node("{\"camera\":0,\"translation\":[0,0,2.5]}"));
+  w.root(w.node("{\"mesh\":" + std::to_string(quad) + (camera_moves ? ",\"translation\":[-0.6,0,0.3]}" : ",\"translation\":[0,0,0.3]}")));
+  w.root(w.node("{\"mesh\":" + std::to_string(backdrop) + "}"));
+  const std::vector<float> times{0.0f, 1.0f};
+  const std::vector<float> values = camera_moves ? std::vector<float>{-0.3f, 0, 2.5f, 0.3f, 0, 2.5f} : std::vector<float>{-0.6f, 0, 0.3f, 0.6f, 0, 0.3f};
+  int in = w.accessor(w.view(times), kFloat, 2, "SCALAR", false, 0, ",\"min\":[0],\"max\":[1]");
+  int out = w.accessor(w.view(values), kFloat, 2, "VEC3");
+  w.animations.push_back("{\"name\":\"move\",\"samplers\":[{\"input\":" + std::to_string(in) + ",\"output\":" + std::to_string(out) +
+                         ",\"interpolation\":\"LINEAR\"}],\"channels\":[{\"sampler\":0,\"target\":{\"node\":" +
+                         std::to_string(camera_moves ? 0 : 1) + ",\"path\":\"translation\"}}]}");
+  return w.write_gltf(name);
+}
+
+std::vector<std::string> sorted_files(const std::string& dir) {
+  std::vector<std::string> names;
+  for (auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// The number after `key` in the viewer's summary line (NaN if absent).
+double summary_number(const std::string& output, const std::string& key) {
+  size_t at = output.find(key);
+  if (at == std::string::npos) return std::nan("");
+  return std::strtod(output.c_str() + at + key.size(), nullptr);
+}
+
 TEST(ViewerCli, HelpDocumentsKeysAndCameraPaths) {
   Result r = run(rfpt() + " view --help");
   EXPECT_EQ(r.code, 0);
   for (const char* s : {"--frames N", "--screenshot FILE", "--camera-path FILE", "FRAME home", "FRAME resize W H", "left drag: orbit",
                         "W A S D", "F: frame", "R: back", "[ ]", "P: screenshot", "--record DIR", "frame_0000.exr",
                         "--temporal on|off", "--temporal-records K", "--temporal-history H", "--temporal-decay D", "--rf-max-window W",
-                        "--rf-taps N", "--atrous-iterations N", "--sampler sobol|independent", "--time T", "keeps the reprojected history"})
+                        "--rf-taps N", "--atrous-iterations N", "--sampler sobol|independent", "--time T", "keeps the reprojected history",
+                        "--play", "--fps F", "Space: play / stop", "[ ]: one animation frame", "Shift+[ ]: RF threshold",
+                        "--aperture-radius R", "Z X: aperture radius", ", .: focus distance", "left click (no drag): focus",
+                        "FRAME key [shift+]K", "FRAME click X Y", "R gives it back"})
     EXPECT_NE(r.output.find(s), std::string::npos) << s;
   EXPECT_NE(run(rfpt() + " --help").output.find("view SCENE"), std::string::npos);
 }
@@ -161,6 +214,37 @@ TEST(ViewerCli, BadInputIsAUsageError) {
   EXPECT_NE(p.output.find(path + ":2: 'resize' takes 2 value(s)"), std::string::npos) << p.output;
   EXPECT_EQ(run(rfpt() + " view builtin:cornell --camera-path " + path).code, 2);  // needs --frames
   EXPECT_EQ(run(rfpt() + " view builtin:nothing --frames 1").code, 2);
+}
+
+// The animation clock: a scripted frame or a step is exactly 1/fps, steps stop playback, time
+// loops once moved and is the start time (even past the last key) until then.
+TEST(ViewerPlayback, ClockStepsWholeFramesAndLoops) {
+  AnimationClock c(0.5, 2.0, 8.0, true);
+  EXPECT_EQ(c.time(), 0.5);
+  for (int i = 0; i < 3; ++i) c.advance_frame();
+  EXPECT_EQ(c.time(), 0.5 + 3.0 / 8.0);
+  c.step(-1);
+  EXPECT_FALSE(c.playing());
+  EXPECT_EQ(c.time(), 0.5 + 2.0 / 8.0);
+  c.advance_frame();  // stopped: no motion
+  c.advance_seconds(0.3);
+  EXPECT_EQ(c.time(), 0.5 + 2.0 / 8.0);
+  EXPECT_EQ(playback_hud_text(c), "anim 0.750 / 2 s, stopped, frame 1/8 s");
+  c.toggle();
+  c.advance_seconds(0.1);
+  EXPECT_NEAR(c.time(), 0.85, 1e-12);
+  EXPECT_EQ(playback_hud_text(c), "anim 0.850 / 2 s, playing, frame 1/8 s");
+  // 10000 frames of 1/30 s over a 1.5 s loop: frame k at k/30 mod 1.5 to the last bit.
+  AnimationClock l(0.0, 1.5, 30.0, true);
+  for (int i = 0; i < 10000; ++i) l.advance_frame();
+  EXPECT_EQ(l.time(), std::fmod(10000.0 / 30.0, 1.5));
+  AnimationClock past(5.0, 2.0, 8.0, false);
+  EXPECT_EQ(past.time(), 5.0) << "unmoved, the clock is --time, as rfpt render poses it";
+  past.step(1);
+  EXPECT_EQ(past.time(), std::fmod(5.125, 2.0));
+  AnimationClock back(0.0, 2.0, 8.0, false);
+  back.step(-1);
+  EXPECT_EQ(back.time(), 2.0 - 0.125) << "stepping back from 0 wraps to the end";
 }
 
 // Option errors are found before any window opens: without a display they are still exit code 2
@@ -227,6 +311,24 @@ TEST(ViewerCli, WithoutADisplayFailsWithAClearMessage) {
   EXPECT_NE(r.output.find("needs a display"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("xvfb-run"), std::string::npos) << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line: " << r.output;
+}
+
+TEST(ViewerCli, PlaybackAndLensOptionsAreValidatedBeforeTheWindow) {
+  const std::string file = write_animated_file("viewer_anim_options", false);
+  expect_usage_error(file + " --play --fps 0", "--fps must be in (0, 1000]");
+  expect_usage_error(file + " --play --fps x", "--fps must be a number");
+  expect_usage_error("builtin:cornell --play", "builtin:cornell: --play: the scene has no animations");
+  expect_usage_error(file + " --play --animation none", "--animation none plays nothing");
+  expect_usage_error(file + " --play --animation 3", "no animation '3'");
+  expect_usage_error(file + " --aperture 0.1 --aperture-radius 0.1", "not both");
+  expect_usage_error(file + " --aperture-radius -1", "--aperture-radius must be a radius >= 0");
+  const std::string path = output_path("viewer_bad_key.path");
+  std::ofstream(path) << "1 key esc\n";
+  expect_usage_error(file + " --frames 2 --camera-path " + path, path + ":1: key must be");
+  for (const char* ok : {" --play --fps 8", " --aperture-radius 0.05 --focus-distance 2", " --animation move --time 0.5"}) {
+    Result r = run_without_display(file + " --frames 2 --size 16x16" + ok);
+    EXPECT_EQ(r.code, 3) << ok << ": should pass parsing and stop at the missing display\n" << r.output;
+  }
 }
 
 class ViewerScreenshot : public ::testing::TestWithParam<std::string> {};
@@ -380,6 +482,129 @@ TEST_P(ViewerRecord, WritesEveryFrameAndTheLastEqualsRender) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, ViewerRecord, ::testing::Values("pt", "atrous"), [](const auto& info) { return info.param; });
+
+// Playback in a scripted run: the exact command of the viewer's recording (--animation 0 --play
+// --fps 8 --frames 4 --record DIR), twice: the same files bit for bit, consecutive frames differ
+// (the quad slides), and frame k is `rfpt render --time k/8 --spp 1` (each pose restarts the
+// accumulation), validation-clean.
+std::string render_at(const std::string& file, const std::string& stem, const std::string& args) {
+  const std::string out = output_path(stem + ".exr");
+  Result r = run(rfpt() + " render " + file + " --quiet --validate --size 32x24 --spp 1 --seed 0 --method pt --out " + out + " " + args);
+  EXPECT_EQ(r.code, 0) << r.output;
+  return out;
+}
+
+void expect_same_image(const std::string& a_path, const std::string& b_path) {
+  RgbImage a = read_exr(a_path), b = read_exr(b_path);
+  ASSERT_EQ(a.rgb.size(), b.rgb.size()) << a_path << " " << b_path;
+  ASSERT_FALSE(a.rgb.empty());
+  ImageMetrics m = compare_images(a.rgb, b.rgb);
+  EXPECT_EQ(m.nonfinite, 0u);
+  EXPECT_LE(m.relmse, 1e-10) << a_path << " differs from " << b_path;
+}
+
+TEST(ViewerPlay, RecordingIsReproducibleAndEachFrameIsItsTime) {
+  const std::string file = write_animated_file("viewer_play", false);
+  const std::string dirs[2] = {output_path("viewer_play_a"), output_path("viewer_play_b")};
+  for (const std::string& dir : dirs) {
+    std::filesystem::remove_all(dir);
+    Result r = run_xvfb(rfpt() + " view " + file + " --animation 0 --play --fps 8 --frames 4 --record " + dir +
+                        " --size 32x24 --validate --quiet --method pt");
+    ASSERT_EQ(r.code, 0) << r.output;
+    expect_no_validation_messages(r);
+    EXPECT_NE(r.output.find("view: 4 frames"), std::string::npos) << r.output;
+    // Frame 0 is the pose of --animation 0 at start; frames 1-3 pose again, each rewriting the
+    // TLAS in place and building no BLAS.
+    EXPECT_NE(r.output.find("; animation at 0.5 s (3 poses, 3 TLAS rebuilds, 0 BLAS builds)"), std::string::npos) << r.output;
+  }
+  const std::vector<std::string> names{"frame_0000.exr", "frame_0001.exr", "frame_0002.exr", "frame_0003.exr"};
+  ASSERT_EQ(sorted_files(dirs[0]), names);
+  ASSERT_EQ(sorted_files(dirs[1]), names);
+  for (size_t k = 0; k < names.size(); ++k) {
+    const std::string a = file_bytes(dirs[0] + "/" + names[k]), b = file_bytes(dirs[1] + "/" + names[k]);
+    EXPECT_FALSE(a.empty());
+    EXPECT_TRUE(a == b) << names[k] << " differs between two identical runs";
+    if (k > 0) {
+      RgbImage x = read_exr(dirs[0] + "/" + names[k - 1]), y = read_exr(dirs[0] + "/" + names[k]);
+      EXPECT_GT(compare_images(x.rgb, y.rgb).relmse, 1e-3) << names[k - 1] << " and " << names[k] << ": the quad should have moved";
+    }
+  }
+  for (int k : {0, 2, 3})
+    expect_same_image(dirs[0] + "/" + names[k], render_at(file, "viewer_play_t" + std::to_string(k), "--animation 0 --time " + std::to_string(k / 8.0)));
+}
+
+// The playback keys through a path's key events: Space stops at 0.25 s, ] steps to 0.375 s, two [
+// back to 0.125 s, where the frame equals the one first played there.
+TEST(ViewerPlay, SpaceAndBracketsStopAndStepByAFrame) {
+  const std::string file = write_animated_file("viewer_play_keys", false);
+  const std::string path = output_path("viewer_play_keys.path");
+  std::ofstream(path) << "2 key space\n4 key ]\n5 key [\n5 key [\n";
+  const std::string dir = output_path("viewer_play_keys");
+  std::filesystem::remove_all(dir);
+  Result r = run_xvfb(rfpt() + " view " + file + " --play --fps 8 --frames 6 --size 32x24 --validate --quiet --method pt --camera-path " + path +
+                      " --record " + dir);
+  ASSERT_EQ(r.code, 0) << r.output;
+  expect_no_validation_messages(r);
+  EXPECT_NE(r.output.find("; animation at 0.125 s (5 poses, 4 TLAS rebuilds"), std::string::npos) << r.output;
+  ASSERT_EQ(sorted_files(dir).size(), 6u);
+  EXPECT_TRUE(file_bytes(dir + "/frame_0001.exr") == file_bytes(dir + "/frame_0005.exr")) << "both show t = 0.125 s at 1 spp";
+  expect_same_image(dir + "/frame_0004.exr", render_at(file, "viewer_play_keys_t375", "--time 0.375"));
+  // Stopped at 0.25 s, frames 2 and 3 accumulate one pose: frame 3 holds two samples.
+  RgbImage f2 = read_exr(dir + "/frame_0002.exr"), f3 = read_exr(dir + "/frame_0003.exr");
+  EXPECT_NE(f2.rgb, f3.rgb);
+  expect_same_image(dir + "/frame_0002.exr", render_at(file, "viewer_play_keys_t25", "--time 0.25"));
+}
+
+// An animated glTF camera drives the view while it plays; a camera the user sets wins (here a
+// path's key at frame 0: every frame is then the same image), and the path's home hands the view
+// back to the file's camera at its current time.
+TEST(ViewerPlay, AnimatedCameraDrivesTheViewUntilTheUserMovesIt) {
+  const std::string file = write_animated_file("viewer_play_camera", true);
+  const std::string at_t25 = render_at(file, "viewer_play_camera_t25", "--time 0.25");
+  auto play = [&](const std::string& name, const std::string& path_text) {
+    std::string dir = output_path(name), extra;
+    std::filesystem::remove_all(dir);
+    if (!path_text.empty()) {
+      std::ofstream(dir + ".path") << path_text;
+      extra = " --camera-path " + dir + ".path";
+    }
+    Result r = run_xvfb(rfpt() + " view " + file + " --play --fps 8 --frames 4 --size 32x24 --validate --quiet --method pt --record " + dir + extra);
+    EXPECT_EQ(r.code, 0) << r.output;
+    expect_no_validation_messages(r);
+    return std::make_pair(r, dir);
+  };
+  auto [follow, follow_dir] = play("viewer_play_camera_follow", "");
+  EXPECT_NE(follow.output.find("BLAS builds, the file's animated camera)"), std::string::npos) << follow.output;
+  EXPECT_GT(compare_images(read_exr(follow_dir + "/frame_0000.exr").rgb, read_exr(follow_dir + "/frame_0001.exr").rgb).relmse, 1e-3);
+  expect_same_image(follow_dir + "/frame_0002.exr", at_t25);
+
+  auto [user, user_dir] = play("viewer_play_camera_user", "0 0 0 2.5  0 0 0\n");
+  EXPECT_NE(user.output.find("BLAS builds, the user's camera)"), std::string::npos) << user.output;
+  for (const char* n : {"frame_0001.exr", "frame_0002.exr", "frame_0003.exr"})
+    EXPECT_TRUE(file_bytes(user_dir + "/frame_0000.exr") == file_bytes(user_dir + "/" + n)) << n << ": the user's camera should hold";
+
+  auto [back, back_dir] = play("viewer_play_camera_home", "0 0 0 2.5  0 0 0\n2 home\n");
+  EXPECT_TRUE(file_bytes(user_dir + "/frame_0001.exr") == file_bytes(back_dir + "/frame_0001.exr"));
+  expect_same_image(back_dir + "/frame_0002.exr", at_t25);
+}
+
+// Depth-of-field keys and click-to-focus through path events: a click on the background changes
+// nothing, a click on the backdrop (z = 0, the camera at z = 2.5) focuses at 2.5, '.' takes it
+// 10 % farther, X and Z scale the aperture radius by 1.5 and back, Z once more by 1/1.5.
+TEST(ViewerLens, KeysAndClickToFocus) {
+  const std::string file = write_animated_file("viewer_lens", false);
+  const std::string path = output_path("viewer_lens.path");
+  std::ofstream(path) << "1 click 0 0\n2 click 16 12\n3 key .\n4 key x\n5 key z\n5 key z\n";
+  Result r = run_xvfb(rfpt() + " view " + file + " --animation 0 --time 0 --aperture-radius 0.05 --focus-distance 1 --frames 6 --size 32x24 " +
+                      "--validate --method pt --camera-path " + path);
+  ASSERT_EQ(r.code, 0) << r.output;
+  expect_no_validation_messages(r);
+  EXPECT_NE(r.output.find("click-to-focus: no surface at pixel 0, 0"), std::string::npos) << r.output;
+  const double clicked = summary_number(r.output, "focus distance ");
+  EXPECT_NEAR(clicked, 2.5, 1e-4) << r.output;
+  EXPECT_NEAR(summary_number(r.output, "; lens: aperture radius "), 0.05 / 1.5, 1e-6) << r.output;
+  EXPECT_NEAR(summary_number(r.output, ", focus distance "), 2.75, 1e-4) << r.output;
+}
 
 // The display pass in-process: the colour view is tonemap_channel at any exposure, and the AOV
 // views run validation-clean.

@@ -87,9 +87,29 @@ CameraPath parse_camera_path(const std::string& text, const std::string& name) {
       e.kind = kind == "threshold" ? PathEvent::Threshold : PathEvent::Exposure;
       if (!parse_float(tok[2], &e.value) || !(e.value > 0.0f)) throw fail(kind + " must be a positive number, got '" + tok[2] + "'");
       path.events.push_back(e);
+    } else if (kind == "key") {
+      want_args(1);
+      e.kind = PathEvent::Key;
+      std::string k = tok[2];
+      if (k.rfind("shift+", 0) == 0) {
+        e.shift = true;
+        k = k.substr(6);
+      }
+      static const std::string kPunctuation = "[],.-=;'/";
+      if (k == "space") e.key = ' ';
+      else if (k.size() == 1 && k[0] >= 'a' && k[0] <= 'z') e.key = k[0] - 'a' + 'A';
+      else if (k.size() == 1 && ((k[0] >= '0' && k[0] <= '9') || kPunctuation.find(k[0]) != std::string::npos)) e.key = k[0];
+      else throw fail("key must be a letter, a digit, one of " + kPunctuation + " or space (optionally shift+), got '" + tok[2] + "'");
+      path.events.push_back(e);
+    } else if (kind == "click") {
+      want_args(2);
+      e.kind = PathEvent::Click;
+      if (!parse_float(tok[2], &e.x) || !parse_float(tok[3], &e.y) || e.x < 0.0f || e.y < 0.0f)
+        throw fail("click needs X Y, window pixels >= 0");
+      path.events.push_back(e);
     } else {
       if (tok.size() != 7 && tok.size() != 8)
-        throw fail("expected 'FRAME PX PY PZ TX TY TZ [FOV]' or FRAME home|resize|method|view|threshold|exposure");
+        throw fail("expected 'FRAME PX PY PZ TX TY TZ [FOV]' or FRAME home|resize|method|view|threshold|exposure|key|click");
       PathKey k;
       k.frame = frame;
       float v[7] = {0};

@@ -12,6 +12,11 @@
 //   FRAME view color|radius|variance|albedo|normal|history
 //   FRAME threshold T               radiance filtering threshold
 //   FRAME exposure E
+//   FRAME key [shift+]K             a key press as the window would deliver it: K is a letter, a digit,
+//                                   one of [ ] , . - = ; ' / or the word space (keys that act on
+//                                   press; a held key's motion, W A S D, does not apply)
+//   FRAME click X Y                 a left click (press and release, no drag) at window pixel X, Y
+//                                   (y down): click-to-focus
 //
 // Before the first camera entry the camera is the scene's. Entries apply before their frame renders.
 #include <string>
@@ -31,12 +36,17 @@ struct PathKey {
 };
 
 struct PathEvent {
-  enum Kind { Resize, Method, View, Threshold, Exposure };
+  enum Kind { Resize, Method, View, Threshold, Exposure, Key, Click };
   uint32_t frame = 0;
   Kind kind = Resize;
   uint32_t width = 0, height = 0;  // Resize
   std::string word;                // Method, View
   float value = 0.0f;              // Threshold, Exposure
+  // Key: the key's code, which for these keys is its ASCII character (upper case for letters),
+  // as GLFW numbers them; shift held or not.
+  int key = 0;
+  bool shift = false;
+  float x = 0.0f, y = 0.0f;        // Click, window pixels
 };
 
 struct CameraPath {

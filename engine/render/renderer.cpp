@@ -290,13 +290,19 @@ FrameImage Renderer::resolve() {
 }
 
 std::unique_ptr<Renderer> make_renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings, const BenchHooks& hooks) {
+  return make_renderer(ctx, scene, settings, nullptr, hooks);
+}
+
+std::unique_ptr<Renderer> make_renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings,
+                                        std::shared_ptr<GpuScene>* built, const BenchHooks& hooks) {
   const vk::TraceBackend backend = vk::resolve_backend(ctx, settings.backend);
   const uint32_t textures = (uint32_t)std::max<size_t>(1, scene.textures.size());  // GpuScene's array: a white texel when empty
   const uint32_t guessed = hooks.shader_features ? hooks.shader_features : scene.features();
   std::future<TracePipeline> pending = std::async(std::launch::async, [&ctx, shader = hooks.trace_shader, textures, guessed, backend] {
     return TracePipeline::make(ctx, shader, textures, guessed, backend);
   });
-  auto gpu_scene = std::make_shared<const GpuScene>(ctx, scene);
+  auto gpu_scene = std::make_shared<GpuScene>(ctx, scene);
+  if (built) *built = gpu_scene;
   return std::make_unique<Renderer>(ctx, std::move(gpu_scene), settings, hooks, pending.get());
 }
 

@@ -124,5 +124,9 @@ class Renderer {
 // thread meanwhile (on lavapipe both are CPU work of ~0.1-0.3 s each; a 2-core machine runs them
 // side by side).
 std::unique_ptr<Renderer> make_renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings, const BenchHooks& hooks = {});
+// The same, handing the GpuScene it built back to a caller that moves the scene with
+// GpuScene::update() (the viewer playing an animation); the Renderer sees it const.
+std::unique_ptr<Renderer> make_renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings,
+                                        std::shared_ptr<GpuScene>* built, const BenchHooks& hooks = {});
 
 }  // namespace rfpt
