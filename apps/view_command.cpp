@@ -640,7 +640,9 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, Scene& scene, Options
       std::map<std::string, double> before = v.renderer->stats().gpu_ms;
       v.renderer->render(1);
       v.renderer->run_image_filter();  // a method that filters the image: the displayed frame shows its output
-      for (auto& [pass, ms] : v.renderer->stats().gpu_ms) pass_ms[pass] = ms - before[pass];
+      // A restart inside render() (the scene moved) zeroed the sums: they hold this frame alone.
+      const bool restarted = v.renderer->stats().frames == 1;
+      for (auto& [pass, ms] : v.renderer->stats().gpu_ms) pass_ms[pass] = restarted ? ms : ms - before[pass];
       if (recorder) {  // resolve() reuses the filtered image; the readback and write are no frame time
         auto tr = clock();
         recorder->write(frame, v.renderer->resolve());
