@@ -231,6 +231,7 @@ struct Viewer {
   AnimationClock clock;
   double posed_time = 0.0;  // the time the scene is posed at; NaN: not posed by the clock yet
   uint32_t poses = 0;       // times the clock posed the scene
+  double pose_seconds = 0.0;  // host time of posing and GpuScene::update (in the frame times)
   // An animated glTF camera drives the view until the user moves it (R hands it back).
   bool camera_animated = false, follow_camera = false;
   uint64_t followed_version = 0;  // the controller's version when the file's camera was last applied
@@ -251,6 +252,7 @@ struct Viewer {
     if (follow_camera && controller.version() != followed_version) follow_camera = false;  // the user moved the camera
     const double t = clock.time();
     if (!o.animated || t == posed_time) return;
+    const auto t0 = std::chrono::steady_clock::now();
     apply_animations(scene, o.animations, t);
     posed_time = t;
     ++poses;
@@ -269,6 +271,7 @@ struct Viewer {
       rebuild = true;
     }
     if (follow_camera) follow_file_camera();
+    pose_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
   void follow_file_camera() {
@@ -715,7 +718,8 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, Scene& scene, Options
   if (o.animated)
     summary += format("; animation at %.6g s", v.clock.time()) + " (" + std::to_string(v.poses) + " poses, " +
                std::to_string(vk::AccelerationStructure::tlas_rebuilds_so_far() - v.scene_tlas_rebuilds) + " TLAS rebuilds, " +
-               std::to_string(vk::AccelerationStructure::blas_builds_so_far() - v.scene_blas_builds) + " BLAS builds" +
+               std::to_string(vk::AccelerationStructure::blas_builds_so_far() - v.scene_blas_builds) + " BLAS builds, " +
+               format("%.2f ms per pose", 1000.0 * v.pose_seconds / std::max(v.poses, 1u)) +
                (v.camera_animated ? std::string(v.follow_camera ? ", the file's animated camera" : ", the user's camera") : std::string()) + ")";
   if (o.lens.aperture > 0.0f) summary += "; lens: aperture radius " + format("%.6g", o.lens.aperture) + format(", focus distance %.6g", o.lens.focus_distance);
   std::printf("%s\n", summary.c_str());

@@ -515,7 +515,7 @@ TEST(ViewerPlay, RecordingIsReproducibleAndEachFrameIsItsTime) {
     EXPECT_NE(r.output.find("view: 4 frames"), std::string::npos) << r.output;
     // Frame 0 is the pose of --animation 0 at start; frames 1-3 pose again, each rewriting the
     // TLAS in place and building no BLAS.
-    EXPECT_NE(r.output.find("; animation at 0.5 s (3 poses, 3 TLAS rebuilds, 0 BLAS builds)"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("; animation at 0.5 s (3 poses, 3 TLAS rebuilds, 0 BLAS builds, "), std::string::npos) << r.output;
   }
   const std::vector<std::string> names{"frame_0000.exr", "frame_0001.exr", "frame_0002.exr", "frame_0003.exr"};
   ASSERT_EQ(sorted_files(dirs[0]), names);
@@ -574,12 +574,12 @@ TEST(ViewerPlay, AnimatedCameraDrivesTheViewUntilTheUserMovesIt) {
     return std::make_pair(r, dir);
   };
   auto [follow, follow_dir] = play("viewer_play_camera_follow", "");
-  EXPECT_NE(follow.output.find("BLAS builds, the file's animated camera)"), std::string::npos) << follow.output;
+  EXPECT_NE(follow.output.find("ms per pose, the file's animated camera)"), std::string::npos) << follow.output;
   EXPECT_GT(compare_images(read_exr(follow_dir + "/frame_0000.exr").rgb, read_exr(follow_dir + "/frame_0001.exr").rgb).relmse, 1e-3);
   expect_same_image(follow_dir + "/frame_0002.exr", at_t25);
 
   auto [user, user_dir] = play("viewer_play_camera_user", "0 0 0 2.5  0 0 0\n");
-  EXPECT_NE(user.output.find("BLAS builds, the user's camera)"), std::string::npos) << user.output;
+  EXPECT_NE(user.output.find("ms per pose, the user's camera)"), std::string::npos) << user.output;
   for (const char* n : {"frame_0001.exr", "frame_0002.exr", "frame_0003.exr"})
     EXPECT_TRUE(file_bytes(user_dir + "/frame_0000.exr") == file_bytes(user_dir + "/" + n)) << n << ": the user's camera should hold";
 
