@@ -245,6 +245,10 @@ TEST(ViewerPlayback, ClockStepsWholeFramesAndLoops) {
   AnimationClock back(0.0, 2.0, 8.0, false);
   back.step(-1);
   EXPECT_EQ(back.time(), 2.0 - 0.125) << "stepping back from 0 wraps to the end";
+  AnimationClock still(0.0, 0.0, 8.0, true);  // every key at 0 s: one pose, nothing to re-pose
+  still.advance_frame();
+  still.advance_seconds(1.0);
+  EXPECT_EQ(still.time(), 0.0);
 }
 
 // Option errors are found before any window opens: without a display they are still exit code 2

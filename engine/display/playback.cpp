@@ -29,7 +29,8 @@ void AnimationClock::advance_seconds(double seconds) {
 }
 
 double AnimationClock::time() const {
-  if (!moved_) return start_;
+  // Duration 0: every key at 0 s, one pose for all time; the scene need not move (and restart).
+  if (!moved_ || duration_ == 0.0) return start_;
   // The steps' part is computed from the integer count, so frame k of a scripted run is at
   // start + k / fps to the last bit, however long the run.
   double t = start_ + wall_ + double(steps_) / fps_;

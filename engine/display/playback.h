@@ -12,8 +12,8 @@ namespace rfpt {
 
 class AnimationClock {
  public:
-  // start: seconds (--time); duration: the longest of the playing animations (0: one pose, nothing
-  // loops); fps > 0: the frame of steps and of scripted playback.
+  // start: seconds (--time); duration: the longest of the playing animations (0: one pose for all
+  // time, and time() stays at start); fps > 0: the frame of steps and of scripted playback.
   AnimationClock(double start, double duration, double fps, bool playing);
 
   bool playing() const { return playing_; }
