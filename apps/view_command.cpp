@@ -110,6 +110,7 @@ const char* view_usage() {
          "keys and mouse:\n"
          "  left drag: orbit   middle drag: pan   wheel: zoom   right drag: look, with W A S D (move),\n"
          "  Q E (down, up), Shift (4x faster): fly   F: frame the scene   R: back to the scene's camera\n"
+         "  (an animated glTF camera: follow it again)\n"
          "  M: next method (" + method_keys() + ")   Shift+[ ]: RF threshold / or x 1.5\n"
          "  V / Shift+V: next / previous view   - =: exposure down / up half a stop\n"
          "  P: screenshot (EXR + PNG)   H: heads-up display   Esc: quit\n"
@@ -120,7 +121,8 @@ const char* view_usage() {
          "  the surface under the cursor (its distance along the view axis, from the primary hits)\n"
          "\n"
          "The summary line (stdout, at exit): view: N frames, X fps, M ms/frame, then the mean GPU ms per\n"
-         "frame of every pass over the frames it ran in (path_trace, the method's, display).\n"
+         "frame of every pass over the frames it ran in (path_trace, the method's, display); with animations,\n"
+         "'; animation at T s (N poses, ...)', with a lens, '; lens: aperture radius R, focus distance D'.\n"
          "Needs a display (X11 or Wayland); without one it fails with exit code 3 (xvfb-run gives one).\n"
          "exit codes: 0 success, 2 bad input or usage, 3 device, driver or display failure\n";
   return usage.c_str();
