@@ -96,6 +96,73 @@ bool same_surface(ivec2 t, Neighbourhood nb, bool hit, bool strict) {
   return on_plane && aligned && albedo_ok && emission_matches(eo, nb.e);
 }
 
+// Object motion (a scene that moved: GpuScene::update). Each hit's own instance transform says
+// where its point lay in the previous frame: the history pixel nearest to where the camera alone
+// would put it that saw the same geometry (TemporalAuxPixel::key, the same instance while the TLAS
+// keeps its order) gives that instance's previous transform. Found within MOTION_SEARCH pixels of the camera-only guess or not at all (an object
+// that moved farther, or came into view): then the camera-only guess stands, and the surface
+// tests reject the history if it moved. Where the transform is the same bit for bit (a still
+// object) nothing changes.
+const int MOTION_SEARCH = 3;
+
+mat4x3 rows_to_matrix(vec4 r[3]) {
+  return mat4x3(vec3(r[0].x, r[1].x, r[2].x), vec3(r[0].y, r[1].y, r[2].y), vec3(r[0].z, r[1].z, r[2].z), vec3(r[0].w, r[1].w, r[2].w));
+}
+
+struct Motion {
+  bool moved;
+  vec3 x_prev;    // the point, where it lay in the previous frame
+  mat3 n_prev;    // normals now -> then
+  mat3 a_now;     // points then -> now: a_now * y + b_now
+  vec3 b_now;
+  mat3 n_now;     // normals then -> now
+};
+
+Motion object_motion(uint index, vec3 x, uvec2 film) {
+  Motion m;
+  m.moved = false;
+  m.x_prev = x;
+  TemporalAuxPixel t = taux[index];
+  uvec2 key = t.key.xy;
+  vec2 g;
+  if (key.x == 0u || !project_direction(tc.previous, x - tc.previous.position.xyz, film, g)) return m;
+  ivec2 c = ivec2(floor(g));
+  int best = 1 << 30;
+  uint found = 0xffffffffu;
+  // A still object (every surface of a camera move) is found where the camera puts it.
+  if (all(greaterThanEqual(c, ivec2(0))) && c.x < int(tc.width) && c.y < int(tc.height)) {
+    uint ci = uint(c.y) * tc.width + uint(c.x);
+    if (h_taux[ci].key.xy == key) {
+      best = 0;
+      found = ci;
+    }
+  }
+  for (int dy = -MOTION_SEARCH; dy <= MOTION_SEARCH && best > 0; ++dy)
+    for (int dx = -MOTION_SEARCH; dx <= MOTION_SEARCH; ++dx) {
+      ivec2 q = c + ivec2(dx, dy);
+      if (any(lessThan(q, ivec2(0))) || q.x >= int(tc.width) || q.y >= int(tc.height)) continue;
+      uint qi = uint(q.y) * tc.width + uint(q.x);
+      int d2 = dx * dx + dy * dy;
+      if (d2 < best && h_taux[qi].key.xy == key) {
+        best = d2;
+        found = qi;
+      }
+    }
+  if (found == 0xffffffffu) return m;
+  vec4 rows_then[3] = h_taux[found].object_to_world;
+  vec4 rows_now[3] = t.object_to_world;
+  if (rows_then[0] == rows_now[0] && rows_then[1] == rows_now[1] && rows_then[2] == rows_now[2]) return m;
+  mat4x3 then = rows_to_matrix(rows_then), now = rows_to_matrix(rows_now);
+  m.moved = true;
+  m.x_prev = then * vec4(t.object.xyz, 1.0);
+  mat3 a_prev = mat3(then) * inverse(mat3(now));
+  m.n_prev = transpose(inverse(a_prev));
+  m.a_now = inverse(a_prev);
+  m.b_now = now[3] - m.a_now * then[3];
+  m.n_now = transpose(a_prev);
+  return m;
+}
+
 struct History {
   vec4 sum, sum_sq;      // accum: rgb sums (compensation folded in), w count
   vec4 albedo, normal, position, emission;  // aux and temporal aux sums
@@ -139,10 +206,12 @@ void main() {
   AuxPixel cur = aux[index];
   bool hit = cur.normal.w > 0.5;
   vec3 x = cur.position.xyz;
-  // Where this frame saw it from the previous camera: the hit point, or, for the background, the
-  // direction through the pixel's centre (at infinity the camera's position does not matter).
   uvec2 film = uvec2(tc.width, tc.height);
-  vec3 d = hit ? x - tc.previous.position.xyz : unproject_direction(tc.current, vec2(pix) + 0.5, film);
+  Motion motion = object_motion(index, x, film);
+  // Where this frame saw it from the previous camera: the hit point (where its object had it then),
+  // or, for the background, the direction through the pixel's centre (at infinity the camera's
+  // position does not matter).
+  vec3 d = hit ? motion.x_prev - tc.previous.position.xyz : unproject_direction(tc.current, vec2(pix) + 0.5, film);
   vec2 p;
   if (!project_direction(tc.previous, d, film, p)) return;
   // The sample lies somewhere in the pixel (jitter): move the pixel's centre by the sample's motion,
@@ -150,6 +219,10 @@ void main() {
   vec2 p_now;
   if (hit && project_point(tc.current, x, film, p_now)) p += vec2(pix) + 0.5 - p_now;
   Neighbourhood nb = neighbourhood(ivec2(pix));
+  if (motion.moved) {  // the history holds the previous frame's world: compare there
+    nb.x = motion.x_prev;
+    nb.n = normalize(motion.n_prev * nb.n);
+  }
   vec2 q = p - 0.5;
   ivec2 q0 = ivec2(floor(q));
   vec2 f = q - vec2(q0);
@@ -191,6 +264,10 @@ void main() {
     }
   }
   if (!(wsum > 1e-3)) return;
+  if (motion.moved) {  // the history's positions and normals move with the object into this frame
+    h.position.xyz = motion.a_now * h.position.xyz + h.normal.w * motion.b_now;
+    h.normal.xyz = motion.n_now * h.normal.xyz;
+  }
   float inv = 1.0 / wsum;
   float count = h.sum.w * inv;
   if (!(count > 0.0)) return;

@@ -379,6 +379,14 @@ struct AuxPixel {
 // needs beyond AuxPixel to tell a light from the surface around it.
 struct TemporalAuxPixel {
   vec4 emission;  // rgb sum of the first hit's emitted radiance, w = sum of its luminance squared
+  // The last frame's first hit alone (overwritten, not summed), for reprojection under object
+  // motion: its object-to-world transform (rows of the 3x4 matrix), its object-space position and
+  // what it hit: its geometry-table index + 1 (0 on the background), unique per instance while
+  // the TLAS stands, and its primitive's first index, which a TLAS rebuilt in another instance
+  // order keeps (an instance that changed places then fails the match or the surface tests).
+  vec4 object_to_world[3];
+  vec4 object;  // xyz; w unused
+  uvec4 key;    // xy; zw unused
 };
 
 struct AtrousConstants {
@@ -488,7 +496,7 @@ static_assert(sizeof(GBufferGeometry) == 48 && sizeof(GBufferMaterial) == 48);
 static_assert(sizeof(RadianceSample) == 32);
 static_assert(sizeof(PixelStats) == 32);
 static_assert(sizeof(AuxPixel) == 48);
-static_assert(sizeof(TemporalAuxPixel) == 16);
+static_assert(sizeof(TemporalAuxPixel) == 96);
 static_assert(sizeof(AtrousConstants) == 32);
 static_assert(sizeof(FilterAov) == 16);
 static_assert(sizeof(FilterConstants) == 64);

@@ -568,5 +568,87 @@ TEST_F(Temporal, ConvergesToTheStillCameraAfterMotionStops) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// 5. Object motion: a card moving toward the camera (GpuScene::update between frames). Its points
+// move off the plane the camera alone would test (0.1 a frame at ~2.7 away, beyond the 1 % depth
+// tolerance), so only each hit's own instance motion finds their history: with it the card's
+// pixels keep their samples through the motion, and the image stays the converged final pose's
+// within noise.
+
+TEST_F(Temporal, MovingObjectKeepsItsHistoryUnbiased) {
+  GltfWriter w;
+  const std::string lambert = R"("metallicFactor":0,"roughnessFactor":1})";
+  int white = w.material(R"({"pbrMetallicRoughness":{"baseColorFactor":[0.8,0.8,0.8,1],)" + lambert + "}");
+  int card_material = w.material(R"({"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.3,0.2,1],)" + lambert + "}");
+  add_node(w, quad_mesh(w, {0, 0, 0}, {3, 0, 0}, {0, 3, 0}, white));  // wall, facing +z
+  int card = w.node("{\"mesh\":" + std::to_string(quad_mesh(w, {0, 0, 0}, {0.6f, 0, 0}, {0, 0.6f, 0}, card_material)) +
+                    ",\"translation\":[0,0,1]}");
+  w.root(card);
+  const std::string file = w.write_gltf("temporal_moving_card");
+  const uint32_t W = 48, H = 48, kFrames = 8;
+  auto card_z = [](uint32_t f) { return 1.0f + 0.1f * float(f); };
+  auto pose = [&](Scene& scene, uint32_t f) {
+    scene.nodes[card].local.translation.z = card_z(f);
+    scene.update_world();
+  };
+  const Camera cam = pan_camera(0.0f);
+  RenderSettings rs;
+  rs.method = Method::PathTracing;
+  rs.sampler = Sampler::Independent;
+  rs.width = W;
+  rs.height = H;
+
+  Scene final_pose = load_scene(file);
+  pose(final_pose, kFrames - 1);
+  RenderSettings refs = rs;
+  refs.seed = 1000;
+  Renderer ref_r(ctx(), upload(ctx(), final_pose), refs);
+  ref_r.set_camera(cam);
+  ref_r.render(128);
+  FrameImage ref = ref_r.resolve();
+
+  Scene scene = load_scene(file);
+  pose(scene, 0);
+  auto gpu = std::make_shared<GpuScene>(ctx(), scene);
+  RenderSettings s = rs;
+  s.seed = 7;
+  s.temporal.enabled = true;
+  Renderer r(ctx(), gpu, s);
+  r.set_camera(cam);
+  r.render(1);
+  for (uint32_t f = 1; f < kFrames; ++f) {
+    pose(scene, f);
+    gpu->update(scene);
+    r.render(1);
+  }
+  ASSERT_TRUE(r.temporal_active()) << "the scene's motion should have been reprojected, not restarted";
+  FrameImage t = r.resolve();
+
+  // The card's pixels in the final view, a pixel's band around its border left out.
+  std::vector<size_t> pixels;
+  auto is_card = [&](size_t i) { return std::fabs(ref.albedo[i * 3] - 0.5f) < 1e-3f && ref.normal[i * 3 + 2] > 0.999f; };
+  for (int y = 1; y + 1 < int(H); ++y)
+    for (int x = 1; x + 1 < int(W); ++x) {
+      bool all = true;
+      for (int dy = -1; dy <= 1 && all; ++dy)
+        for (int dx = -1; dx <= 1 && all; ++dx) all = is_card(size_t(y + dy) * W + x + dx);
+      if (all) pixels.push_back(size_t(y) * W + x);
+    }
+  ASSERT_GE(pixels.size(), 40u);
+  double count = 0.0, diff = 0.0, var = 0.0, ref_mean = 0.0;
+  for (size_t i : pixels) {
+    count += t.count[i];
+    diff += lum(t.mean, i) - lum(ref.mean, i);
+    ref_mean += lum(ref.mean, i);
+    double per_sample = lum(ref.variance, i) * ref.count[i];
+    var += per_sample / std::max(double(t.count[i]), 1.0) + lum(ref.variance, i);
+  }
+  const double n = double(pixels.size()), z = diff / std::sqrt(var);
+  std::printf("[ object motion ] %zu card pixels: mean sample count %.2f after %u frames; mean %.4g against the reference's %.4g (z %.2f)\n",
+              pixels.size(), count / n, kFrames, (ref_mean + diff) / n, ref_mean / n, z);
+  EXPECT_GE(count / n, 4.0) << "the moving card's pixels restarted instead of following its motion";
+  EXPECT_LE(std::fabs(z), 4.0) << "the reused history is biased against the final pose";
+}
+
 }  // namespace
 }  // namespace rfpt::test

@@ -489,8 +489,8 @@ INSTANTIATE_TEST_SUITE_P(Methods, ViewerRecord, ::testing::Values("pt", "atrous"
 
 // Playback in a scripted run: the exact command of the viewer's recording (--animation 0 --play
 // --fps 8 --frames 4 --record DIR), twice: the same files bit for bit, consecutive frames differ
-// (the quad slides), and frame k is `rfpt render --time k/8 --spp 1` (each pose restarts the
-// accumulation), validation-clean.
+// (the quad slides), validation-clean; and with --temporal off (each pose restarts the
+// accumulation) frame k is `rfpt render --time k/8 --spp 1`.
 std::string render_at(const std::string& file, const std::string& stem, const std::string& args) {
   const std::string out = output_path(stem + ".exr");
   Result r = run(rfpt() + " render " + file + " --quiet --validate --size 32x24 --spp 1 --seed 0 --method pt --out " + out + " " + args);
@@ -509,11 +509,11 @@ void expect_same_image(const std::string& a_path, const std::string& b_path) {
 
 TEST(ViewerPlay, RecordingIsReproducibleAndEachFrameIsItsTime) {
   const std::string file = write_animated_file("viewer_play", false);
-  const std::string dirs[2] = {output_path("viewer_play_a"), output_path("viewer_play_b")};
+  const std::string dirs[3] = {output_path("viewer_play_a"), output_path("viewer_play_b"), output_path("viewer_play_off")};
   for (const std::string& dir : dirs) {
     std::filesystem::remove_all(dir);
     Result r = run_xvfb(rfpt() + " view " + file + " --animation 0 --play --fps 8 --frames 4 --record " + dir +
-                        " --size 32x24 --validate --quiet --method pt");
+                        " --size 32x24 --validate --quiet --method pt" + (dir == dirs[2] ? " --temporal off" : ""));
     ASSERT_EQ(r.code, 0) << r.output;
     expect_no_validation_messages(r);
     EXPECT_NE(r.output.find("view: 4 frames"), std::string::npos) << r.output;
@@ -534,7 +534,7 @@ TEST(ViewerPlay, RecordingIsReproducibleAndEachFrameIsItsTime) {
     }
   }
   for (int k : {0, 2, 3})
-    expect_same_image(dirs[0] + "/" + names[k], render_at(file, "viewer_play_t" + std::to_string(k), "--animation 0 --time " + std::to_string(k / 8.0)));
+    expect_same_image(dirs[2] + "/" + names[k], render_at(file, "viewer_play_t" + std::to_string(k), "--animation 0 --time " + std::to_string(k / 8.0)));
 }
 
 // The playback keys through a path's key events: Space stops at 0.25 s, ] steps to 0.375 s, two [
@@ -545,8 +545,8 @@ TEST(ViewerPlay, SpaceAndBracketsStopAndStepByAFrame) {
   std::ofstream(path) << "2 key space\n4 key ]\n5 key [\n5 key [\n";
   const std::string dir = output_path("viewer_play_keys");
   std::filesystem::remove_all(dir);
-  Result r = run_xvfb(rfpt() + " view " + file + " --play --fps 8 --frames 6 --size 32x24 --validate --quiet --method pt --camera-path " + path +
-                      " --record " + dir);
+  Result r = run_xvfb(rfpt() + " view " + file + " --play --fps 8 --frames 6 --size 32x24 --validate --quiet --method pt --temporal off " +
+                      "--camera-path " + path + " --record " + dir);
   ASSERT_EQ(r.code, 0) << r.output;
   expect_no_validation_messages(r);
   EXPECT_NE(r.output.find("; animation at 0.125 s (5 poses, 4 TLAS rebuilds"), std::string::npos) << r.output;
@@ -560,8 +560,8 @@ TEST(ViewerPlay, SpaceAndBracketsStopAndStepByAFrame) {
 }
 
 // An animated glTF camera drives the view while it plays; a camera the user sets wins (here a
-// path's key at frame 0: every frame is then the same image), and the path's home hands the view
-// back to the file's camera at its current time.
+// path's key at frame 0: every frame is then the same image, with --temporal off restarting at
+// each pose), and the path's home hands the view back to the file's camera at its current time.
 TEST(ViewerPlay, AnimatedCameraDrivesTheViewUntilTheUserMovesIt) {
   const std::string file = write_animated_file("viewer_play_camera", true);
   const std::string at_t25 = render_at(file, "viewer_play_camera_t25", "--time 0.25");
@@ -572,7 +572,8 @@ TEST(ViewerPlay, AnimatedCameraDrivesTheViewUntilTheUserMovesIt) {
       std::ofstream(dir + ".path") << path_text;
       extra = " --camera-path " + dir + ".path";
     }
-    Result r = run_xvfb(rfpt() + " view " + file + " --play --fps 8 --frames 4 --size 32x24 --validate --quiet --method pt --record " + dir + extra);
+    Result r = run_xvfb(rfpt() + " view " + file + " --play --fps 8 --frames 4 --size 32x24 --validate --quiet --method pt --temporal off --record " +
+                        dir + extra);
     EXPECT_EQ(r.code, 0) << r.output;
     expect_no_validation_messages(r);
     return std::make_pair(r, dir);

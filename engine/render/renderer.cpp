@@ -87,18 +87,20 @@ Renderer::~Renderer() { vkDeviceWaitIdle(ctx_.device()); }
 
 uint32_t Renderer::trace_features() const { return path_trace_->features(); }
 
-void Renderer::set_camera(const Camera& cam) {
+bool Renderer::begin_move() {
   bool untiled = image_width() == settings_.width && image_height() == settings_.height;
-  if (settings_.temporal.enabled && untiled && stats_.frames > 0 && !needs_clear_) {
-    if (!pending_move_) previous_camera_ = camera_;  // several moves between frames: the history is still the last frame's
-    camera_ = cam;
-    pending_move_ = true;
-    temporal_active_ = true;
-    frames_since_move_ = 0;
-    return;
-  }
+  if (!(settings_.temporal.enabled && untiled && stats_.frames > 0 && !needs_clear_)) return false;
+  if (!pending_move_) previous_camera_ = camera_;  // several moves between frames: the history is still the last frame's
+  pending_move_ = true;
+  temporal_active_ = true;
+  frames_since_move_ = 0;
+  return true;
+}
+
+void Renderer::set_camera(const Camera& cam) {
+  const bool keep = begin_move();
   camera_ = cam;
-  reset();
+  if (!keep) reset();
 }
 
 void Renderer::set_tile(uint32_t x, uint32_t y, uint32_t w, uint32_t h) {
@@ -200,9 +202,11 @@ std::map<std::string, std::vector<double>> Renderer::time_passes(uint32_t reps) 
 }
 
 void Renderer::render(uint32_t frames) {
-  if (scene_->version() != scene_version_) {  // the scene moved (GpuScene::update): the image restarts
+  // The scene moved (GpuScene::update): under temporal reuse the history follows each hit's own
+  // instance motion (reproject.comp); otherwise the image restarts.
+  if (scene_->version() != scene_version_) {
     scene_version_ = scene_->version();
-    reset();
+    if (!begin_move()) reset();
   }
   // With temporal reuse the host writes each frame's TemporalConstants (ring ages, cameras), so
   // every frame is its own submit.

@@ -51,7 +51,9 @@ class Renderer {
            std::optional<TracePipeline> pipeline = std::nullopt);
   ~Renderer();
   // Restarts accumulation, or, with settings.temporal.enabled and an image to reuse, keeps the
-  // reprojected history (the next render() reprojects it; see TemporalSettings).
+  // reprojected history (the next render() reprojects it; see TemporalSettings). A GpuScene that
+  // moved (its version changed) is the same: reprojected by each hit's own instance motion under
+  // temporal reuse, else restarted.
   void set_camera(const Camera& cam);
   void reset();
   // Renders another tile of the same image from now on (origin x, y, size w x h, which must not
@@ -94,6 +96,9 @@ class Renderer {
   void render_batch(uint32_t frames);
   void write_temporal_constants();
   void write_camera_parameters();
+  // With temporal reuse and an image to reuse: the next frame reprojects the history (true);
+  // else false, and the caller restarts.
+  bool begin_move();
 
   const vk::Context& ctx_;
   RenderSettings settings_;

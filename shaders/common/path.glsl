@@ -36,6 +36,9 @@ struct PathResult {
   float pdf0;
   bool hit;           // primary ray hit a surface
   SurfaceHit primary;
+  mat4x3 primary_object_to_world;  // the primary hit's instance transform
+  uvec2 primary_key;               // its geometry-table index + 1 (0: no hit) and its first index
+  vec3 primary_object_p;           // its position in object space
   LightSample nee0;   // filter_direct: the primary hit's NEE sample, not in `direct` (its estimate is nee0.f * nee0.lp)
   uint rays;
   bool invalid;       // a NaN/Inf appeared; the sample is dropped (set by finish_path())
@@ -70,6 +73,9 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
   r.wi0 = vec3(0.0);
   r.pdf0 = 0.0;
   r.hit = false;
+  r.primary_key = uvec2(0u);
+  r.primary_object_to_world = mat4x3(1.0);
+  r.primary_object_p = vec3(0.0);
   r.nee0 = no_light();
   r.rays = 0u;
   r.invalid = false;
@@ -101,7 +107,12 @@ PathResult trace_path(vec3 origin, vec3 dir, uint emitter_count, uint max_depth,
       break;
     }
     SurfaceHit h = committed_hit(hr, dir);
-    if (depth == 0u) { r.hit = true; }
+    if (depth == 0u) {
+      r.hit = true;
+      r.primary_object_to_world = hr.object_to_world;
+      r.primary_key = uvec2(hr.gi + 1u, scene_geometry(hr.gi).first_index);
+      r.primary_object_p = hr.world_to_object * vec4(h.p, 1.0);
+    }
     if (has_feature(RFPT_FEATURE_VOLUME) && !h.front) {
       vec3 tr = volume_transmittance(scene_material(h.material), hr.t);
       if (depth == 0u) tr0 = tr; else beta *= tr;

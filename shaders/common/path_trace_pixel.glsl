@@ -38,7 +38,13 @@ void accumulate_aux(uint index, PathResult r) {
     if ((fc.flags & RFPT_FLAG_TEMPORAL_AUX) != 0u) {
       vec3 le = surface_emission(r.primary);
       temporal_aux[index].emission += vec4(le, luminance(le) * luminance(le));
+      mat4x3 m = r.primary_object_to_world;
+      for (int i = 0; i < 3; ++i) temporal_aux[index].object_to_world[i] = vec4(m[0][i], m[1][i], m[2][i], m[3][i]);
+      temporal_aux[index].object = vec4(r.primary_object_p, 0.0);
+      temporal_aux[index].key = uvec4(r.primary_key, 0u, 0u);
     }
+  } else if ((fc.flags & RFPT_FLAG_TEMPORAL_AUX) != 0u) {
+    temporal_aux[index].key = uvec4(0u);
   }
   aux[index].albedo = albedo;
 }
