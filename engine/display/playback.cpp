@@ -23,7 +23,7 @@ void AnimationClock::advance_frame() {
 void AnimationClock::advance_seconds(double seconds) {
   if (!playing_ || !(seconds > 0.0)) return;
   wall_ += seconds;
-  // Long sessions would otherwise lose the wall clock's precision against the steps.
+  // Hours of playback would otherwise lose the wall clock's precision against the steps.
   if (duration_ > 0.0) wall_ = std::fmod(wall_, duration_);
   moved_ = true;
 }
