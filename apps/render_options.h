@@ -21,7 +21,7 @@ struct CommonOptions {
   std::string device;
   std::string animation = "all";  // --animation
   double time = 0.0;              // --time, seconds
-  float aperture = 0.0f;          // --aperture: the thin lens's radius (0: a pinhole)
+  float aperture = 0.0f;          // --aperture-radius (alias --aperture): the thin lens's radius (0: a pinhole)
   float focus_distance = 0.0f;    // --focus-distance (0: not given)
 };
 
@@ -42,7 +42,7 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules);
 // Poses a loaded scene by --animation and --time (default: all animations at t = 0; a file
 // without animations stays as loaded). Throws InputError for an animation the scene does not have.
 void pose_scene(Scene& scene, const CommonOptions& options);
-// The lens of --aperture and --focus-distance on `camera` (a pinhole without --aperture); the
+// The lens of --aperture-radius and --focus-distance on `camera` (a pinhole without --aperture); the
 // default focus is the primary-hit distance at the image centre (a host ray cast along the view
 // axis, scene/scene_raycast.h), or where that ray misses, the distance along the axis to the
 // centre of `scene`'s bounds. *focus_note, if given, gets the one line saying which it chose

@@ -88,18 +88,20 @@ Renderer::~Renderer() { vkDeviceWaitIdle(ctx_.device()); }
 
 uint32_t Renderer::trace_features() const { return path_trace_->features(); }
 
-void Renderer::set_camera(const Camera& cam) {
+bool Renderer::begin_move() {
   bool untiled = image_width() == settings_.width && image_height() == settings_.height;
-  if (settings_.temporal.enabled && untiled && stats_.frames > 0 && !needs_clear_) {
-    if (!pending_move_) previous_camera_ = camera_;  // several moves between frames: the history is still the last frame's
-    camera_ = cam;
-    pending_move_ = true;
-    temporal_active_ = true;
-    frames_since_move_ = 0;
-    return;
-  }
+  if (!(settings_.temporal.enabled && untiled && stats_.frames > 0 && !needs_clear_)) return false;
+  if (!pending_move_) previous_camera_ = camera_;  // several moves between frames: the history is still the last frame's
+  pending_move_ = true;
+  temporal_active_ = true;
+  frames_since_move_ = 0;
+  return true;
+}
+
+void Renderer::set_camera(const Camera& cam) {
+  const bool keep = begin_move();
   camera_ = cam;
-  reset();
+  if (!keep) reset();
 }
 
 void Renderer::continue_exposure(const Camera& cam) {
@@ -207,9 +209,11 @@ std::map<std::string, std::vector<double>> Renderer::time_passes(uint32_t reps) 
 }
 
 void Renderer::render(uint32_t frames) {
-  if (scene_->version() != scene_version_) {  // the scene moved (GpuScene::update): the image restarts
+  // The scene moved (GpuScene::update): under temporal reuse the history follows each hit's own
+  // instance motion (reproject.comp); otherwise the image restarts.
+  if (scene_->version() != scene_version_) {
     scene_version_ = scene_->version();
-    reset();
+    if (!begin_move()) reset();
   }
   // With temporal reuse the host writes each frame's TemporalConstants (ring ages, cameras), so
   // every frame is its own submit.
@@ -297,14 +301,20 @@ FrameImage Renderer::resolve() {
 }
 
 std::unique_ptr<Renderer> make_renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings, const BenchHooks& hooks) {
+  return make_renderer(ctx, scene, settings, nullptr, hooks);
+}
+
+std::unique_ptr<Renderer> make_renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings,
+                                        std::shared_ptr<GpuScene>* built, const BenchHooks& hooks) {
   const vk::TraceBackend backend = vk::resolve_backend(ctx, settings.backend);
   const uint32_t textures = (uint32_t)std::max<size_t>(1, scene.textures.size());  // GpuScene's array: a white texel when empty
   const uint32_t guessed = hooks.shader_features ? hooks.shader_features : scene.features();
   std::future<TracePipeline> pending = std::async(std::launch::async, [&ctx, shader = hooks.trace_shader, textures, guessed, backend] {
     return TracePipeline::make(ctx, shader, textures, guessed, backend);
   });
-  // Not a const object: a RenderSession that moves its scene updates it in place.
-  std::shared_ptr<const GpuScene> gpu_scene = std::make_shared<GpuScene>(ctx, scene);
+  // Not a const object: a RenderSession or a viewer that moves its scene updates it in place.
+  auto gpu_scene = std::make_shared<GpuScene>(ctx, scene);
+  if (built) *built = gpu_scene;
   return std::make_unique<Renderer>(ctx, std::move(gpu_scene), settings, hooks, pending.get());
 }
 

@@ -51,7 +51,9 @@ class Renderer {
            std::optional<TracePipeline> pipeline = std::nullopt);
   ~Renderer();
   // Restarts accumulation, or, with settings.temporal.enabled and an image to reuse, keeps the
-  // reprojected history (the next render() reprojects it; see TemporalSettings).
+  // reprojected history (the next render() reprojects it; see TemporalSettings). A GpuScene that
+  // moved (its version changed) is the same: reprojected by each hit's own instance motion under
+  // temporal reuse, else restarted.
   void set_camera(const Camera& cam);
   // Motion blur: the GpuScene (GpuScene::update) and `cam` now show another instant of the same
   // exposure, so the next render() adds its frames to the image instead of restarting it, as
@@ -101,6 +103,9 @@ class Renderer {
   void render_batch(uint32_t frames);
   void write_temporal_constants();
   void write_camera_parameters();
+  // With temporal reuse and an image to reuse: the next frame reprojects the history (true);
+  // else false, and the caller restarts.
+  bool begin_move();
 
   const vk::Context& ctx_;
   RenderSettings settings_;
@@ -131,5 +136,9 @@ class Renderer {
 // thread meanwhile (on lavapipe both are CPU work of ~0.1-0.3 s each; a 2-core machine runs them
 // side by side).
 std::unique_ptr<Renderer> make_renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings, const BenchHooks& hooks = {});
+// The same, handing the GpuScene it built back to a caller that moves the scene with
+// GpuScene::update() (the viewer playing an animation); the Renderer sees it const.
+std::unique_ptr<Renderer> make_renderer(const vk::Context& ctx, const Scene& scene, const RenderSettings& settings,
+                                        std::shared_ptr<GpuScene>* built, const BenchHooks& hooks = {});
 
 }  // namespace rfpt
