@@ -34,12 +34,12 @@ add_custom_command(
 file(GLOB_RECURSE RFPT_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/*.cpp)
 add_library(rfpt_engine STATIC ${RFPT_ENGINE_SOURCES} ${RFPT_BUILTIN_CPP})
 target_include_directories(rfpt_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/engine /usr/include/stb)
-target_link_libraries(rfpt_engine PUBLIC Vulkan::Vulkan OpenEXR::OpenEXR rfpt_shaders tinygltf stb)
+target_link_libraries(rfpt_engine PUBLIC Vulkan::Vulkan OpenEXR::OpenEXR rfpt_shaders tinygltf stb ${CMAKE_DL_LIBS})
 target_compile_options(rfpt_engine PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 
 # The viewer (rfpt view) is the only part that needs a window system; the engine stays headless.
 find_package(glfw3 REQUIRED)
-add_executable(rfpt apps/main.cpp apps/render_options.cpp apps/render_command.cpp apps/diff_command.cpp apps/view_command.cpp apps/devices_command.cpp)
+add_executable(rfpt apps/main.cpp apps/render_options.cpp apps/denoise_options.cpp apps/render_command.cpp apps/diff_command.cpp apps/view_command.cpp apps/devices_command.cpp)
 target_link_libraries(rfpt PRIVATE rfpt_engine glfw)
 set_target_properties(rfpt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

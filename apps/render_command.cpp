@@ -1,6 +1,7 @@
 // rfpt render: offscreen rendering to EXR (and PNG), with a stats JSON.
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "apps/render_options.h"
 #include "apps/scene_options.h"
 #include "camera/camera_path.h"
+#include "denoise/oidn.h"
 #include "render/job_output.h"
 #include "render/render_job.h"
 #include "scene/light_table.h"
@@ -42,6 +44,9 @@ const char* render_usage() {
          "  --seed N             random seed (default 0); the same seed gives the same image\n"
          RFPT_SAMPLER_OPTION_USAGE +
          method_usage() +
+         RFPT_DENOISE_OPTIONS_USAGE("high")
+         "  --noisy-out FILE.exr with --denoise: also the image before denoising (the same layers as --out);\n"
+         "                       --out, --png and the variance layer hold the denoised mean and its noisy variance\n" +
          "  --stats FILE.json    write spp, timings, GPU ms per pass, samples/s, rays/s, dropped samples, device\n"
          "  --quiet              no progress output\n"
          "  --exposure E         PNG exposure multiplier (default 1)\n"
@@ -120,7 +125,7 @@ ImageRegion parse_region(const std::string& text, uint32_t width, uint32_t heigh
 }
 
 int run(int argc, char** argv) {
-  std::set<std::string> value_options{"out", "png", "spp", "seconds", "stats", "max-depth", "aov", "tile", "camera-path", "path-frame", "region"};
+  std::set<std::string> value_options{"out", "png", "spp", "seconds", "stats", "max-depth", "aov", "tile", "camera-path", "path-frame", "region", "noisy-out"};
   std::set<std::string> flags;
   add_common_options(&value_options, &flags);
   Args args(argc, argv, 2, value_options, flags);
@@ -141,6 +146,12 @@ int run(int argc, char** argv) {
   check_writable(files.exr, "--out");
   if (args.has("png")) check_writable(files.png, "--png");
   if (args.has("stats")) check_writable(stats_path, "--stats");
+  const std::string noisy_path = args.get("noisy-out");
+  if (args.has("noisy-out") && !common.denoise.oidn) throw InputError("--noisy-out needs --denoise oidn");
+  if (args.has("noisy-out")) check_writable(noisy_path, "--noisy-out");
+  // Loaded before anything renders, so that a missing library costs no render and leaves no file.
+  std::unique_ptr<Denoiser> denoiser;
+  if (common.denoise.oidn) denoiser = std::make_unique<Denoiser>(load_oidn());
   RenderJob job;
   RenderSettings& settings = job.settings;
   settings = common.settings;
@@ -172,6 +183,7 @@ int run(int argc, char** argv) {
   for (Aov a : files.aovs)
     if (aov_needs_rf(a) && settings.method != Method::RadianceFiltering) throw InputError("--aov radius, gathered and rfvariance need --method rf");
   job.aovs = files.aovs;
+  if (denoiser) job.aovs.insert({Aov::Albedo, Aov::Normal});  // the denoiser's auxiliary images
   job.keep_rf_layers = !stats_path.empty();  // the stats' kernel radii
   job.output_bytes_per_pixel = files.png.empty() ? 0 : 3;
   if (args.has("path-frame") && !args.has("camera-path")) throw InputError("--path-frame needs --camera-path FILE");
@@ -214,6 +226,18 @@ int run(int argc, char** argv) {
   JobResult result = session.render(plan, [&](double f, uint32_t s) { progress.update(f, s); });
   progress.done();
 
+  double denoise_seconds = 0.0;
+  if (denoiser) {
+    if (!noisy_path.empty()) {
+      ImageFiles noisy;
+      noisy.exr = noisy_path;
+      noisy.aovs = files.aovs;
+      write_image_files(result.image, noisy);
+    }
+    auto t0 = std::chrono::steady_clock::now();
+    result.image.mean = denoiser->denoise(result.image, common.denoise.options);
+    denoise_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   write_image_files(result.image, files);
   if (!stats_path.empty()) write_stats_json(stats_path, session, job, result);
   if (!quiet) {
@@ -222,6 +246,10 @@ int run(int argc, char** argv) {
     double samples = double(st.frames) * result.image.width * result.image.height;
     std::fprintf(stderr, "rfpt: %u spp in %.2f s: %.3g samples/s, %.3g rays/s, %llu dropped\n", st.frames, wall, samples / wall,
                  double(st.rays) / wall, (unsigned long long)st.dropped_samples);
+    if (denoiser)
+      std::fprintf(stderr, "rfpt: denoised by Intel Open Image Denoise (%s device, %s quality, %s aux) in %.2f s\n",
+                   denoiser->device_name().c_str(), denoise_quality_word(common.denoise.options.quality),
+                   !common.denoise.options.use_aux ? "no" : common.denoise.options.clean_aux ? "clean" : "noisy", denoise_seconds);
   }
   if (ctx.validation_message_count() > 0) {
     std::fprintf(stderr, "rfpt: %u Vulkan validation message(s)\n", ctx.validation_message_count());

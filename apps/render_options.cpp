@@ -13,6 +13,7 @@ void add_common_options(std::set<std::string>* value_options, std::set<std::stri
   value_options->insert(scene.begin(), scene.end());
   value_options->insert({"size", "seed", "sampler", "method", "exposure", "device", "backend"});
   flags->insert({"quiet", "validate", "help"});
+  add_denoise_options(value_options);
   std::vector<std::string> method_values, method_flags;
   method_option_names(&method_values, &method_flags);
   value_options->insert(method_values.begin(), method_values.end());
@@ -64,6 +65,7 @@ CommonOptions parse_common_options(const Args& args, const CommonRules& rules) {
   if (args.has("focus-distance") && !(o.focus_distance > 0.0f && std::isfinite(o.focus_distance)))
     throw InputError("--focus-distance must be positive, got '" + args.get("focus-distance") + "'");
   if (args.has("focus-distance") && !(o.aperture > 0.0f)) throw InputError("--focus-distance needs --aperture R (a pinhole is sharp everywhere)");
+  o.denoise = parse_denoise_options(args, rules.denoise_quality, rules.tuning_needs_method);
   if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
   return o;
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "apps/args.h"
+#include "apps/denoise_options.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 
@@ -24,6 +25,7 @@ struct CommonOptions {
   bool pose = false;              // either was given: the scene is posed by its animations
   float aperture = 0.0f;          // --aperture: the thin lens's radius (0: a pinhole)
   float focus_distance = 0.0f;    // --focus-distance (0: not given)
+  DenoiseChoice denoise;          // --denoise and its options
 };
 
 // Where the two commands differ in the shared options.
@@ -33,6 +35,8 @@ struct CommonRules {
   // render: a method's options without that --method are usage errors (they would do nothing).
   // The viewer switches methods at run time (M, 1 2 3, path events), so it keeps them for then.
   bool tuning_needs_method = true;
+  // The denoiser's quality without --denoise-quality; the denoise options follow tuning_needs_method.
+  DenoiseQuality denoise_quality = DenoiseQuality::High;
 };
 
 // Adds the shared option names to a command's own.

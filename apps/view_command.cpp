@@ -23,6 +23,7 @@
 #include "apps/render_options.h"
 #include "apps/scene_options.h"
 #include "apps/temporal_options.h"
+#include "apps/view_denoise.h"
 #include "camera/camera_path.h"
 #include "scene/light_table.h"
 #include "display/camera_controller.h"
@@ -58,6 +59,7 @@ const char* view_usage() {
          "  --size WxH           initial window and render size (default 256x256)\n" +
          method_usage() +
          "                       (a method's options apply whenever that method is shown)\n"
+         RFPT_DENOISE_OPTIONS_USAGE("fast")
          RFPT_TEMPORAL_OPTIONS_USAGE
          "  --seed N             random seed (default 0): frames equal `rfpt render --seed N` ones\n"
          RFPT_SAMPLER_OPTION_USAGE
@@ -101,6 +103,7 @@ const char* view_usage() {
          "  M: next method (" + method_keys() + ")   [ ]: RF threshold / or x 1.5\n"
          "  V / Shift+V: next / previous view   - =: exposure down / up half a stop\n"
          "  P: screenshot (EXR + PNG)   H: heads-up display   Space: pause   Esc: quit\n"
+         "  O: denoiser (Intel Open Image Denoise) on / off\n"
          "\n"
          "The summary line (stdout, at exit): view: N frames, X fps, M ms/frame, then the mean GPU ms per\n"
          "frame of every pass over the frames it ran in (path_trace, the method's, display).\n"
@@ -161,6 +164,7 @@ struct Options {
   bool has_path = false;
   CameraPath path;
   CommonOptions lens;  // --aperture and the focus distance, resolved at start
+  DenoiseChoice denoise;
 };
 
 // Everything the window's callbacks change; the loop applies it once per frame.
@@ -179,9 +183,10 @@ struct Viewer {
   int screenshots = 0;
   std::map<std::string, double> ema_ms;  // per pass, smoothed for the HUD
   double ema_frame_ms = 0.0;
+  ViewDenoise denoise;
 
   Viewer(const vk::Context& c, const Scene& s, Options& opts)
-      : ctx(c), scene(s), o(opts), controller(s.camera, s.bounds_min, s.bounds_max) {}
+      : ctx(c), scene(s), o(opts), controller(s.camera, s.bounds_min, s.bounds_max), denoise(opts.denoise) {}
 
   // Renders at the window's size, or, where that passes the device's buffer limits (a large
   // window on lavapipe), at the largest size of the same shape that fits; the blit scales it up.
@@ -206,6 +211,17 @@ struct Viewer {
     }
     renderer->set_camera(with_lens(controller.camera(), scene, o.lens));
     camera_version = controller.version();
+    make_pass();
+    o.display.heat_max = o.settings.rf.max_window;
+    o.display.history_max = float(o.settings.temporal.max_history);
+    ema_ms.clear();
+    rebuild = false;
+  }
+
+  // The display pass reads the denoiser's image while it is on, else the renderer's buffers.
+  void make_pass() {
+    const uint32_t w = o.settings.width, h = o.settings.height;
+    pass.reset();
     DisplaySources src;
     src.width = w;
     src.height = h;
@@ -215,11 +231,8 @@ struct Viewer {
     src.has_rf_aov = src.rf_aov != nullptr;
     // A method that filters the image shows its output, straight from the device.
     src.filtered = renderer->method_image_buffer();
+    if (const vk::Buffer* denoised = denoise.target(ctx, w, h)) src.filtered = denoised;
     pass = std::make_unique<DisplayPass>(ctx, src);
-    o.display.heat_max = o.settings.rf.max_window;
-    o.display.history_max = float(o.settings.temporal.max_history);
-    ema_ms.clear();
-    rebuild = false;
   }
 
   void set_method(Method m) {
@@ -263,6 +276,12 @@ struct Viewer {
       case GLFW_KEY_EQUAL: case GLFW_KEY_KP_ADD: o.display.exposure *= std::sqrt(2.0f); break;
       case GLFW_KEY_P: if (press) screenshot = true; break;
       case GLFW_KEY_H: if (press) o.hud = !o.hud; break;
+      case GLFW_KEY_O:
+        if (press) {
+          denoise.toggle();
+          if (renderer) make_pass();
+        }
+        break;
       case GLFW_KEY_SPACE: if (press) paused = !paused; break;
       default: break;
     }
@@ -272,6 +291,7 @@ struct Viewer {
     std::vector<std::string> l1{method_label(o.settings.method)};
     if (o.settings.method == Method::RadianceFiltering) l1[0] += format(" t=%.3g", o.settings.rf.threshold);
     l1.push_back(std::to_string(spp) + " spp");
+    l1.push_back(denoise.hud_text());
     if (paused) l1.push_back("paused");
     else if (o.max_spp && spp >= o.max_spp) l1.push_back("done");
     std::vector<std::string> l1b{temporal_hud_text(o.settings.temporal, o.settings.method)};
@@ -302,6 +322,7 @@ struct Viewer {
 
   void write_screenshot(const std::string& stem) {
     FrameImage img = renderer->resolve();
+    denoise.apply(img);
     std::vector<uint8_t> rgb = pass->capture(o.display);
     ImageFiles files;
     files.exr = stem + ".exr";
@@ -449,6 +470,11 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, const Scene& scene, O
         record_seconds += std::chrono::duration<double>(clock() - tr).count();
       }
     }
+    if (v.denoise.on() && (rendering || v.denoise.stale())) {  // host work: the denoised image is shown with this frame
+      auto td = clock();
+      v.denoise.update(*v.renderer);
+      pass_ms["oidn"] = std::chrono::duration<double, std::milli>(clock() - td).count();
+    }
 
     uint32_t spp = v.renderer->stats().frames;
     if (o.hud) {
@@ -530,6 +556,7 @@ int run(int argc, char** argv) {
   rules.command = "view";
   rules.width = rules.height = 256;
   rules.tuning_needs_method = false;
+  rules.denoise_quality = DenoiseQuality::Fast;  // interactive
   CommonOptions common = parse_common_options(args, rules);
   Options o;
   o.scene_path = common.scene_path;
@@ -539,6 +566,7 @@ int run(int argc, char** argv) {
   o.quiet = common.quiet;
   o.validate = common.validate;
   o.device = common.device;
+  o.denoise = common.denoise;
   if (args.has("view") && !parse_display_view(args.get("view"), &o.display.view))
     throw InputError("--view must be one of " + display_view_names() + ", got '" + args.get("view") + "'");
   o.max_spp = (uint32_t)args.count("max-spp", 0, 1, 1u << 24);

@@ -12,6 +12,9 @@ so that filtering and denoising costs count. Methods:
                        (exit 2 naming --method) is reported as unavailable and skipped
   LABEL=METHOD ARGS    a variant: METHOD with extra `rfpt render` arguments, reported as LABEL,
                        e.g. 'rf_direct=rf --rf-direct' (quote the whole --methods value)
+  pt+oidn, rf+oidn     `rfpt render --method pt|rf --denoise oidn`: the renderer's own denoiser stage
+                       (docs/denoising.md), its time inside the render's wall time
+  rf+oidn-clean        the same for rf with --denoise-aux clean (OIDN's cleanAux)
   oidn                 Intel Open Image Denoise (pyoidn, RT filter, hdr, quality high) on a path-
                        traced image with its albedo and normal AOVs; its time is the render's wall
                        time plus the denoiser's (device creation, filter commit and execution, EXR
@@ -637,6 +640,8 @@ def write_html(path, ctx):
 def run(argv):
     args = make_parser().parse_args(argv)
     methods, variants = [], {}  # variants: label -> (method, extra render arguments)
+    builtin_variants = {"pt+oidn": ("pt", ["--denoise", "oidn"]), "rf+oidn": ("rf", ["--denoise", "oidn"]),
+                        "rf+oidn-clean": ("rf", ["--denoise", "oidn", "--denoise-aux", "clean"])}
     for entry in (m.strip() for m in args.methods.split(",")):
         if not entry:
             continue
@@ -647,13 +652,15 @@ def run(argv):
             if not words or not re.fullmatch(r"[a-z0-9_-]+", words[0]) or words[0] == "oidn":
                 raise UsageError(f"--methods: variant '{entry}' needs the form LABEL=METHOD [ARGS...] with METHOD an rfpt render --method")
             variants[label] = (words[0], words[1:])
+        elif label in builtin_variants:
+            variants[label] = builtin_variants[label]
         methods.append(label)
     if not methods:
         raise UsageError("--methods needs at least one method")
     if len(set(methods)) != len(methods):
         raise UsageError(f"--methods: a method repeats in '{args.methods}'")
     for m in methods:
-        if not re.fullmatch(r"[a-z0-9_-]+", m):
+        if not re.fullmatch(r"[a-z0-9_+-]+", m):
             raise UsageError(f"--methods: bad method name '{m}'")
     if args.seconds is not None:
         kind, budgets = "seconds", parse_list(args.seconds, "--seconds", float)
@@ -727,7 +734,7 @@ def run(argv):
             else:
                 method, extra = variants.get(m, (m, []))
                 p, wall, st = render(args, rfpt, args.scene, size, exr, stats, method, kind, b, args.seed, extra=extra)
-            if p.returncode == 2 and "--method" in p.stderr:
+            if p.returncode == 2 and ("--method" in p.stderr or "Open Image Denoise not found" in p.stderr):
                 unavailable[m] = last_error_line(p.stderr)
                 log(args, f"method '{m}' is unavailable, skipped: {unavailable[m]}")
                 continue
