@@ -165,6 +165,7 @@ struct Options {
   CameraPath path;
   CommonOptions lens;  // --aperture and the focus distance, resolved at start
   DenoiseChoice denoise;
+  std::shared_ptr<const OidnLibrary> oidn;  // loaded at start for --denoise oidn
 };
 
 // Everything the window's callbacks change; the loop applies it once per frame.
@@ -186,7 +187,7 @@ struct Viewer {
   ViewDenoise denoise;
 
   Viewer(const vk::Context& c, const Scene& s, Options& opts)
-      : ctx(c), scene(s), o(opts), controller(s.camera, s.bounds_min, s.bounds_max), denoise(opts.denoise) {}
+      : ctx(c), scene(s), o(opts), controller(s.camera, s.bounds_min, s.bounds_max), denoise(opts.denoise, opts.oidn) {}
 
   // Renders at the window's size, or, where that passes the device's buffer limits (a large
   // window on lavapipe), at the largest size of the same shape that fits; the blit scales it up.
@@ -567,6 +568,7 @@ int run(int argc, char** argv) {
   o.validate = common.validate;
   o.device = common.device;
   o.denoise = common.denoise;
+  if (o.denoise.oidn) o.oidn = load_oidn();  // before the window: a missing library is one line, exit 2
   if (args.has("view") && !parse_display_view(args.get("view"), &o.display.view))
     throw InputError("--view must be one of " + display_view_names() + ", got '" + args.get("view") + "'");
   o.max_spp = (uint32_t)args.count("max-spp", 0, 1, 1u << 24);

@@ -15,11 +15,11 @@ namespace rfpt {
 
 class ViewDenoise {
  public:
-  // `choice.oidn` loads the library now: a viewer asked for the denoiser fails at start without it.
-  explicit ViewDenoise(const DenoiseChoice& choice) : options_(choice.options) {
-    if (choice.oidn) {
-      denoiser_ = std::make_unique<Denoiser>(load_oidn());
-      on_ = true;
+  // `library`: loaded at start for --denoise oidn (which then starts on), else null.
+  ViewDenoise(const DenoiseChoice& choice, std::shared_ptr<const OidnLibrary> library) : options_(choice.options) {
+    if (library) {
+      denoiser_ = std::make_unique<Denoiser>(std::move(library));
+      on_ = choice.oidn;
     }
   }
 

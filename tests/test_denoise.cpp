@@ -116,6 +116,13 @@ TEST_F(Denoise, MissingLibraryIsOneLineAndExit2WithNoFile) {
   EXPECT_NE(r.err.find("pyoidn"), std::string::npos) << "the message says how to install it: " << r;
   EXPECT_TRUE(fs::is_empty(dir_)) << "a failed run leaves no file";
 
+  // The viewer fails the same way, before it opens a window.
+  RunResult view = run_rfpt({"view", "builtin:cornell", "--frames", "1", "--denoise", "oidn"},
+                            {{"RFPT_OIDN_LIBRARY", "/nonexistent/libOpenImageDenoise.so.2"}});
+  EXPECT_EQ(view.exit_code, 2) << view;
+  EXPECT_EQ(view.err.find('\n'), view.err.size() - 1) << view;
+  EXPECT_NE(view.err.find("Intel Open Image Denoise not found"), std::string::npos) << view;
+
   // Everything else works without it.
   RunResult plain = run_rfpt(render_args("pt", 1, "plain"), {{"RFPT_OIDN_LIBRARY", "/nonexistent/libOpenImageDenoise.so.2"}});
   EXPECT_EQ(plain.exit_code, 0) << plain;
