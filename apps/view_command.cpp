@@ -106,7 +106,8 @@ const char* view_usage() {
          "  O: denoiser (Intel Open Image Denoise) on / off\n"
          "\n"
          "The summary line (stdout, at exit): view: N frames, X fps, M ms/frame, then the mean GPU ms per\n"
-         "frame of every pass over the frames it ran in (path_trace, the method's, display).\n"
+         "frame of every pass over the frames it ran in (path_trace, the method's, display; oidn: the denoiser's\n"
+         "host ms).\n"
          "Needs a display (X11 or Wayland); without one it fails with exit code 3 (xvfb-run gives one).\n"
          "exit codes: 0 success, 2 bad input or usage, 3 device, driver or display failure\n";
   return usage.c_str();
