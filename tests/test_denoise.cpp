@@ -142,6 +142,18 @@ TEST_F(Denoise, DenoiseOptionsAreCheckedBeforeRendering) {
   EXPECT_TRUE(fs::is_empty(dir_));
 }
 
+TEST_F(Denoise, HelpDocumentsTheDenoiser) {
+  RunResult render = run_rfpt({"render", "--help"});
+  EXPECT_EQ(render.exit_code, 0) << render;
+  for (const char* o : {"--denoise none|oidn", "--denoise-quality fast|balanced|high", "--denoise-aux", "--noisy-out", "(default high)",
+                        "docs/denoising.md"})
+    EXPECT_NE(render.out.find(o), std::string::npos) << "render --help does not mention " << o;
+  RunResult view = run_rfpt({"view", "--help"});
+  EXPECT_EQ(view.exit_code, 0) << view;
+  for (const char* o : {"--denoise none|oidn", "(default fast)", "O: denoiser"})
+    EXPECT_NE(view.out.find(o), std::string::npos) << "view --help does not mention " << o;
+}
+
 // The viewer's denoiser (--denoise oidn, its default quality fast) shows and screenshots the
 // denoised frame: a scripted PT run of 4 frames under a virtual X server against the same run
 // without it, both against the reference (measured 0.075 of the noisy relMSE).
