@@ -56,7 +56,8 @@ DenoiseChoice parse_denoise_options(const Args& args, DenoiseQuality default_qua
 std::shared_ptr<const OidnLibrary> load_oidn() {
   std::vector<std::string> candidates;
   std::string tried;
-  if (const char* env = std::getenv("RFPT_OIDN_LIBRARY")) {
+  const char* env = std::getenv("RFPT_OIDN_LIBRARY");
+  if (env && *env) {
     std::string path = env;
     if (is_directory(path)) path += std::string("/") + kLibraryName;
     candidates.push_back(path);

@@ -21,7 +21,7 @@ void add_denoise_options(std::set<std::string>* value_options);
 DenoiseChoice parse_denoise_options(const Args& args, DenoiseQuality default_quality, bool options_need_denoise);
 
 // The library: $RFPT_OIDN_LIBRARY (a file, or a directory holding libOpenImageDenoise.so.2) and
-// nothing else where it is set; otherwise the copy in the pyoidn wheel of the python3 on PATH,
+// nothing else where it is set and not empty; otherwise the copy in the pyoidn wheel of the python3 on PATH,
 // then the system's dlopen search. Throws InputError, one line saying how to install it, where
 // none loads.
 std::shared_ptr<const OidnLibrary> load_oidn();

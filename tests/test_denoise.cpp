@@ -11,10 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "denoise/oidn.h"
 #include "io/image_io.h"
 #include "io/metrics.h"
 #include "subprocess.h"
 #include "test_support.h"
+#include "util/errors.h"
 
 namespace fs = std::filesystem;
 
@@ -140,6 +142,22 @@ TEST_F(Denoise, DenoiseOptionsAreCheckedBeforeRendering) {
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r;
   }
   EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+// The loader refuses what is not OIDN 2.x and names every candidate it tried.
+TEST(OidnLibrary, RefusesALibraryWithoutItsEntryPoints) {
+  OidnLibrary lib({"libm.so.6"});
+  EXPECT_FALSE(lib.loaded());
+  EXPECT_NE(lib.failure().find("has no oidnNewDevice"), std::string::npos) << lib.failure();
+}
+
+TEST(OidnLibrary, NamesEveryCandidateThatFailed) {
+  OidnLibrary lib({"/nonexistent/first.so", "/nonexistent/second.so"});
+  EXPECT_FALSE(lib.loaded());
+  EXPECT_NE(lib.failure().find("first.so"), std::string::npos) << lib.failure();
+  EXPECT_NE(lib.failure().find("second.so"), std::string::npos) << lib.failure();
+  EXPECT_EQ(lib.failure().find('\n'), std::string::npos) << "one line: " << lib.failure();
+  EXPECT_THROW(Denoiser(std::make_shared<const OidnLibrary>(std::vector<std::string>{"/nonexistent/first.so"})), InputError);
 }
 
 TEST_F(Denoise, HelpDocumentsTheDenoiser) {
