@@ -1,7 +1,6 @@
 // rfpt render: offscreen rendering to EXR (and PNG), with a stats JSON.
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -125,9 +124,10 @@ ImageRegion parse_region(const std::string& text, uint32_t width, uint32_t heigh
 }
 
 int run(int argc, char** argv) {
-  std::set<std::string> value_options{"out", "png", "spp", "seconds", "stats", "max-depth", "aov", "tile", "camera-path", "path-frame", "region", "noisy-out"};
+  std::set<std::string> value_options{"out", "png", "spp", "seconds", "stats", "max-depth", "aov", "tile", "camera-path", "path-frame", "region"};
   std::set<std::string> flags;
   add_common_options(&value_options, &flags);
+  value_options.insert("noisy-out");  // with --denoise
   Args args(argc, argv, 2, value_options, flags);
   if (args.flag("help")) {
     std::fputs(render_usage(), stdout);
@@ -226,7 +226,6 @@ int run(int argc, char** argv) {
   JobResult result = session.render(plan, [&](double f, uint32_t s) { progress.update(f, s); });
   progress.done();
 
-  double denoise_seconds = 0.0;
   if (denoiser) {
     if (!noisy_path.empty()) {
       ImageFiles noisy;
@@ -234,9 +233,7 @@ int run(int argc, char** argv) {
       noisy.aovs = files.aovs;
       write_image_files(result.image, noisy);
     }
-    auto t0 = std::chrono::steady_clock::now();
     result.image.mean = denoiser->denoise(result.image, common.denoise.options);
-    denoise_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   write_image_files(result.image, files);
   if (!stats_path.empty()) write_stats_json(stats_path, session, job, result);
@@ -249,7 +246,7 @@ int run(int argc, char** argv) {
     if (denoiser)
       std::fprintf(stderr, "rfpt: denoised by Intel Open Image Denoise (%s device, %s quality, %s aux) in %.2f s\n",
                    denoiser->device_name().c_str(), denoise_quality_word(common.denoise.options.quality),
-                   !common.denoise.options.use_aux ? "no" : common.denoise.options.clean_aux ? "clean" : "noisy", denoise_seconds);
+                   !common.denoise.options.use_aux ? "no" : common.denoise.options.clean_aux ? "clean" : "noisy", denoiser->last_seconds());
   }
   if (ctx.validation_message_count() > 0) {
     std::fprintf(stderr, "rfpt: %u Vulkan validation message(s)\n", ctx.validation_message_count());

@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -162,6 +163,7 @@ std::vector<float> Denoiser::denoise(const FrameImage& image, const DenoiseOptio
   if (n == 0 || image.mean.size() != n) throw std::invalid_argument("denoise: the image has no mean of its size");
   if (options.use_aux && (image.albedo.size() != n || image.normal.size() != n))
     throw std::invalid_argument("denoise: the image lacks its albedo or normal AOV");
+  const auto t0 = std::chrono::steady_clock::now();
   const OidnApi& a = lib_->api();
   const size_t bytes = n * sizeof(float);
   if (!filter_ || image.width != width_ || image.height != height_ || options.quality != options_.quality ||
@@ -209,6 +211,7 @@ std::vector<float> Denoiser::denoise(const FrameImage& image, const DenoiseOptio
   std::vector<float> out(n);
   a.oidnReadBuffer(buffers_[3], 0, bytes, out.data());
   check("reading its output");
+  last_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 

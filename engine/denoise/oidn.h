@@ -59,6 +59,7 @@ class Denoiser {
   // The denoised mean of `image` (w*h*3, linear HDR); `image` must hold mean, albedo and normal.
   std::vector<float> denoise(const FrameImage& image, const DenoiseOptions& options);
   std::string device_name() const;  // "CPU", "CUDA", ...: what OIDN_DEVICE_TYPE_DEFAULT picked
+  double last_seconds() const { return last_seconds_; }  // wall time of the last denoise(), set-up included
 
  private:
   void check(const char* what) const;
@@ -69,6 +70,7 @@ class Denoiser {
   void* buffers_[4] = {};  // color, albedo, normal, output
   uint32_t width_ = 0, height_ = 0;
   DenoiseOptions options_;
+  double last_seconds_ = 0.0;
 };
 
 }  // namespace rfpt
