@@ -107,6 +107,18 @@ TEST_F(Denoise, PathTracingPlusOidnHalvesRelMseAt4spp) { expect_lowers_error(*th
 // holds the measured gain: a denoiser stage that stopped helping RF would fail it.
 TEST_F(Denoise, RadianceFilteringPlusOidnLowersRelMseAt4spp) { expect_lowers_error(*this, "rf", 0.9); }
 
+// Tiles give the untiled image bit for bit, so the denoiser, run once on the assembled image with
+// its AOVs, gives the same output too.
+TEST_F(Denoise, TiledRenderDenoisesLikeTheUntiledOne) {
+  std::vector<std::string> tiled = render_args("rf", 1, "tiled"), whole = render_args("rf", 1, "whole");
+  tiled.insert(tiled.end(), {"--tile", "32", "--denoise", "oidn"});
+  whole.insert(whole.end(), {"--denoise", "oidn"});
+  RunResult a = run_rfpt(tiled), b = run_rfpt(whole);
+  ASSERT_EQ(a.exit_code, 0) << a;
+  ASSERT_EQ(b.exit_code, 0) << b;
+  EXPECT_EQ(read_exr(path("tiled.exr")).rgb, read_exr(path("whole.exr")).rgb);
+}
+
 TEST_F(Denoise, MissingLibraryIsOneLineAndExit2WithNoFile) {
   std::vector<std::string> a = render_args("rf", 1, "missing");
   a.insert(a.end(), {"--denoise", "oidn", "--png", path("missing.png")});
