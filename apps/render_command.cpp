@@ -12,6 +12,7 @@
 #include "apps/render_request.h"
 #include "apps/scene_options.h"
 #include "camera/camera_path.h"
+#include "denoise/oidn.h"
 #include "render/job_output.h"
 #include "render/render_job.h"
 #include "scene/light_table.h"
@@ -41,6 +42,9 @@ const char* render_usage() {
          "  --seed N             random seed (default 0); the same seed gives the same image\n"
          RFPT_SAMPLER_OPTION_USAGE +
          method_usage() +
+         RFPT_DENOISE_OPTIONS_USAGE("high")
+         "  --noisy-out FILE.exr with --denoise: also the image before denoising (the same layers as --out);\n"
+         "                       --out, --png and the variance layer hold the denoised mean and its noisy variance\n" +
          "  --stats FILE.json    write spp, timings, GPU ms per pass, samples/s, rays/s, dropped samples, device\n"
          "  --quiet              no progress output\n"
          "  --exposure E         PNG exposure multiplier (default 1)\n"
@@ -100,6 +104,7 @@ struct Progress {
 int run(int argc, char** argv) {
   std::set<std::string> value_options, flags;
   add_render_options(&value_options, &flags);
+  value_options.insert("noisy-out");  // with --denoise
   Args args(argc, argv, 2, value_options, flags);
   if (args.flag("help")) {
     std::fputs(render_usage(), stdout);
@@ -110,10 +115,17 @@ int run(int argc, char** argv) {
   RenderRequest request = parse_render_request(args, rules);
   const CommonOptions& common = request.common;
   const std::string& scene_path = common.scene_path;
-  const RenderJob& job = request.job;
+  RenderJob& job = request.job;
   const RenderSettings& settings = job.settings;
   const ImageFiles& files = request.files;
   const std::string& stats_path = request.stats_path;
+  const std::string noisy_path = args.get("noisy-out");
+  if (args.has("noisy-out") && !common.denoise.oidn) throw InputError("--noisy-out needs --denoise oidn");
+  if (args.has("noisy-out")) check_writable(noisy_path, "--noisy-out");
+  // Loaded before anything renders, so that a missing library costs no render and leaves no file.
+  std::unique_ptr<Denoiser> denoiser;
+  if (common.denoise.oidn) denoiser = std::make_unique<Denoiser>(load_oidn());
+  if (denoiser) job.aovs.insert({Aov::Albedo, Aov::Normal});  // the denoiser's auxiliary images
   CameraPath path;
   if (!request.camera_path_file.empty()) path = load_camera_path(request.camera_path_file);
   bool quiet = common.quiet;
@@ -154,6 +166,15 @@ int run(int argc, char** argv) {
   JobResult result = session.render(plan, [&](double f, uint32_t s) { progress.update(f, s); });
   progress.done();
 
+  if (denoiser) {
+    if (!noisy_path.empty()) {
+      ImageFiles noisy;
+      noisy.exr = noisy_path;
+      noisy.aovs = files.aovs;
+      write_image_files(result.image, noisy);
+    }
+    result.image.mean = denoiser->denoise(result.image, common.denoise.options);
+  }
   write_image_files(result.image, files);
   if (!stats_path.empty()) write_stats_json(stats_path, session, job, result);
   if (!quiet) {
@@ -162,6 +183,10 @@ int run(int argc, char** argv) {
     double samples = double(st.frames) * result.image.width * result.image.height;
     std::fprintf(stderr, "rfpt: %u spp in %.2f s: %.3g samples/s, %.3g rays/s, %llu dropped\n", st.frames, wall, samples / wall,
                  double(st.rays) / wall, (unsigned long long)st.dropped_samples);
+    if (denoiser)
+      std::fprintf(stderr, "rfpt: denoised by Intel Open Image Denoise (%s device, %s quality, %s aux) in %.2f s\n",
+                   denoiser->device_name().c_str(), denoise_quality_word(common.denoise.options.quality),
+                   !common.denoise.options.use_aux ? "no" : common.denoise.options.clean_aux ? "clean" : "noisy", denoiser->last_seconds());
   }
   if (ctx.validation_message_count() > 0) {
     std::fprintf(stderr, "rfpt: %u Vulkan validation message(s)\n", ctx.validation_message_count());

@@ -23,6 +23,7 @@
 #include "apps/render_options.h"
 #include "apps/scene_options.h"
 #include "apps/temporal_options.h"
+#include "apps/view_denoise.h"
 #include "camera/camera_path.h"
 #include "scene/light_table.h"
 #include "display/camera_controller.h"
@@ -61,6 +62,7 @@ const char* view_usage() {
          "  --size WxH           initial window and render size (default 256x256)\n" +
          method_usage() +
          "                       (a method's options apply whenever that method is shown)\n"
+         RFPT_DENOISE_OPTIONS_USAGE("fast")
          RFPT_TEMPORAL_OPTIONS_USAGE
          "  --seed N             random seed (default 0): frames equal `rfpt render --seed N` ones\n"
          RFPT_SAMPLER_OPTION_USAGE
@@ -114,6 +116,7 @@ const char* view_usage() {
          "  M: next method (" + method_keys() + ")   Shift+[ ]: RF threshold / or x 1.5\n"
          "  V / Shift+V: next / previous view   - =: exposure down / up half a stop\n"
          "  P: screenshot (EXR + PNG)   H: heads-up display   Esc: quit\n"
+         "  O: denoiser (Intel Open Image Denoise) on / off\n"
          "  Space: play / stop the animations (a scene without any: pause accumulation)\n"
          "  [ ]: one animation frame (1/fps) back / on (a scene without animations: the RF threshold)\n"
          "  Z X: aperture radius / or x 1.5 (Z from the smallest step: a pinhole; X from a pinhole: 1%\n"
@@ -121,8 +124,9 @@ const char* view_usage() {
          "  the surface under the cursor (its distance along the view axis, from the primary hits)\n"
          "\n"
          "The summary line (stdout, at exit): view: N frames, X fps, M ms/frame, then the mean GPU ms per\n"
-         "frame of every pass over the frames it ran in (path_trace, the method's, display); with animations,\n"
-         "'; animation at T s (N poses, ...)', with a lens, '; lens: aperture radius R, focus distance D'.\n"
+         "frame of every pass over the frames it ran in (path_trace, the method's, display; oidn: the\n"
+         "denoiser's host ms); with animations, '; animation at T s (N poses, ...)', with a lens,\n"
+         "'; lens: aperture radius R, focus distance D'.\n"
          "Needs a display (X11 or Wayland); without one it fails with exit code 3 (xvfb-run gives one).\n"
          "exit codes: 0 success, 2 bad input or usage, 3 device, driver or display failure\n";
   return usage.c_str();
@@ -193,6 +197,8 @@ struct Options {
   bool play = false;      // --play
   double fps = 30.0, start_time = 0.0, duration = 0.0;
   bool posed_at_start = false;  // pose_scene() posed the scene at start_time
+  DenoiseChoice denoise;
+  std::shared_ptr<const OidnLibrary> oidn;  // loaded at start for --denoise oidn
 };
 
 // Whether an animation among the chosen ones moves the node or one of its ancestors.
@@ -229,6 +235,7 @@ struct Viewer {
   int screenshots = 0;
   std::map<std::string, double> ema_ms;  // per pass, smoothed for the HUD
   double ema_frame_ms = 0.0;
+  ViewDenoise denoise;
 
   AnimationClock clock;
   double posed_time = 0.0;  // the time the scene is posed at; NaN: not posed by the clock yet
@@ -241,7 +248,8 @@ struct Viewer {
   bool update_failed = false;  // GpuScene::update refused this motion: every pose rebuilds the GpuScene
 
   Viewer(Scene& s, const vk::Context& c, Options& opts)
-      : ctx(c), scene(s), o(opts), controller(s.camera, s.bounds_min, s.bounds_max), clock(opts.start_time, opts.duration, opts.fps, opts.play) {
+      : ctx(c), scene(s), o(opts), controller(s.camera, s.bounds_min, s.bounds_max), clock(opts.start_time, opts.duration, opts.fps, opts.play),
+        denoise(opts.denoise, opts.oidn) {
     posed_time = o.posed_at_start || !o.play ? clock.time() : std::nan("");
     camera_animated = o.animated && scene.camera_node >= 0 && node_animated(scene, o.animations, scene.camera_node);
     follow_camera = camera_animated;
@@ -351,6 +359,17 @@ struct Viewer {
     }
     renderer->set_camera(lens_camera(controller.camera()));
     camera_version = controller.version();
+    make_pass();
+    o.display.heat_max = o.settings.rf.max_window;
+    o.display.history_max = float(o.settings.temporal.max_history);
+    ema_ms.clear();
+    rebuild = false;
+  }
+
+  // The display pass reads the denoiser's image while it is on, else the renderer's buffers.
+  void make_pass() {
+    const uint32_t w = o.settings.width, h = o.settings.height;
+    pass.reset();
     DisplaySources src;
     src.width = w;
     src.height = h;
@@ -360,11 +379,8 @@ struct Viewer {
     src.has_rf_aov = src.rf_aov != nullptr;
     // A method that filters the image shows its output, straight from the device.
     src.filtered = renderer->method_image_buffer();
+    if (const vk::Buffer* denoised = denoise.target(ctx, w, h)) src.filtered = denoised;
     pass = std::make_unique<DisplayPass>(ctx, src);
-    o.display.heat_max = o.settings.rf.max_window;
-    o.display.history_max = float(o.settings.temporal.max_history);
-    ema_ms.clear();
-    rebuild = false;
   }
 
   void set_method(Method m) {
@@ -425,6 +441,12 @@ struct Viewer {
       case GLFW_KEY_EQUAL: case GLFW_KEY_KP_ADD: o.display.exposure *= std::sqrt(2.0f); break;
       case GLFW_KEY_P: if (press) screenshot = true; break;
       case GLFW_KEY_H: if (press) o.hud = !o.hud; break;
+      case GLFW_KEY_O:
+        if (press) {
+          denoise.toggle();
+          if (renderer) make_pass();
+        }
+        break;
       case GLFW_KEY_SPACE:
         if (press && o.animated) clock.toggle();
         else if (press) paused = !paused;
@@ -437,6 +459,7 @@ struct Viewer {
     std::vector<std::string> l1{method_label(o.settings.method)};
     if (o.settings.method == Method::RadianceFiltering) l1[0] += format(" t=%.3g", o.settings.rf.threshold);
     l1.push_back(std::to_string(spp) + " spp");
+    l1.push_back(denoise.hud_text());
     if (paused) l1.push_back("paused");
     else if (o.max_spp && spp >= o.max_spp) l1.push_back("done");
     std::vector<std::string> l1b{temporal_hud_text(o.settings.temporal, o.settings.method)};
@@ -472,6 +495,7 @@ struct Viewer {
 
   void write_screenshot(const std::string& stem) {
     FrameImage img = renderer->resolve();
+    denoise.apply(img);
     std::vector<uint8_t> rgb = pass->capture(o.display);
     ImageFiles files;
     files.exr = stem + ".exr";
@@ -654,6 +678,11 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, Scene& scene, Options
         record_seconds += std::chrono::duration<double>(clock() - tr).count();
       }
     }
+    if (v.denoise.on() && (rendering || v.denoise.stale())) {  // host work: the denoised image is shown with this frame
+      auto td = clock();
+      v.denoise.update(*v.renderer);
+      pass_ms["oidn"] = std::chrono::duration<double, std::milli>(clock() - td).count();
+    }
 
     uint32_t spp = v.renderer->stats().frames;
     if (o.hud) {
@@ -743,6 +772,7 @@ int run(int argc, char** argv) {
   rules.command = "view";
   rules.width = rules.height = 256;
   rules.tuning_needs_method = false;
+  rules.denoise_quality = DenoiseQuality::Fast;  // interactive
   CommonOptions common = parse_common_options(args, rules);
   Options o;
   o.scene_path = common.scene_path;
@@ -752,6 +782,8 @@ int run(int argc, char** argv) {
   o.quiet = common.quiet;
   o.validate = common.validate;
   o.device = common.device;
+  o.denoise = common.denoise;
+  if (o.denoise.oidn) o.oidn = load_oidn();  // before the window: a missing library is one line, exit 2
   if (args.has("view") && !parse_display_view(args.get("view"), &o.display.view))
     throw InputError("--view must be one of " + display_view_names() + ", got '" + args.get("view") + "'");
   o.max_spp = (uint32_t)args.count("max-spp", 0, 1, 1u << 24);
