@@ -284,6 +284,32 @@ TEST(Compare, UnavailableMethodIsReportedAndSkipped) {
   EXPECT_NE(none.err.find("no method could run"), std::string::npos) << none;
 }
 
+// --region NAME=X,Y,W,H measures the same metrics on a crop: a region of the whole image gives the
+// full image's numbers, a corner's differ from them; a region outside the image is exit 2.
+TEST(Compare, RegionsMeasureTheirCrop) {
+  std::string out = fresh_dir("compare_region"), cache = fresh_dir("compare_region_cache");
+  Result r = run({"compare", "builtin:cornell", "--methods", "pt", "--spp", "1", "--size", "16x16", "--reference-spp", "8",
+                  "--region", "all=0,0,16,16", "--region", "corner=0,0,6,5", "--out", out, "--cache-dir", cache});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  std::vector<std::string> lines = split(slurp(out + "/metrics.csv"), '\n');
+  ASSERT_GE(lines.size(), 2u);
+  std::vector<std::string> head = split(lines[0], ','), row = split(lines[1], ',');
+  ASSERT_EQ(head.size(), row.size()) << lines[0];
+  auto value = [&](const std::string& name) {
+    size_t i = size_t(std::find(head.begin(), head.end(), name) - head.begin());
+    EXPECT_LT(i, head.size()) << "no column " << name << " in " << lines[0];
+    return i < row.size() ? std::stod(row[i]) : NAN;
+  };
+  EXPECT_NEAR(value("all_relmse"), value("relmse"), 1e-5 * value("relmse"));
+  EXPECT_NEAR(value("all_flip"), value("flip"), 1e-5);
+  EXPECT_NE(value("corner_relmse"), value("relmse"));
+  EXPECT_NE(r.out.find("region corner (6x5 at 0,0)"), std::string::npos) << r;
+  r = run({"compare", "builtin:cornell", "--methods", "pt", "--spp", "1", "--size", "16x16", "--reference-spp", "8",
+           "--region", "off=10,10,8,8", "--out", out + "/bad", "--cache-dir", cache});
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_NE(r.err.find("--region off"), std::string::npos) << r;
+}
+
 // A variant LABEL=METHOD ARGS renders METHOD with the extra arguments and reports it as LABEL: the
 // rf_direct row's render ran with --rf-direct (its stats JSON says so), the plain rf row without.
 TEST(Compare, MethodVariantsPassTheirArguments) {

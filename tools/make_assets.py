@@ -16,8 +16,10 @@ are PNG images embedded as data URIs (written with zlib + struct).
                           dielectric box and a glossy dielectric floor
   assets/thin_shelf.gltf  Cornell box (no boxes) with a 0.02-thick plate
                           0.08 above the floor (thin-wall light leaks)
+  assets/dof.gltf         depth of field: checker floor receding from the
+                          camera, boxes at near, focus and far depths
 
-Usage:  python3 tools/make_assets.py [--out-dir assets]
+Usage:  python3 tools/make_assets.py [--out-dir assets] [--only NAME.gltf,...]
 
 Conventions (glTF 2.0): right-handed, +y up, cameras look along their local
 -z axis, counter-clockwise (CCW) winding is the front face.  All materials are
@@ -713,6 +715,26 @@ TT_LIGHT_HALF = 0.5
 TT_LIGHT_RADIANCE = (3.0, 3.0, 3.0)
 
 
+# dof.gltf: a room open toward the camera, a checker floor receding from it, three boxes at
+# near, focus and far depths, lit by a ceiling light (direct) and the walls (indirect).  The
+# thin-lens references focus on the middle box (DOF_FOCUS_DISTANCE along the view axis).
+DOF_HALF = 2.5                        # floor x, z in [-2.5, 2.5]; walls up to DOF_HEIGHT
+DOF_HEIGHT = 2.5
+DOF_WALL_BACK = (0.55, 0.55, 0.6)
+DOF_WALL_LEFT = (0.7, 0.25, 0.2)
+DOF_WALL_RIGHT = (0.2, 0.5, 0.3)
+DOF_LIGHT_CENTER = (0.0, DOF_HEIGHT - 0.01, -0.5)
+DOF_LIGHT_HALF = 0.6
+DOF_LIGHT_RADIANCE = (12.0, 11.0, 9.0)
+DOF_CAMERA_POS = (0.0, 0.9, 2.6)
+DOF_CAMERA_TARGET = (0.0, 0.35, -1.0)
+DOF_YFOV_DEG = 40.0
+# (centre, half size, y rotation in degrees, albedo): near, focus, far
+DOF_BOXES = (((-0.32, 0.15, 1.15), (0.15, 0.15, 0.15), 30.0, (0.8, 0.45, 0.15)),
+             ((0.15, 0.2, 0.0), (0.2, 0.2, 0.2), -20.0, (0.2, 0.35, 0.8)),
+             ((0.7, 0.4, -1.6), (0.25, 0.4, 0.25), 15.0, (0.85, 0.75, 0.25)))
+
+
 def lambert(g, name, rgb):
     return g.material(name, rgb)
 
@@ -1024,6 +1046,45 @@ def build_tex_transform():
     return g.finish(kids)
 
 
+def dof_focus_distance():
+    """Distance from the camera to the middle box's centre along the view axis."""
+    eye, target = np.asarray(DOF_CAMERA_POS), np.asarray(DOF_CAMERA_TARGET)
+    fwd = (target - eye) / np.linalg.norm(target - eye)
+    return float(np.dot(np.asarray(DOF_BOXES[1][0]) - eye, fwd))
+
+
+def build_dof():
+    """Depth-of-field scene: every box and the floor get light from the ceiling light and from
+    the lit floor and walls, so both direct and indirect light matter everywhere in view."""
+    g = GltfBuilder()
+    tex = g.texture_png("checker_256_16x16", png_rgb8(checker_image()))
+    floor = g.material("floor_checker", (1.0, 1.0, 1.0), base_tex=tex)
+    back = lambert(g, "back_wall", DOF_WALL_BACK)
+    left = lambert(g, "left_wall", DOF_WALL_LEFT)
+    right = lambert(g, "right_wall", DOF_WALL_RIGHT)
+    light = g.material("light", (0.0, 0.0, 0.0), DOF_LIGHT_RADIANCE)
+    h, top = DOF_HALF, DOF_HEIGHT
+    kids = [g.node(name="floor", mesh=baked_mesh(g, "floor", floor_quad(h), floor, uv=quad_uv())),
+            g.node(name="back_wall", mesh=baked_mesh(
+                g, "back_wall", quad((0, top / 2, -h), (h, 0, 0), (0, top / 2, 0)), back)),
+            g.node(name="ceiling", mesh=baked_mesh(
+                g, "ceiling", quad((0, top, 0), (h, 0, 0), (0, 0, h)), back)),
+            g.node(name="left_wall", mesh=baked_mesh(
+                g, "left_wall", quad((-h, top / 2, 0), (0, top / 2, 0), (0, 0, h)), left)),
+            g.node(name="right_wall", mesh=baked_mesh(
+                g, "right_wall", quad((h, top / 2, 0), (0, 0, h), (0, top / 2, 0)), right))]
+    lh = DOF_LIGHT_HALF
+    kids.append(g.node(name="light", mesh=baked_mesh(
+        g, "light", quad(DOF_LIGHT_CENTER, (lh, 0, 0), (0, 0, lh)), light)))
+    for name, (c, hs, rot, rgb) in zip(("near_box", "focus_box", "far_box"), DOF_BOXES):
+        m = g.mesh(name, g.geometry(*box([-x for x in hs], hs), UNSIGNED_SHORT), lambert(g, name, rgb))
+        kids.append(g.node(name=name, mesh=m, translation=list(c), rotation=quat_axis_angle((0, 1, 0), rot)))
+    cam = g.camera("camera", DOF_YFOV_DEG)
+    kids.append(g.node(name="camera", camera=cam, translation=list(DOF_CAMERA_POS),
+                       rotation=quat_look_at(DOF_CAMERA_POS, DOF_CAMERA_TARGET)))
+    return g.finish(kids)
+
+
 def check(doc):
     """Self-test: every triangle's CCW normal agrees with the NORMAL attribute."""
     blob = base64.b64decode(doc["buffers"][0]["uri"].split(",", 1)[1])
@@ -1072,14 +1133,23 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     here = os.path.dirname(os.path.abspath(__file__))
     ap.add_argument("--out-dir", default=os.path.join(here, "..", "assets"))
+    ap.add_argument("--only", help="comma-separated file names to write (default: all)")
     args = ap.parse_args()
     os.makedirs(args.out_dir, exist_ok=True)
-    for name, fn in (("cornell.gltf", build_cornell), ("furnace.gltf", build_furnace),
+    scenes = (("cornell.gltf", build_cornell), ("furnace.gltf", build_furnace),
                      ("checker.gltf", build_checker), ("glossy.gltf", build_glossy),
                      ("thin_shelf.gltf", build_thin_shelf),
                      ("point_light.gltf", build_point_light), ("spot_light.gltf", build_spot_light),
                      ("sun_light.gltf", build_sun_light), ("env_sun.gltf", build_env_sun),
-                     ("glass.gltf", build_glass), ("tex_transform.gltf", build_tex_transform)):
+                     ("glass.gltf", build_glass), ("tex_transform.gltf", build_tex_transform),
+                     ("dof.gltf", build_dof))
+    names = [n for n, _ in scenes] + ["env_sun.hdr", "env_sun.exr"]
+    only = set(args.only.split(",")) if args.only else set(names)
+    if only - set(names):
+        ap.error(f"--only: no asset named {', '.join(sorted(only - set(names)))}")
+    for name, fn in scenes:
+        if name not in only:
+            continue
         doc = fn()
         check(doc)
         path = os.path.join(args.out_dir, name)
@@ -1097,6 +1167,8 @@ def main():
     assert np.array_equal(rgbe_decode(hdr_decode(hdr)).astype(np.float32), lin)
     assert np.array_equal(exr_decode(exr, ENV_W, ENV_H), lin)
     for name, data in (("env_sun.hdr", hdr), ("env_sun.exr", exr)):
+        if name not in only:
+            continue
         path = os.path.join(args.out_dir, name)
         with open(path, "wb") as f:
             f.write(data)

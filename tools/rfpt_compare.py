@@ -25,8 +25,9 @@ builtin:NAME, assets/NAME.gltf) and the settings.
 
 Writes into DIR: metrics.csv, error_vs_time.png, images/ (EXR and tone-mapped PNG of every run, FLIP
 maps at the largest budget), crops/ (the regions of most error, magnified, side by side),
-reference.exr/.png and index.html. Exit codes: 0 success, 2 bad input or usage (one line), 3 a
-render failed on the device.
+reference.exr/.png and index.html; with --region NAME=X,Y,W,H (repeatable) every metric on that crop
+as well (columns NAME_relmse, ... in metrics.csv, a table on stdout, the cropped EXRs in regions/).
+Exit codes: 0 success, 2 bad input or usage (one line), 3 a render failed on the device.
 """
 import argparse
 import csv
@@ -114,6 +115,22 @@ def parse_size(text):
     return int(m.group(1)), int(m.group(2))
 
 
+def parse_regions(texts, size):
+    """[(name, x, y, w, h)] from --region values, each inside the image."""
+    out = []
+    for t in texts:
+        m = re.fullmatch(r"([a-z0-9_]+)=(\d{1,5}),(\d{1,5}),(\d{1,5}),(\d{1,5})", t)
+        if not m:
+            raise UsageError(f"--region must be NAME=X,Y,W,H (NAME of a-z, 0-9, _), got '{t}'")
+        name, (x, y, w, h) = m.group(1), (int(v) for v in m.groups()[1:])
+        if w < 1 or h < 1 or x + w > size[0] or y + h > size[1]:
+            raise UsageError(f"--region {name}: {w}x{h} at ({x}, {y}) is not inside the {size[0]}x{size[1]} image")
+        if name in [r[0] for r in out]:
+            raise UsageError(f"--region: the name '{name}' repeats")
+        out.append((name, x, y, w, h))
+    return out
+
+
 class Parser(argparse.ArgumentParser):
     def error(self, message):
         raise UsageError(message)
@@ -138,6 +155,9 @@ def make_parser():
                                        "else DIR/../.rfpt-cache)")
     p.add_argument("--crops", type=int, default=3, help="number of most-error regions (default 3)")
     p.add_argument("--crop-size", type=int, default=32, help="region size in pixels (default 32, at most a quarter of the image)")
+    p.add_argument("--region", action="append", default=[], metavar="NAME=X,Y,W,H",
+                   help="also measure every metric on this crop (pixels, top-left origin; repeatable), "
+                        "e.g. --region near_blur=0,40,24,24: columns NAME_relmse, NAME_flip, ... in metrics.csv")
     p.add_argument("--magnify", type=int, default=4, help="crop magnification, nearest neighbour (default 4)")
     p.add_argument("--exposure", type=float, default=1.0, help="PNG exposure (default 1)")
     p.add_argument("--rfpt", help="the rfpt binary (default $RFPT_BINARY, else build/rfpt)")
@@ -540,9 +560,10 @@ def plot(mods, rows, methods, path, title):
     write_atomically(path, buf.getvalue())
 
 
-def write_csv(rows, path):
+def write_csv(rows, path, regions=()):
     cols = ["scene", "method", "budget", "spp", "seconds", "relmse", "mse", "smape", "flip",
             "budget_kind", "render_seconds", "denoise_seconds", "nonfinite", "load1", "ref_relmse_floor", "image"]
+    cols += [f"{name}_{m}" for name in regions for m in METRICS]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(cols)
@@ -550,7 +571,8 @@ def write_csv(rows, path):
         w.writerow([r["scene"], r["method"], f"{r['budget']:g}", r["spp"], f"{r['seconds']:.4f}"]
                    + [f"{r[m]:.6g}" for m in METRICS]
                    + [r["budget_kind"], f"{r['render_seconds']:.4f}", f"{r['denoise_seconds']:.4f}", r["nonfinite"], f"{r['load1']:.2f}",
-                      "" if r.get("ref_relmse_floor") is None else f"{r['ref_relmse_floor']:.4g}", r["image"]])
+                      "" if r.get("ref_relmse_floor") is None else f"{r['ref_relmse_floor']:.4g}", r["image"]]
+                   + [f"{r[f'{name}_{m}']:.6g}" for name in regions for m in METRICS])
     write_atomically(path, buf.getvalue(), "w")
 
 
@@ -690,7 +712,8 @@ def run(argv):
         h, w = rgb_of(mods, ch, "", args.reference).shape[:2]
         if (w, h) != size:
             raise UsageError(f"{args.reference}: --reference is {w}x{h} but the renders are {size[0]}x{size[1]} (--size)")
-    for sub in ("", "images", "crops"):
+    regions_named = parse_regions(args.region, size)
+    for sub in ("", "images", "crops") + (("regions",) if regions_named else ()):
         os.makedirs(os.path.join(out_dir, sub), exist_ok=True)
 
     ref_path, ref_desc = get_reference(args, mods, rfpt, size, out_dir)
@@ -707,6 +730,12 @@ def run(argv):
     if floor is not None:
         log(args, f"the reference's noise adds about {floor:.3g} to every relMSE")
     write_atomically(os.path.join(out_dir, "reference.png"), png_bytes(tonemap(np, ref, args.exposure)))
+    # Named crops are measured by the same `rfpt diff` on cropped EXRs (FLIP's filters then see
+    # the crop's own border, as on any image of that size).
+    region_refs = {}
+    for name, x, y, w, h in regions_named:
+        region_refs[name] = os.path.join(out_dir, "regions", f"reference_{name}.exr")
+        write_exr_rgb(mods, region_refs[name], ref[y:y + h, x:x + w])
 
     rows, unavailable, device = [], {}, "?"
     ran_methods = []
@@ -741,6 +770,10 @@ def run(argv):
             device = st.get("device", device)
             met = diff(rfpt, exr, ref_path)
             img = rgb_of(mods, read_exr(mods, exr), "", exr)
+            for name, x, y, w, h in regions_named:
+                crop = os.path.join(out_dir, "regions", f"{tag}_{name}.exr")
+                write_exr_rgb(mods, crop, img[y:y + h, x:x + w])
+                met |= {f"{name}_{k}": v for k, v in diff(rfpt, crop, region_refs[name]).items() if k in METRICS}
             png = os.path.join(out_dir, "images", tag + ".png")
             write_atomically(png, png_bytes(tonemap(np, img, args.exposure)))
             row = {"scene": args.scene, "method": m, "budget": b, "budget_kind": kind, "spp": int(st["spp"]),
@@ -759,7 +792,7 @@ def run(argv):
 
     for r in rows:
         r["ref_relmse_floor"] = floor
-    write_csv(rows, os.path.join(out_dir, "metrics.csv"))
+    write_csv(rows, os.path.join(out_dir, "metrics.csv"), [r[0] for r in regions_named])
     plot(mods, rows, ran_methods, os.path.join(out_dir, "error_vs_time.png"),
          f"{args.scene}, {size[0]}x{size[1]}: error against wall time")
 
@@ -805,6 +838,14 @@ def run(argv):
         print(f"{m:<8}" + "".join(f"{c:>18}" for c in cells))
     win = winners(rows, budgets)
     print("lowest  " + "".join(f"{win.get(b, '-'):>18}" for b in budgets))
+    for name, x, y, w, h in regions_named:
+        print(f"region {name} ({w}x{h} at {x},{y}): relMSE / FLIP")
+        for m in ran_methods:
+            cells = []
+            for b in budgets:
+                r = next((r for r in rows if r["method"] == m and r["budget"] == b), None)
+                cells.append(f"{r[name + '_relmse']:.4g} / {r[name + '_flip']:.3f}" if r else "-")
+            print(f"{m:<8}" + "".join(f"{c:>18}" for c in cells))
     if floor is not None:
         print(f"(the reference's own noise adds about {floor:.3g} to every relMSE)")
     for m, why in unavailable.items():
