@@ -95,5 +95,51 @@ TEST_F(MitsubaReference, ThinLensCornellAgreesWithMitsubaThinlens) {
   EXPECT_GT(z2 / n, 2.0) << "the thin lens rendered as a pinhole";
 }
 
+// Depth of field on a scene of rfpt's own (assets/dof.gltf: a checker floor receding from the
+// camera, boxes at 1.55, 2.68 and 4.23 units along the view axis) against Mitsuba's thinlens
+// (tools/mitsuba_reference.py --aperture-radius 0.2 --focus-distance 2.6759, the plane through the
+// middle box's centre; circles of confusion of radius 4.8 pixels at the near box, 2.4 at the far
+// box, about 3 at the floor's far end). Per pixel within the standard errors as above, the mean
+// luminance within 2 %, and a pinhole render must fail the same z statistic.
+TEST_F(MitsubaReference, ThinLensDofSceneAgreesWithMitsubaThinlens) {
+  StoredReference ref = load_stored_reference("tests/reference/dof_thinlens_64");
+  ASSERT_EQ(ref.width, 64);
+  ASSERT_EQ(ref.height, 64);
+  Scene scene = load_scene(source_path("assets/dof.gltf"));
+  RenderSettings s;
+  s.sampler = Sampler::Independent;
+  s.width = s.height = 64;
+  s.seed = 23;
+  Scene lens = scene;
+  lens.camera.aperture_radius = 0.2f;
+  lens.camera.focus_distance = 2.6759f;
+  Renderer r(ctx(), upload(ctx(), lens), s);
+  r.render(1024);
+  EXPECT_EQ(r.stats().dropped_samples, 0u);
+  FrameImage img = r.resolve();
+  // The image mean is held to the spread the Cornell thin-lens test measured across seeds (the same
+  // sampler; 2026-12-22: mean z^2 1.05, the means 0.7 of those standard errors apart).
+  expect_agrees(img, ref, "dof thin lens", 3.5);
+  double lum_a = 0.0, lum_b = 0.0;
+  for (size_t i = 0; i + 2 < img.mean.size(); i += 3) {
+    lum_a += 0.2126 * img.mean[i] + 0.7152 * img.mean[i + 1] + 0.0722 * img.mean[i + 2];
+    lum_b += 0.2126 * ref.mean[i] + 0.7152 * ref.mean[i + 1] + 0.0722 * ref.mean[i + 2];
+  }
+  std::printf("[ mitsuba dof thin lens ] mean luminance ratio %.4f\n", lum_a / lum_b);
+  EXPECT_NEAR(lum_a / lum_b, 1.0, 0.02);
+
+  Renderer pin(ctx(), upload(ctx(), scene), s);
+  pin.render(256);
+  FrameImage p = pin.resolve();
+  double z2 = 0.0;
+  size_t n = 0;
+  for (size_t i = 0; i < p.mean.size(); ++i) {
+    double v = p.variance[i] + ref.variance[i];
+    if (v > 0.0) z2 += (p.mean[i] - ref.mean[i]) * (p.mean[i] - ref.mean[i]) / v, ++n;
+  }
+  std::printf("[ mitsuba dof thin lens ] pinhole: mean z^2 against the thin-lens reference %.2f\n", z2 / n);
+  EXPECT_GT(z2 / n, 2.0) << "the pinhole render matches the thin-lens reference";
+}
+
 }  // namespace
 }  // namespace rfpt::test
