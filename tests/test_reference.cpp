@@ -119,8 +119,11 @@ TEST_F(MitsubaReference, ThinLensDofSceneAgreesWithMitsubaThinlens) {
   r.render(1024);
   EXPECT_EQ(r.stats().dropped_samples, 0u);
   FrameImage img = r.resolve();
-  // The image mean is held to the spread the Cornell thin-lens test measured across seeds (the same
-  // sampler; 2026-12-22: mean z^2 1.05, the means 0.7 of those standard errors apart).
+  // Five seeds at 1024 spp (2026-12-22) put the image mean 0.7 to 5.1 of the standard errors the
+  // per-pixel variances give below the reference, 3.2 in RMS, with mean z^2 0.99-1.05: the
+  // independent sampler's pixels are not independent (the Cornell tests measured a spread of 3.5x),
+  // and all five lie low by 0.06 % of the mean, about what lavapipe's decoding of the checker's
+  // sRGB bytes, 0.1-0.4 % off (assets/README.md, tex_transform.gltf), gives on the floor.
   expect_agrees(img, ref, "dof thin lens", 3.5);
   double lum_a = 0.0, lum_b = 0.0;
   for (size_t i = 0; i + 2 < img.mean.size(); i += 3) {
