@@ -97,6 +97,55 @@ TEST_F(MitsubaReference, ThinLensCornellAgreesWithMitsubaThinlens) {
   EXPECT_GT(z2 / n, 2.0) << "the thin lens rendered as a pinhole";
 }
 
+// Depth of field on a scene of rfpt's own (assets/dof.gltf: a checker floor receding from the
+// camera, boxes at 1.55, 2.68 and 4.23 units along the view axis) against Mitsuba's thinlens
+// (tools/mitsuba_reference.py --aperture-radius 0.2 --focus-distance 2.6759, the plane through the
+// middle box's centre; circles of confusion of radius 4.8 pixels at the near box, 2.4 at the far
+// box, about 3 at the floor's far end). Per pixel within the standard errors as above, the mean
+// luminance within 2 %, and a pinhole render must fail the same z statistic.
+TEST_F(MitsubaReference, ThinLensDofSceneAgreesWithMitsubaThinlens) {
+  StoredReference ref = load_stored_reference("tests/reference/dof_thinlens_64");
+  ASSERT_EQ(ref.width, 64);
+  ASSERT_EQ(ref.height, 64);
+  Scene scene = load_scene(source_path("assets/dof.gltf"));
+  RenderSettings s;
+  s.sampler = Sampler::Independent;
+  s.width = s.height = 64;
+  s.seed = 23;
+  Scene lens = scene;
+  lens.camera.aperture_radius = 0.2f;
+  lens.camera.focus_distance = 2.6759f;
+  Renderer r(ctx(), upload(ctx(), lens), s);
+  r.render(1024);
+  EXPECT_EQ(r.stats().dropped_samples, 0u);
+  FrameImage img = r.resolve();
+  // Five seeds at 1024 spp (2026-12-22) put the image mean 0.7 to 5.1 of the standard errors the
+  // per-pixel variances give below the reference, 3.2 in RMS, with mean z^2 0.99-1.05: the
+  // independent sampler's pixels are not independent (the Cornell tests measured a spread of 3.5x),
+  // and all five lie low by 0.06 % of the mean, about what lavapipe's decoding of the checker's
+  // sRGB bytes, 0.1-0.4 % off (assets/README.md, tex_transform.gltf), gives on the floor.
+  expect_agrees(img, ref, "dof thin lens", 3.5);
+  double lum_a = 0.0, lum_b = 0.0;
+  for (size_t i = 0; i + 2 < img.mean.size(); i += 3) {
+    lum_a += 0.2126 * img.mean[i] + 0.7152 * img.mean[i + 1] + 0.0722 * img.mean[i + 2];
+    lum_b += 0.2126 * ref.mean[i] + 0.7152 * ref.mean[i + 1] + 0.0722 * ref.mean[i + 2];
+  }
+  std::printf("[ mitsuba dof thin lens ] mean luminance ratio %.4f\n", lum_a / lum_b);
+  EXPECT_NEAR(lum_a / lum_b, 1.0, 0.02);
+
+  Renderer pin(ctx(), upload(ctx(), scene), s);
+  pin.render(256);
+  FrameImage p = pin.resolve();
+  double z2 = 0.0;
+  size_t n = 0;
+  for (size_t i = 0; i < p.mean.size(); ++i) {
+    double v = p.variance[i] + ref.variance[i];
+    if (v > 0.0) z2 += (p.mean[i] - ref.mean[i]) * (p.mean[i] - ref.mean[i]) / v, ++n;
+  }
+  std::printf("[ mitsuba dof thin lens ] pinhole: mean z^2 against the thin-lens reference %.2f\n", z2 / n);
+  EXPECT_GT(z2 / n, 2.0) << "the pinhole render matches the thin-lens reference";
+}
+
 // Motion blur against Mitsuba: assets/motion_blur.gltf (a box sliding 0.9 along x and a tall box
 // turning 90 degrees about y over [0, 1] s) blurred over that shutter, against the mean of Mitsuba
 // stills over it (tools/mitsuba_reference.py --shutter 0,1, tests/reference/motion_blur_64.json:
