@@ -52,13 +52,16 @@ class GpuScene {
   GpuScene(const vk::Context& ctx, const Scene& scene);
 
   // Brings the device up to date with `scene`, the scene this was built from after it moved:
-  // deforming meshes posed by the deform pass and their BLASes refitted, new instance transforms (the TLAS is rebuilt in place, instances in the order a fresh
-  // preparation would give them, see AccelerationStructure::rebuild_tlas), the geometry and
-  // emitter tables, the light table (punctual lights where their nodes are now, the selection
-  // distribution from the new powers) and camera(). No BLAS is rebuilt; every handle and device
-  // address stays, so Renderers keep their descriptor sets; version() changes, and a Renderer
-  // restarts its accumulation at its next render(). Materials, textures, the environment and the
-  // geometry are those built with. Waits for the device to go idle first.
+  // deforming meshes posed by the deform pass and their BLASes refitted, new instance transforms
+  // (the TLAS is rebuilt in place, instances in the order a fresh preparation would give them, see
+  // AccelerationStructure::rebuild_tlas), the geometry and emitter tables, the light table
+  // (punctual lights where their nodes are now, the selection distribution from the new powers)
+  // and camera(). No BLAS is rebuilt; every handle and device address stays, so Renderers keep
+  // their descriptor sets; version() changes, and a Renderer notices at its next render(): it
+  // restarts its accumulation, reprojects its history under temporal reuse, or, told by
+  // Renderer::continue_exposure() that the motion lies within one exposure, keeps accumulating.
+  // Materials, textures, the environment and the rest geometry are those built with. Waits for
+  // the device to go idle first.
   // Throws std::logic_error, changing nothing, if the scene is not one this was built from (instance
   // count, their meshes, punctual light count), if an instance that the flatten lever baked into
   // world space has moved (naming it: build a new GpuScene to move it), or if the motion turns the
