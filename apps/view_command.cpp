@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <memory>
 
 #include "apps/args.h"
@@ -21,6 +22,7 @@
 #include "apps/commands.h"
 #include "apps/frame_recorder.h"
 #include "apps/render_options.h"
+#include "apps/render_request.h"
 #include "apps/scene_options.h"
 #include "apps/temporal_options.h"
 #include "apps/view_denoise.h"
@@ -33,6 +35,7 @@
 #include "display/swapchain.h"
 #include "render/job_output.h"
 #include "render/renderer.h"
+#include "render/shutter.h"
 #include "scene/animation.h"
 #include "scene/scene.h"
 #include "vk/context.h"
@@ -82,6 +85,10 @@ const char* view_usage() {
          "  --fps F              animation frames per second (default 30): [ ] step by 1/F, and a\n"
          "                       scripted run (--frames) that plays moves by exactly 1/F per displayed\n"
          "                       frame, whatever the wall clock, so --record is reproducible\n"
+         "  --shutter OPEN,CLOSE motion blur as in rfpt render: each accumulated frame is posed at its own\n"
+         "                       instant of [OPEN, CLOSE] (animation seconds), which moves with the\n"
+         "                       clock while playing (by the time played since --time); turns temporal\n"
+         "                       reuse off (its reprojection assumes a still scene within a frame)\n"
          RFPT_LENS_OPTIONS_USAGE
          "  --screenshot FILE    where screenshots go: FILE.exr (linear mean RGB + variance layer) and\n"
          "                       FILE.png (what the view shows, without the HUD); a .exr or .png suffix\n"
@@ -197,6 +204,7 @@ struct Options {
   bool play = false;      // --play
   double fps = 30.0, start_time = 0.0, duration = 0.0;
   bool posed_at_start = false;  // pose_scene() posed the scene at start_time
+  std::optional<ShutterInterval> shutter;  // --shutter: every frame posed at its own instant
   DenoiseChoice denoise;
   std::shared_ptr<const OidnLibrary> oidn;  // loaded at start for --denoise oidn
 };
@@ -282,6 +290,24 @@ struct Viewer {
     }
     if (follow_camera) follow_file_camera();
     pose_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  // Motion blur: poses the scene at this frame's instant of the shutter (moved by the time played)
+  // and tells the renderer that the motion lies within its exposure; a clock that moved since
+  // the last frame starts a new exposure.
+  double exposure_clock = std::nan("");
+  void expose() {
+    const ShutterInterval& sh = *o.shutter;
+    const double shift = clock.time() - o.start_time;
+    if (clock.time() != exposure_clock) {
+      renderer->reset();
+      exposure_clock = clock.time();
+    }
+    const double t = shutter_time(ShutterInterval{sh.open + shift, sh.close + shift}, renderer->stats().frames, o.settings.seed);
+    apply_animations(scene, o.animations, t);
+    posed_time = clock.time();  // pose() leaves the exposure alone until the clock moves
+    if (gpu_scene) gpu_scene->update(scene);
+    renderer->continue_exposure(lens_camera(follow_camera ? scene.camera : controller.camera()));
   }
 
   void follow_file_camera() {
@@ -667,6 +693,7 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, Scene& scene, Options
     bool rendering = scripted || v.clock.playing() || !(v.paused || (o.max_spp && v.renderer->stats().frames >= o.max_spp));
     if (rendering) {
       std::map<std::string, double> before = v.renderer->stats().gpu_ms;
+      if (o.shutter) v.expose();
       v.renderer->render(1);
       v.renderer->run_image_filter();  // a method that filters the image: the displayed frame shows its output
       // A restart inside render() (the scene moved) zeroed the sums: they hold this frame alone.
@@ -759,7 +786,7 @@ int run_viewer(GLFWwindow* window, const vk::Context& ctx, Scene& scene, Options
 }
 
 int run(int argc, char** argv) {
-  std::set<std::string> value_options{"view", "max-spp", "screenshot", "frames", "camera-path", "record", "fps"};
+  std::set<std::string> value_options{"view", "max-spp", "screenshot", "frames", "camera-path", "record", "fps", "shutter"};
   std::set<std::string> flags{"no-hud", "play"};
   add_common_options(&value_options, &flags);
   add_temporal_options(&value_options);
@@ -807,12 +834,22 @@ int run(int argc, char** argv) {
     FrameRecorder::check(o.record);
   }
   o.play = args.flag("play");
+  if (args.has("shutter")) {
+    o.shutter = parse_shutter(args.get("shutter"));
+    if (args.has("time")) throw InputError("--shutter and --time exclude each other (the shutter gives the times)");
+    if (o.settings.temporal.enabled) {
+      o.settings.temporal.enabled = false;
+      if (!common.quiet) std::fprintf(stderr, "rfpt: view: --shutter turns temporal reuse off\n");
+    }
+  }
   o.fps = args.number("fps", 30.0);
   if (!(o.fps > 0.0 && o.fps <= 1000.0)) throw InputError("--fps must be in (0, 1000], got '" + args.get("fps") + "'");
   Scene scene = load_scene(o.scene_path, common.load);
-  pose_scene(scene, common);
+  CommonOptions start_pose = common;
+  if (o.shutter) start_pose.time = o.shutter->open;
+  pose_scene(scene, start_pose);
   o.posed_at_start = true;  // pose_scene() poses every animated file, at --time (0 by default)
-  o.start_time = common.time;
+  o.start_time = start_pose.time;
   o.animations = scene.animations.empty() ? AnimationSelection::none() : select_animation(scene, common.animation);
   for (size_t i = 0; i < scene.animations.size(); ++i)
     if (o.animations.all || std::find(o.animations.indices.begin(), o.animations.indices.end(), uint32_t(i)) != o.animations.indices.end()) {

@@ -537,8 +537,28 @@ TEST(ViewerPlay, RecordingIsReproducibleAndEachFrameIsItsTime) {
     expect_same_image(dirs[2] + "/" + names[k], render_at(file, "viewer_play_t" + std::to_string(k), "--animation 0 --time " + std::to_string(k / 8.0)));
 }
 
+// Motion blur in the viewer: --shutter poses every accumulated frame at its instant of the
+// shutter, as rfpt render does, so a still viewer's last recorded frame after N frames is
+// `rfpt render --shutter` at N spp.
+TEST(ViewerPlay, ShutterAccumulatesTheRendersExposure) {
+  const std::string file = write_animated_file("viewer_shutter", false);
+  const std::string dir = output_path("viewer_shutter_frames");
+  std::filesystem::remove_all(dir);
+  Result r = run_xvfb(rfpt() + " view " + file + " --animation 0 --shutter 0,0.5 --frames 4 --record " + dir +
+                      " --size 32x24 --validate --method pt --seed 0");
+  ASSERT_EQ(r.code, 0) << r.output;
+  expect_no_validation_messages(r);
+  EXPECT_NE(r.output.find("--shutter turns temporal reuse off"), std::string::npos) << r.output;
+  const std::string blurred = render_at(file, "viewer_shutter_render", "--animation 0 --spp 4 --shutter 0,0.5");
+  expect_same_image(dir + "/frame_0003.exr", blurred);
+  // Against the still at the shutter's opening: the blur must show.
+  RgbImage a = read_exr(dir + "/frame_0003.exr"), still = read_exr(render_at(file, "viewer_shutter_still", "--animation 0 --spp 4 --time 0"));
+  EXPECT_GT(compare_images(a.rgb, still.rgb).relmse, 1e-3) << "the shutter should blur the sliding quad";
+}
+
 // The playback keys through a path's key events: Space stops at 0.25 s, ] steps to 0.375 s, two [
-// back to 0.125 s, where the frame equals the one first played there.
+// back to 0.125 s, where the frame equals the one first played there. The start pose is the
+// loader's (every animated file is posed at --time), so the clock poses four times.
 TEST(ViewerPlay, SpaceAndBracketsStopAndStepByAFrame) {
   const std::string file = write_animated_file("viewer_play_keys", false);
   const std::string path = output_path("viewer_play_keys.path");
@@ -549,7 +569,7 @@ TEST(ViewerPlay, SpaceAndBracketsStopAndStepByAFrame) {
                       "--camera-path " + path + " --record " + dir);
   ASSERT_EQ(r.code, 0) << r.output;
   expect_no_validation_messages(r);
-  EXPECT_NE(r.output.find("; animation at 0.125 s (5 poses, 4 TLAS rebuilds"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("; animation at 0.125 s (4 poses, 4 TLAS rebuilds"), std::string::npos) << r.output;
   ASSERT_EQ(sorted_files(dir).size(), 6u);
   EXPECT_TRUE(file_bytes(dir + "/frame_0001.exr") == file_bytes(dir + "/frame_0005.exr")) << "both show t = 0.125 s at 1 spp";
   expect_same_image(dir + "/frame_0004.exr", render_at(file, "viewer_play_keys_t375", "--time 0.375"));
