@@ -7,7 +7,7 @@
 // --backend picks how rays are traced; the bare loop is a ray-query shader, so it runs with the
 // query backend only.
 //
-// Scene-complexity suite (issue 11): the same bare loop and path tracer over the suite's scenes
+// Scene-complexity suite: the same bare loop and path tracer over the suite's scenes
 // (builtin:cornell, then DIR/NAME.gltf for cad, instances, interior, engine, sponza, written by
 // tools/make_bench_scenes.py; a scene whose file is absent is reported as such and skipped), at
 // 256x256 and 16 spp unless told otherwise, printing per scene the bare loop's and PT's rays/s (GPU

@@ -246,7 +246,7 @@ INSTANTIATE_TEST_SUITE_P(Shader, BsdfSampling, ::testing::ValuesIn(kBsdfCases),
 // and the KHR_materials_specular, _ior, _transmission and _volume texts, in double precision and
 // in the spec's own forms (D with (n.h)^2 (alpha^2 - 1) + 1, the closed-form height-correlated
 // V_GGX), against which the shader's bsdf_eval is compared. Where the extensions leave a choice,
-// it follows the documented one (shaders/common/bsdf.glsl, notes/issue10-design.md): Schlick for
+// it follows the documented one (shaders/common/bsdf.glsl, notes/environment-and-materials-design.md): Schlick for
 // opaque dielectrics; for transmissive ones the exact dielectric Fresnel rescaled by
 // specularColor, here evaluated from wi's side of the microfacet (Fresnel reciprocity, so not the
 // shader's formula); Walter et al. 2007's refraction BTDF in radiance form for volumes; the

@@ -1,4 +1,4 @@
-// Geometry prepared for the BVH (engine/scene/bvh_prep.h, issue 11): flattening, long-edge
+// Geometry prepared for the BVH (engine/scene/bvh_prep.h): flattening, long-edge
 // splitting, Morton order and AS compaction must leave the surface, its shading and its emitters
 // unchanged. CPU tests check the geometry exactly; the GPU test renders a scene the levers really
 // change (long thin emissive, textured and alpha-masked triangles, a mirrored instance) with all

@@ -4,7 +4,7 @@
 // lights: rho E cos / pi. Environments: rho / pi times the texels' cosine-weighted solid angles,
 // exact for the piecewise-constant map. Spot lights: the spec's falloff integrated over the
 // footprint numerically. Plus the environment's mapping (a marked image) and the hard cases of
-// issue 10 (a 1e5 sun of 1e-5 sr, one lit texel, a point light 1e-4 above the surface). Every
+// real content (a 1e5 sun of 1e-5 sr, one lit texel, a point light 1e-4 above the surface). Every
 // tolerance comes from the render's own per-pixel variances.
 #include <gtest/gtest.h>
 
@@ -311,7 +311,7 @@ TEST_F(Lights, EnvironmentBlackExceptOneTexel) {
   expect_agreement(compare(img, [&](uint32_t, uint32_t) { return expected; }));
 }
 
-// The mapping of notes/issue10-design.md: a 9x5 map whose texel (x, y) has radiance (x + 1, y + 1,
+// The mapping of notes/environment-and-materials-design.md: a 9x5 map whose texel (x, y) has radiance (x + 1, y + 1,
 // 0.5); a narrow camera looking along a direction sees the texel that direction names.
 TEST_F(Lights, EnvironmentMappingMatchesTheDocumentedConvention) {
   const uint32_t w = 9, h = 5;

@@ -44,7 +44,7 @@ TEST_P(RadianceFilterScenes, ConsistentAsSppGrows) {
             0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Issue10, RadianceFilterScenes,
+INSTANTIATE_TEST_SUITE_P(RealContent, RadianceFilterScenes,
                          ::testing::Values(SceneCase{"point_light", ""}, SceneCase{"spot_light", ""}, SceneCase{"sun_light", ""},
                                            SceneCase{"env_sun", "env_sun.hdr"}, SceneCase{"tex_transform", ""},
                                            SceneCase{"glass", ""}, SceneCase{"env_sun", "env_sun.hdr", true, false},
@@ -73,7 +73,7 @@ TEST_P(RfDirectPunctual, PunctualLightsAreNotShared) {
   EXPECT_EQ(differ, 0u) << GetParam() << ": --rf-direct changed " << differ << " values of a scene lit by punctual lights alone";
 }
 
-INSTANTIATE_TEST_SUITE_P(Issue12, RfDirectPunctual, ::testing::Values("point_light", "spot_light", "sun_light"));
+INSTANTIATE_TEST_SUITE_P(Punctual, RfDirectPunctual, ::testing::Values("point_light", "spot_light", "sun_light"));
 
 }  // namespace
 }  // namespace rfpt::test

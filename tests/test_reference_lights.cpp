@@ -8,7 +8,7 @@
 //
 // Scenes that need only the glTF go through the library (render_scene, validation on). The
 // environment scenes go through `rfpt render --env FILE` (or no --env: the default
-// environment), the interface fixed by notes/issue10-design.md, and read the EXR it writes
+// environment), the interface fixed by notes/environment-and-materials-design.md, and read the EXR it writes
 // (main layer + "variance" AOV).
 #include <gtest/gtest.h>
 
@@ -193,7 +193,7 @@ TEST(MitsubaAgreementEnv, RotatedEnvironmentAgreesWithMitsuba) {
 
 TEST(MitsubaAgreementEnv, DefaultEnvironmentAgreesWithMitsuba) {
   // env_sun.gltf has no light at all, so without --env rfpt uses its default environment, a
-  // uniform white sky of radiance 1 (notes/issue10-design.md), and says so on stderr; Mitsuba's
+  // uniform white sky of radiance 1 (notes/environment-and-materials-design.md), and says so on stderr; Mitsuba's
   // reference is a `constant` emitter of radiance 1. The camera sees it beyond the floor: those
   // values are noise-free in both and must be exactly 1.
   StoredReference ref = load_stored_reference("tests/reference/env_sun_white_64");

@@ -1,5 +1,5 @@
 #pragma once
-// Shared test helpers: a validated Vulkan context per test (any validation message fails the
+// Shared test utilities: a validated Vulkan context per test (any validation message fails the
 // test), paths, and small statistics.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Temporal reuse under camera motion (issue 12; TemporalSettings, Renderer::set_camera):
+// Temporal reuse under camera motion (TemporalSettings, Renderer::set_camera):
 //  - a camera that never moves renders bit for bit as with reuse off, for every method;
 //  - a pan that drags a black box across a lit wall leaves no ghost: the wall it reveals is not
 //    darker than a converged reference of the final camera beyond noise, and the box, whose every

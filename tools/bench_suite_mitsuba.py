@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""rfpt vs Mitsuba 3 on the scene-complexity suite (issue 11), same scenes, camera, size and spp,
+"""rfpt vs Mitsuba 3 on the scene-complexity suite, same scenes, camera, size and spp,
 on the same CPU, side by side.
 
-    python3 tools/make_bench_scenes.py --out build/bench_scenes --assets /work/ext_assets
+    python3 tools/make_bench_scenes.py --out build/bench_scenes --assets DIR
     DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1 \\
         python3 tools/bench_suite_mitsuba.py --suite build/bench_scenes [--size 256x256 --spp 16]
 

@@ -104,7 +104,7 @@ SHELF_ALBEDO = 0.8
 
 
 # ---------------------------------------------------------------------------
-# small math helpers
+# small math functions
 # ---------------------------------------------------------------------------
 def quat_axis_angle(axis, deg):
     """Unit quaternion [x, y, z, w] (glTF order) for a right-handed rotation."""
@@ -732,7 +732,7 @@ def build_checker():
 
 
 # ---------------------------------------------------------------------------
-# issue 10 scenes: punctual lights, environment, glass, texture transform.
+# real-content scenes: punctual lights, environment, glass, texture transform.
 # Every scene is open (no enclosing room) and has no emitter beyond the one
 # named, so what reaches the camera is that light's.  All non-glass materials
 # are Lambertian (metallic 0, specularFactor 0).  Geometry is baked in world
@@ -759,7 +759,7 @@ SUN_IRRADIANCE = 3.0                  # W/m^2
 SUN_BOX = ((-0.3, 0.0, -0.3), (0.3, 0.6, 0.3))
 
 # env_sun.gltf + env_sun.hdr / env_sun.exr: equirect sky, Mitsuba envmap
-# convention (notes/issue10-design.md): u = atan2(d.x, -d.z) / 2pi, v = acos(d.y) / pi,
+# convention (notes/environment-and-materials-design.md): u = atan2(d.x, -d.z) / 2pi, v = acos(d.y) / pi,
 # row 0 = zenith; texel (row j, column i) covers theta in [j, j+1] pi / H and
 # phi in [i, i+1] 2pi / W.
 ENV_W, ENV_H = 128, 64

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Write the scenes of rfpt's scene-complexity suite (issue 11) into a directory.
+"""Write the scenes of rfpt's scene-complexity suite into a directory.
 
-    python3 tools/make_bench_scenes.py --out build/bench_scenes [--assets /work/ext_assets]
+    python3 tools/make_bench_scenes.py --out build/bench_scenes [--assets DIR]
     build/rfpt_bench --suite build/bench_scenes
     python3 tools/bench_suite_mitsuba.py --suite build/bench_scenes
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the Cornell-box camera paths of assets/paths/ (issue 12's temporal benchmark).
+"""Writes the Cornell-box camera paths of assets/paths/ (the temporal benchmark's).
 
     python3 tools/make_camera_paths.py [--out-dir assets/paths]
 

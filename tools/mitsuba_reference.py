@@ -599,7 +599,7 @@ def write_exr(path, img):
 
 def check_conventions():
     """Verifies, with the Mitsuba in use, the conventions the references rely
-    on (notes/issue10-design.md); prints one line per check, True if all hold.
+    on (notes/environment-and-materials-design.md); prints one line per check, True if all hold.
 
     1. envmap orientation, by rendering: a marked equirect (a coloured block
        at u = 0.5, 0.75, 0.25, 0 on the horizon row, the top rows magenta, the

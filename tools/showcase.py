@@ -7,8 +7,9 @@ the two PNGs side by side (PT left, RF right) with a caption: the README's pictu
 
 e.g.  WaterBottle_env=/path/WaterBottle.gltf::--env sky.hdr --env-rotate 90
 Each entry writes OUT_NAME.png; the renders' stats (spp reached, rays/s) go into OUT_NAME.json.
-The assets are not part of this repository (see /work/ext_assets/README.md of the session that
-made the pictures, or use any glTF file)."""
+The assets are not part of this repository: the models are the Khronos glTF sample models
+(github.com/KhronosGroup/glTF-Sample-Assets), the environment Poly Haven's venice_sunset_1k.hdr;
+any glTF file works."""
 import argparse
 import json
 import os

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Temporal reuse under camera motion (issue 12): error per frame along a camera path, per method.
+"""Temporal reuse under camera motion: error per frame along a camera path, per method.
 
     python3 tools/temporal_bench.py --path assets/paths/orbit.path --out DIR \
         [SCENE] [--size 128x128] [--frames 64] [--reference-spp 1024] [--configs LIST]

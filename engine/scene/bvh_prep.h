@@ -1,5 +1,5 @@
 #pragma once
-// Geometry prepared for the BVH builder (issue 11), host-side, before GpuScene builds BLASes, so
+// Geometry prepared for the BVH builder, host-side, before GpuScene builds BLASes, so
 // the emitter table and the primitive IDs the shaders see are those of the prepared geometry:
 //  - flattening: instances of small meshes are baked into world space and merged, one primitive
 //    per material, into one mesh (one BLAS) instead of one TLAS instance each;

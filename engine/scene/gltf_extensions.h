@@ -2,8 +2,8 @@
 // The glTF extensions rfpt implements: the one list that decides whether a file's
 // `extensionsRequired` can be honoured. A required extension missing here (Draco or meshopt
 // compression, say) stops the load with a one-line error naming it, before anything reads the
-// data it changes. The list is the set issue 10 implements (punctual lights, transmission, IOR,
-// volume and texture transform are being added to the loader alongside this check).
+// data it changes. The list is what the loader implements (punctual lights, transmission, IOR, volume, texture
+// transform and the other material extensions of docs/materials.md).
 // KHR_mesh_quantization is not listed: POSITION and NORMAL must be float here (read_floats takes
 // normalized integers for TEXCOORD_0 only).
 #include <string>

@@ -1,7 +1,7 @@
 #pragma once
 // Every light of a scene in the form the shaders sample: emissive triangles (EmitterTable),
 // punctual lights and the environment, with one selection distribution over all of them in
-// proportion to estimated power (notes/issue10-design.md).
+// proportion to estimated power (notes/environment-and-materials-design.md).
 #include <string>
 #include <vector>
 

@@ -140,7 +140,7 @@ struct Camera {
   float focus_distance = 1.0f;
 };
 
-// An environment light: an equirectangular RGB image (see notes/issue10-design.md for the mapping).
+// An environment light: an equirectangular RGB image (see notes/environment-and-materials-design.md for the mapping).
 struct Environment {
   bool present = false;
   uint32_t width = 0, height = 0;
@@ -177,7 +177,7 @@ struct BvhPrepOptions {
   bool morton = false;
   // One BLAS per primitive of a multi-primitive mesh (lavapipe cuts a multi-geometry BLAS between
   // its geometries by count): 1.7x PT rays/s on the engine joined into one mesh of 34 primitives,
-  // neutral on the file's own meshes (notes/measurements.md, "Item 3, twelfth session").
+  // neutral on the file's own meshes (notes/measurements.md, "One BLAS per primitive").
   bool separate = true;
   bool compact = true;                // compact BLASes and the TLAS after building them
 };
@@ -232,7 +232,7 @@ struct Scene {
   uint32_t features() const;
 };
 
-// --env and its companions (notes/issue10-design.md).
+// --env and its companions (notes/environment-and-materials-design.md).
 struct EnvironmentOptions {
   std::string file;            // "" = none given (the default applies); "none" = no environment at all
   bool constant = false;       // --env-color

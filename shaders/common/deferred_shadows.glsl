@@ -1,6 +1,6 @@
 #ifndef RFPT_DEFERRED_SHADOWS_GLSL
 #define RFPT_DEFERRED_SHADOWS_GLSL
-// NEE shadow rays traced after the path instead of where it draws them (issue 11). A path keeps
+// NEE shadow rays traced after the path instead of where it draws them. A path keeps
 // up to RFPT_DEFERRED_SHADOWS of its shadow rays (the rest it traces in place), each with what it
 // adds to the path's result if nothing blocks it, and the trace pass's entry shader traces them
 // once the path has ended: path_trace.comp for the whole workgroup at once
@@ -8,7 +8,7 @@
 // Why: on lavapipe a SIMD group's traversal costs nearly as much with one live lane as with all
 // eight, and a NEE shadow ray is drawn by few lanes of a group at a time (on a surface facing away
 // from the light there is none), so traced in place each cost several bounce rays
-// (notes/measurements.md, "Item 3, tenth session"). Either way the same rays are traced and their
+// (notes/measurements.md, "Deferred shadow rays"). Either way the same rays are traced and their
 // contributions go to the same sums, only later (float rounding aside, the same samples), and
 // both backends add them in the same order.
 // Included by common/path.glsl after PathResult.

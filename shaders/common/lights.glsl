@@ -4,7 +4,7 @@
 // power), KHR_lights_punctual lights (delta lights: NEE only) and an equirectangular environment
 // (importance-sampled by luminance x sin(theta), MIS with BSDF sampling). One choice among the
 // three kinds, in proportion to their estimated power (LightInfo.category_cdf), precedes the
-// choice within a kind. Conventions: notes/issue10-design.md.
+// choice within a kind. Conventions: notes/environment-and-materials-design.md.
 #include "common/bsdf.glsl"
 #include "common/offset_ray.glsl"
 #include "common/scene.glsl"
