@@ -248,7 +248,7 @@ TEST(CameraPath, MalformedLinesNameFileAndLine) {
   EXPECT_NE(message("0 click 1\n").find("'click' takes 2 value(s)"), std::string::npos);
 }
 
-// The issue-12 benchmark paths (tools/make_camera_paths.py): 64 frames, the last 8 or more held, and
+// The temporal benchmark paths (tools/make_camera_paths.py): 64 frames, the last 8 or more held, and
 // orbit and pan stay in front of the open side (z > 1) so that they look into the box, and the
 // fly-through stays within its walls.
 TEST(CameraPath, BenchmarkPathsHoldTheirLastPose) {

@@ -17,7 +17,7 @@ class GoldenImages : public GpuTest, public ::testing::WithParamInterface<std::s
 TEST_P(GoldenImages, MatchesGolden) {
   std::string name = GetParam();
   std::string golden_path = source_path("tests/golden/" + name + "_64.exr");
-  // A scene added before the renderer has its features (the issue-10 scenes of
+  // A scene added before the renderer has its features (the real-content scenes of
   // tests/test_reference_lights.cpp) has no golden yet: tools/update_goldens.sh writes it once
   // the scene renders as intended.
   ASSERT_TRUE(std::filesystem::exists(golden_path)) << "no golden for " << name << " (tools/update_goldens.sh writes one)";

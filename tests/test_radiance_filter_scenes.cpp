@@ -1,4 +1,4 @@
-// Radiance filtering stays consistent on the issue-10 scenes (punctual lights, an environment,
+// Radiance filtering stays consistent on the real-content scenes (punctual lights, an environment,
 // glass, a transformed texture): against each scene's Mitsuba reference, RF's error falls as spp
 // grows and at 256 spp is no worse than PT's beyond the spread of a relMSE estimate.
 //

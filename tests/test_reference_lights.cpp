@@ -1,4 +1,4 @@
-// Agreement with Mitsuba 3 on the issue-10 scenes (punctual lights, environment, glass, texture
+// Agreement with Mitsuba 3 on the real-content scenes (punctual lights, environment, glass, texture
 // transform): each scene of assets/ against a Mitsuba 3.9 reference rendered by
 // tools/mitsuba_reference.py (tests/reference/<scene>_64*; the exact commands are in each json and
 // in tests/reference/README.md). Same design as CornellAgreesWithMitsuba: rfpt renders with the

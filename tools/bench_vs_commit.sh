@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # PT speed of this build against an earlier commit's, on the same machine, renders interleaved.
-# Issue 11's bar "the engine asset: >= 3x today's PT rays/s" is against the code of the day the
-# issue was filed (a54e8cc, the default here) on the issue's scene, the engine joined into one mesh
+# The scene-complexity bar "the engine asset: >= 3x the baseline's PT rays/s" is against the code
+# before that work (a54e8cc, the default here) on its scene, the engine joined into one mesh
 # (tools/flatten_gltf.py), so this builds that commit in a worktree and renders each scene with
 # both binaries in turn (same size, spp, seed and ray count), printing GPU ms per frame and the
 # ratio per round and of the medians. GPU ms are the trace pass's timestamps; the wall seconds

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Bakes a glTF scene's mesh instances into world space and joins them into one mesh.
 
-The issue-11 baseline ("2CylinderEngine flattened into one 121k-triangle mesh"): every triangle
+The scene-complexity baseline ("2CylinderEngine flattened into one 121k-triangle mesh"): every triangle
 list primitive of every mesh node is transformed by its node's world matrix (normals by the
 inverse transpose, winding flipped under a mirroring transform) and appended to one mesh, either
 one primitive per material (default: how glTF tools join meshes) or, with --one-primitive, one

@@ -42,7 +42,7 @@ import zlib
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import make_assets as ma  # noqa: E402  (GltfBuilder, geometry helpers, PNG writer)
+import make_assets as ma  # noqa: E402  (GltfBuilder, geometry functions, PNG writer)
 
 
 # ---------------------------------------------------------------------------

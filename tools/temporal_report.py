@@ -1,6 +1,6 @@
 """The temporal benchmark's outputs: metrics.csv, summary.csv, summary.md, error_per_frame.png,
 frames.png, and
-issue 12's target: mean relMSE of rf_temporal <= 1/4 of rf_reset's and <= atrous_temporal's, at
+the temporal target: mean relMSE of rf_temporal <= 1/4 of rf_reset's and <= atrous_temporal's, at
 <= 1.2x rf_reset's GPU ms per frame."""
 import csv
 import math
@@ -66,7 +66,7 @@ def config_stats(results):
 def verdict(stats):
     need = ("rf_reset", "rf_temporal", "atrous_temporal")
     if any(n not in stats for n in need):
-        return "issue 12 target: not checked (needs configs rf_reset, rf_temporal, atrous_temporal)"
+        return "temporal target: not checked (needs configs rf_reset, rf_temporal, atrous_temporal)"
     t, r, a = stats["rf_temporal"], stats["rf_reset"], stats["atrous_temporal"]
     checks = [
         (f"relMSE rf_temporal {t['relmse']:.4g} <= 1/4 of rf_reset {r['relmse']:.4g} ({r['relmse'] / 4:.4g})",
@@ -76,7 +76,7 @@ def verdict(stats):
          t["gpu_ms"] <= 1.2 * r["gpu_ms"]),
     ]
     lines = [f"  {'MET    ' if ok else 'NOT MET'} {text}" for text, ok in checks]
-    head = "issue 12 target: " + ("MET" if all(ok for _, ok in checks) else "NOT MET")
+    head = "temporal target: " + ("MET" if all(ok for _, ok in checks) else "NOT MET")
     return "\n".join([head] + lines)
 
 
