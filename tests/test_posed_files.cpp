@@ -13,8 +13,8 @@
 //
 // Measured on this 2-core Debian VM, lavapipe (2026-12-22), 64x64, 4 spp: the node-TRS entries
 // give z in [-2.4, 1.8]; the shifted times give z = 39 (AnimatedTriangle +0.1 s), 21
-// (rotation_180 +0.1 s) and 16 (camera_animated +0.2 s). Skinned and morphed entries fail until
-// rfpt deforms meshes (it loads skins and weights with a warning and renders the rest shape).
+// (rotation_180 +0.1 s) and 16 (camera_animated +0.2 s). Skinned and morphed entries are posed by
+// the device's deform pass (engine/scene/deform_pass.h) and held to the same kZ.
 #include <gtest/gtest.h>
 
 #include <algorithm>
