@@ -7,7 +7,7 @@
 // one-sided kernels along a lit plane's silhouette (tex_transform) stays above PT's stratified
 // direct light at 256 spp (measured: env_sun 0.0020 against PT's 0.0003, tex_transform 3.9e-5
 // against 0.9e-5): there the test asserts consistency alone (the error falls at every step),
-// which is why --rf-direct is off by default (README). Punctual lights' samples are never shared
+// which is why --rf-direct is off by default (docs/radiance-filtering.md). Punctual lights' samples are never shared
 // (their NEE is exact but for visibility): on the punctual scenes --rf-direct renders exactly
 // plain RF's image, which PunctualLightsAreNotShared checks.
 #include <gtest/gtest.h>

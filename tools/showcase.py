@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Renders real glTF assets with path tracing and radiance filtering at equal wall time and puts
-the two PNGs side by side (PT left, RF right) with a caption: the README's pictures.
+the two PNGs side by side (PT left, RF right) with a caption: the pictures of README.md and docs/lights.md.
 
     python3 tools/showcase.py --out docs/real --seconds 8 --size 256x256 \\
         NAME=MODEL.gltf[::RENDER OPTIONS] ...

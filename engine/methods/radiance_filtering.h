@@ -11,7 +11,7 @@ namespace rfpt {
 
 struct MethodInfo;
 
-// Radiance filtering settings; defaults chosen by measurement (see README).
+// Radiance filtering settings; defaults chosen by measurement (docs/radiance-filtering.md).
 struct RfSettings {
   float threshold = 0.005f;          // relative standard error wanted of the accumulated pixel
   float max_window = 8.0f;           // kernel window half-size cap, pixels
@@ -22,7 +22,7 @@ struct RfSettings {
   bool surface_tests = true;         // plane-distance and normal tests against thin-wall leaks
   bool bias_test = true;             // shrink kernels whose filtered mean drifts from the pixel's own
   // --rf-direct: also filter the direct light of the primary hit's NEE (with its MIS partner, the
-  // emission its BSDF sample finds). Copy mode only. Off by default: see README, "--rf-direct".
+  // emission its BSDF sample finds). Copy mode only. Off by default: see docs/radiance-filtering.md, "--rf-direct".
   bool filter_direct = false;
 };
 
