@@ -1,4 +1,4 @@
-// Radiance filtering stays consistent on the issue-10 scenes (punctual lights, an environment,
+// Radiance filtering stays consistent on the real-content scenes (punctual lights, an environment,
 // glass, a transformed texture): against each scene's Mitsuba reference, RF's error falls as spp
 // grows and at 256 spp is no worse than PT's beyond the spread of a relMSE estimate.
 //
@@ -7,7 +7,7 @@
 // one-sided kernels along a lit plane's silhouette (tex_transform) stays above PT's stratified
 // direct light at 256 spp (measured: env_sun 0.0020 against PT's 0.0003, tex_transform 3.9e-5
 // against 0.9e-5): there the test asserts consistency alone (the error falls at every step),
-// which is why --rf-direct is off by default (README). Punctual lights' samples are never shared
+// which is why --rf-direct is off by default (docs/radiance-filtering.md). Punctual lights' samples are never shared
 // (their NEE is exact but for visibility): on the punctual scenes --rf-direct renders exactly
 // plain RF's image, which PunctualLightsAreNotShared checks.
 #include <gtest/gtest.h>
@@ -44,7 +44,7 @@ TEST_P(RadianceFilterScenes, ConsistentAsSppGrows) {
             0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Issue10, RadianceFilterScenes,
+INSTANTIATE_TEST_SUITE_P(RealContent, RadianceFilterScenes,
                          ::testing::Values(SceneCase{"point_light", ""}, SceneCase{"spot_light", ""}, SceneCase{"sun_light", ""},
                                            SceneCase{"env_sun", "env_sun.hdr"}, SceneCase{"tex_transform", ""},
                                            SceneCase{"glass", ""}, SceneCase{"env_sun", "env_sun.hdr", true, false},
@@ -73,7 +73,7 @@ TEST_P(RfDirectPunctual, PunctualLightsAreNotShared) {
   EXPECT_EQ(differ, 0u) << GetParam() << ": --rf-direct changed " << differ << " values of a scene lit by punctual lights alone";
 }
 
-INSTANTIATE_TEST_SUITE_P(Issue12, RfDirectPunctual, ::testing::Values("point_light", "spot_light", "sun_light"));
+INSTANTIATE_TEST_SUITE_P(Punctual, RfDirectPunctual, ::testing::Values("point_light", "spot_light", "sun_light"));
 
 }  // namespace
 }  // namespace rfpt::test
