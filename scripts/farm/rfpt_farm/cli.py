@@ -154,9 +154,11 @@ class Job:
             words += ["--path-frame", str(k)]
         if self.animated:
             t = k / self.fps
-            words += ["--time", repr(t)]
+            # A shutter gives the frame its times; rfpt takes --time or --shutter, not both.
             if self.args.shutter_angle is not None:
                 words += ["--shutter", f"{t!r},{t + self.args.shutter_angle / 360.0 / self.fps!r}"]
+            else:
+                words += ["--time", repr(t)]
         return words
 
     def tasks(self, frames):

@@ -158,6 +158,19 @@ class Farm(unittest.TestCase):
                 self.assertTrue(np.array_equal(got[name], want[name]), f"frame {k}, channel {name}: tiles differ from the untiled frame")
         self.assertEqual(manifest(out)["job"]["tiles"], 4)
 
+    def test_shutter_angle_frames_equal_rfpt_render_with_their_shutter(self):
+        scene = os.path.join(ROOT, "assets", "motion_blur.gltf")
+        out = os.path.join(self.tmp, "shutter")
+        rc, messages = farm([scene, "--out-dir", out, "--frames", "1-2", "--fps", "4", "--shutter-angle", "180", "--workers", "2",
+                             "--", "--size", "32x32", "--spp", "4", "--quiet"])
+        self.assertEqual(rc, 0, messages)
+        for k in (1, 2):
+            ref = os.path.join(self.tmp, f"shutter_{k}.exr")
+            t = k / 4.0
+            subprocess.run([BINARY, "render", scene, "--size", "32x32", "--spp", "4", "--quiet", "--shutter", f"{t!r},{t + 0.5 / 4.0!r}",
+                            "--out", ref], check=True, capture_output=True)
+            self.assertEqual(read(os.path.join(out, f"frame_{k:04d}.exr")), read(ref), f"frame {k} differs from rfpt render --shutter")
+
     def test_a_frame_that_always_crashes_fails_alone_with_exit_1(self):
         # A binary whose render process dies whenever it is handed frame 2 (and only then).
         wrapper = os.path.join(self.tmp, "crashes_on_frame_2")
