@@ -39,7 +39,7 @@ target_compile_options(rfpt_engine PRIVATE -Wall -Wextra -Wno-missing-field-init
 
 # The viewer (rfpt view) is the only part that needs a window system; the engine stays headless.
 find_package(glfw3 REQUIRED)
-add_executable(rfpt apps/main.cpp apps/render_options.cpp apps/denoise_options.cpp apps/render_command.cpp apps/render_request.cpp apps/batch_command.cpp apps/diff_command.cpp apps/view_command.cpp apps/devices_command.cpp)
+add_executable(rfpt apps/main.cpp apps/render_options.cpp apps/denoise_options.cpp apps/render_command.cpp apps/render_request.cpp apps/batch_command.cpp apps/diff_command.cpp apps/png_command.cpp apps/view_command.cpp apps/devices_command.cpp)
 target_link_libraries(rfpt PRIVATE rfpt_engine glfw)
 set_target_properties(rfpt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

@@ -4,6 +4,8 @@ int render_command(int argc, char** argv);
 const char* render_usage();
 int diff_command(int argc, char** argv);
 const char* diff_usage();
+int png_command(int argc, char** argv);
+const char* png_usage();
 int view_command(int argc, char** argv);
 const char* view_usage();
 int devices_command(int argc, char** argv);

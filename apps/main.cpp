@@ -21,6 +21,7 @@ static const char* kUsage =
     "  render SCENE --out FILE.exr   render a glTF scene (.gltf/.glb) or builtin:cornell|furnace\n"
     "  view SCENE                    a window in which the scene converges progressively (camera, methods, AOVs)\n"
     "  diff A.exr B.exr              error metrics of A against the reference B (relmse, mse, smape, flip)\n"
+    "  png IN.exr --out OUT.png      the PNG rfpt render --png writes for an image, from its EXR\n"
     "  batch SCENE [options]         render frame after frame of one scene from job lines on stdin, the\n"
     "                                scene loaded and built once (what scripts/rfpt-farm's workers run)\n"
     "  devices                       the Vulkan devices, what each offers for tracing, and which rfpt uses\n"
@@ -85,6 +86,7 @@ int main(int argc, char** argv) {
   if (cmd == "batch") return rfpt::batch_command(argc, argv);
   if (cmd == "devices") return rfpt::devices_command(argc, argv);
   if (cmd == "diff") return rfpt::diff_command(argc, argv);
+  if (cmd == "png") return rfpt::png_command(argc, argv);
   if (cmd == "view") return rfpt::view_command(argc, argv);
   if (cmd == "compare") return compare_command(argc, argv);
   std::fprintf(stderr, "rfpt: unknown command '%s' (see rfpt --help)\n", cmd.c_str());

@@ -135,8 +135,6 @@ class Job:
         self.width, self.height = frame_size(self.render_options)
         self.regions = None
         if args.tiles > 1:
-            if args.png:
-                raise InputProblem("--tiles with --png: the tiles are assembled as EXR only; render the PNGs untiled")
             from rfpt_farm.tiles import tile_regions
             try:
                 self.regions = tile_regions(self.width, self.height, args.tiles)
@@ -235,6 +233,21 @@ def check_on_driver(job, frames):
             raise InputProblem(f"frame {t.frame}: {a.get('error')}")
     if len(answers) - 1 != len(tasks):
         raise InputProblem(f"rfpt batch --check answered {len(answers) - 1} of {len(tasks)} job lines")
+
+
+def tone_map(job, exr_bytes):
+    """The PNG `rfpt render --png` writes for the image of these EXR bytes (`rfpt png`, the same
+    tone mapping), for a frame assembled from tiles."""
+    with tempfile.TemporaryDirectory(prefix="rfpt-farm-png-") as tmp:
+        exr, png = os.path.join(tmp, "frame.exr"), os.path.join(tmp, "frame.png")
+        with open(exr, "wb") as f:
+            f.write(exr_bytes)
+        exposure = option_value(job.render_options, "exposure", "1")
+        r = subprocess.run([job.binary, "png", exr, "--out", png, "--exposure", exposure], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise RuntimeError(f"rfpt png: {r.stderr.strip()}")
+        with open(png, "rb") as f:
+            return f.read()
 
 
 def frame_files(out_dir, k, png):
@@ -461,7 +474,7 @@ def render_frames(ray, job, todo, out_dir, manifest, manifest_path, log):
                         from rfpt_farm.tiles import assemble
                         parts = tiles_done.pop(t.frame)
                         data = assemble([(parts[i][0], parts[i][1]) for i in range(len(job.regions))], job.width, job.height)
-                        finish_frame(t.frame, data, None, parts[0][2])
+                        finish_frame(t.frame, data, tone_map(job, data) if args.png else None, parts[0][2])
             else:
                 t.errors.append(r.get("error", "?"))
                 if t.attempts <= args.retries:

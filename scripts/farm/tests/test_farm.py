@@ -146,11 +146,13 @@ class Farm(unittest.TestCase):
     def test_tiles_assemble_into_the_untiled_frame(self):
         out = os.path.join(self.tmp, "tiles")
         rc, messages = farm(["builtin:cornell", "--out-dir", out, "--camera-path", PATH, "--frames", "9-10", "--tiles", "4", "--workers", "2",
-                             "--", *OPTIONS, "--aov", "variance"])
+                             "--png", "--", *OPTIONS, "--aov", "variance", "--exposure", "1.5"])
         self.assertEqual(rc, 0, messages)
         for k in (9, 10):
             ref = os.path.join(self.tmp, f"untiled_{k}.exr")
-            render(k, ref, ["--aov", "variance"])
+            ref_png = os.path.join(self.tmp, f"untiled_{k}.png")
+            render(k, ref, ["--aov", "variance", "--exposure", "1.5", "--png", ref_png])
+            self.assertEqual(read(os.path.join(out, f"frame_{k:04d}.png")), read(ref_png), f"frame {k}: the assembled PNG differs from the untiled one")
             got, want = pixels(os.path.join(out, f"frame_{k:04d}.exr")), pixels(ref)
             self.assertEqual(sorted(got), sorted(want))
             for name in want:
