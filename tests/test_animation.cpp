@@ -434,6 +434,20 @@ TEST(Skin, JointsMoveTheirVerticesAndTheMeshNodeTransformIsIgnored) {
   EXPECT_NEAR(scene.bounds_max.y, 1.5f, 1e-5) << "the bounds follow the posed vertices";
 }
 
+// glTF makes inverseBindMatrices optional (identity matrices): such a skin moves its vertices by
+// the joints' world matrices alone.
+TEST(Skin, WithoutInverseBindMatricesTheJointsWorldMatricesApply) {
+  DeformFile f;
+  const int joint = f.w.node("{\"translation\":[0,2,0]}");
+  f.w.root(joint);
+  f.w.skins.push_back("{\"joints\":[" + std::to_string(joint) + "," + std::to_string(joint) + "]}");
+  f.w.root(f.w.node("{\"mesh\":" + std::to_string(f.skinned_mesh) + ",\"skin\":0}"));
+  Scene scene = f.load("skin_no_ibm");
+  ASSERT_EQ(scene.deformations.size(), 1u);
+  std::vector<glm::vec3> want = {{-0.5f, 1.5f, 0}, {0.5f, 1.5f, 0}, {0.5f, 2.5f, 0}, {-0.5f, 2.5f, 0}};
+  expect_positions(scene.deformed_positions(scene.deformations[0]), want, "joints at (0, 2, 0), identity inverse binds");
+}
+
 struct DeformBadCase {
   const char* name;
   const char* expect;  // in the message

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 
 #include "scene/builtin_assets.h"
 #include "scene/environment.h"
@@ -121,7 +122,16 @@ Scene build_scene(const tinygltf::Model& model, bool ok, const std::string& err,
     throw InputError(source + ": requires glTF extension" + (missing.size() > 1 ? "s " : " ") + first_line(list) +
                      ", which rfpt does not implement");
   }
-  if (!ok || !err.empty()) throw InputError(source + ": " + first_line(err.empty() ? "tinygltf could not parse the file" : err));
+  // tinygltf requires a skin's inverseBindMatrices, which glTF makes optional (identity matrices,
+  // 3.7.3.1): its complaint about a missing one is no error.
+  std::string errors;
+  {
+    std::stringstream lines(err);
+    std::string line;
+    while (std::getline(lines, line))
+      if (!line.empty() && line != "'inverseBindMatrices' property is missing in Skin.") errors += line + "\n";
+  }
+  if (!ok || !errors.empty()) throw InputError(source + ": " + first_line(errors.empty() ? "tinygltf could not parse the file" : errors));
   gltf::Loader loader(model, source, options);
   loader.scene.source = source;
   loader.scene.bvh = options.bvh;
