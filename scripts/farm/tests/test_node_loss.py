@@ -24,7 +24,10 @@ from rfpt_farm import cli  # noqa: E402
 
 BINARY = os.environ.get("RFPT_BINARY", os.path.join(ROOT, "build", "rfpt"))
 PATH = os.path.join(ROOT, "assets", "paths", "orbit.path")
-OPTIONS = ["--size", "32x32", "--spp", "2", "--quiet"]
+# Frames long enough (tens of ms each on a quiet machine) that the lost node's worker is rendering
+# one when its node goes: that frame is the one retried elsewhere.
+OPTIONS = ["--size", "32x32", "--spp", "48", "--quiet"]
+FRAMES = 12
 
 
 class NodeLoss(unittest.TestCase):
@@ -36,7 +39,7 @@ class NodeLoss(unittest.TestCase):
             cluster.wait_for_nodes()
             ray.init(address=cluster.address, log_to_driver=False, logging_level=logging.ERROR)
             out = os.path.join(tmp, "out")
-            argv = ["builtin:cornell", "--out-dir", out, "--camera-path", PATH, "--frames", "0-7", "--workers", "2", "--binary", BINARY,
+            argv = ["builtin:cornell", "--out-dir", out, "--camera-path", PATH, "--frames", f"0-{FRAMES - 1}", "--workers", "2", "--binary", BINARY,
                     "--quiet", "--", *OPTIONS]
             result = {}
             runner = threading.Thread(target=lambda: result.update(rc=cli.main(argv, log=lambda m: result.setdefault("log", []).append(m))))
@@ -62,8 +65,8 @@ class NodeLoss(unittest.TestCase):
                 m = json.load(f)
             self.assertEqual(len(m["ray"]["nodes"]), 2)
             self.assertTrue(all(f["status"] == "done" for f in m["frames"].values()), m["frames"])
-            self.assertGreaterEqual(sum(f["attempts"] for f in m["frames"].values()), 9, "no frame was retried after the node was lost")
-            for k in range(8):
+            self.assertGreaterEqual(sum(f["attempts"] for f in m["frames"].values()), FRAMES + 1, "no frame was retried after the node was lost")
+            for k in range(FRAMES):
                 ref = os.path.join(tmp, f"ref_{k}.exr")
                 subprocess.run([BINARY, "render", "builtin:cornell", *OPTIONS, "--camera-path", PATH, "--path-frame", str(k), "--out", ref],
                                check=True, capture_output=True)
